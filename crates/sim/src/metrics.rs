@@ -120,6 +120,9 @@ pub struct Metrics {
 #[derive(Debug, Clone)]
 pub struct MetricsAccumulator {
     cfg: VerdictConfig,
+    /// End of the window's first quarter and start of its last, s.
+    first_quarter_end_s: f64,
+    last_quarter_start_s: f64,
     sq_sum: f64,
     max_err: f64,
     energy: f64,
@@ -160,8 +163,11 @@ pub struct MetricsAccumulator {
 impl MetricsAccumulator {
     /// An empty accumulator.
     pub fn new(cfg: VerdictConfig) -> Self {
+        let (w0, w1) = (cfg.window_start_s, cfg.window_end_s);
         Self {
             cfg,
+            first_quarter_end_s: w0 + 0.25 * (w1 - w0),
+            last_quarter_start_s: w1 - 0.25 * (w1 - w0),
             sq_sum: 0.0,
             max_err: 0.0,
             energy: 0.0,
@@ -196,6 +202,7 @@ impl MetricsAccumulator {
         }
     }
 
+    #[cold]
     fn emit_peak(&mut self) {
         // Only whole half-cycles count: the one cut by the window's start has a peak
         // that depends on where the cut fell, and one such low point at the left end
@@ -213,6 +220,7 @@ impl MetricsAccumulator {
     /// One sample: time, true state at `t_n`, true environment force there, the held
     /// force `F_r(n)`, operator force, interval length and the position at `t_{n+1}`.
     #[allow(clippy::too_many_arguments)]
+    #[inline]
     pub fn push(
         &mut self,
         t_s: f64,
@@ -264,10 +272,10 @@ impl MetricsAccumulator {
             self.lost_in_window = true;
             self.fit_open = false;
         }
-        if t_s >= w1 - 0.25 * (w1 - w0) {
+        if t_s >= self.last_quarter_start_s {
             self.final_amp = self.final_amp.max(v_m_per_s.abs());
         }
-        if t_s <= w0 + 0.25 * (w1 - w0) {
+        if t_s <= self.first_quarter_end_s {
             self.first_amp = self.first_amp.max(v_m_per_s.abs());
         }
         let sign = if v_m_per_s > 0.0 {

@@ -36,6 +36,15 @@ impl Profile {
 
     /// Value at `t_s` (linear interpolation).
     pub fn at(&self, t_s: f64) -> f64 {
+        let mut segment = 0;
+        self.at_from(t_s, &mut segment)
+    }
+
+    /// [`Profile::at`], starting the segment search at `*segment` and leaving there the
+    /// segment used: O(1) per call while the times increase, as in a run (the loop calls
+    /// this every sample). Any `*segment` gives the same value as [`Profile::at`].
+    #[inline]
+    pub fn at_from(&self, t_s: f64, segment: &mut usize) -> f64 {
         let pts = &self.points;
         let (Some(first), Some(last)) = (pts.first(), pts.last()) else {
             return 0.0;
@@ -46,19 +55,23 @@ impl Profile {
         if t_s >= last.0 {
             return last.1;
         }
-        for w in pts.windows(2) {
-            if let [a, b] = w {
-                if t_s <= b.0 {
-                    let span = b.0 - a.0;
-                    return if span > 0.0 {
-                        a.1 + (b.1 - a.1) * (t_s - a.0) / span
-                    } else {
-                        b.1
-                    };
-                }
-            }
+        // The segment `at` uses is the first `i` with `t_s <= t[i+1]`; a hint past it
+        // (time went back) restarts the search.
+        let mut i = *segment;
+        if i + 1 >= pts.len() || (i > 0 && t_s <= pts[i].0) {
+            i = 0;
         }
-        last.1
+        while i + 2 < pts.len() && t_s > pts[i + 1].0 {
+            i += 1;
+        }
+        *segment = i;
+        let (a, b) = (pts[i], pts[i + 1]);
+        let span = b.0 - a.0;
+        if span > 0.0 {
+            a.1 + (b.1 - a.1) * (t_s - a.0) / span
+        } else {
+            b.1
+        }
     }
 
     /// Largest value.
@@ -121,6 +134,8 @@ pub struct OperatorState {
     pub intent_m: f64,
     /// Intent rate over the current interval, m/s.
     pub intent_rate_m_per_s: f64,
+    /// Segment of the profile (force or target) found at the last sample: a hint only.
+    pub segment: usize,
 }
 
 /// What the operator does over one interval.
@@ -132,6 +147,9 @@ pub struct OperatorInput {
     pub intent_m: f64,
     /// Intent rate, m/s.
     pub intent_rate_m_per_s: f64,
+    /// Force of the operator on the device at the interval start, N (positive into the
+    /// wall): [`Operator::force_on_device`] at the state given to [`Operator::input`].
+    pub device_force_n: f64,
 }
 
 impl Operator {
@@ -153,17 +171,27 @@ impl Operator {
                     Intent::ForceRegulation { start_m, .. } => *start_m,
                 },
                 intent_rate_m_per_s: 0.0,
+                segment: 0,
             },
         }
     }
 
-    /// The operator's input over `[t0, t0 + h]`, given the indicator force `F_e(n)` at `t0`;
-    /// advances `state` to `t0 + h`.
-    pub fn input(&self, state: &mut OperatorState, t0_s: f64, h_s: f64, indicator_n: f64) -> OperatorInput {
+    /// The operator's input over `[t0, t0 + h]`, given the indicator force `F_e(n)` at `t0`
+    /// and the device state `(x, ẋ)` at `t0`; advances `state` to `t0 + h`.
+    #[inline]
+    pub fn input(
+        &self,
+        state: &mut OperatorState,
+        t0_s: f64,
+        h_s: f64,
+        indicator_n: f64,
+        x_m: f64,
+        v_m_per_s: f64,
+    ) -> OperatorInput {
         match self {
             Operator::Force(p) => {
-                let f0 = p.at(t0_s);
-                let f1 = p.at(t0_s + h_s);
+                let f0 = p.at_from(t0_s, &mut state.segment);
+                let f1 = p.at_from(t0_s + h_s, &mut state.segment);
                 OperatorInput {
                     forcing: Forcing {
                         f0_n: f0,
@@ -171,12 +199,13 @@ impl Operator {
                     },
                     intent_m: 0.0,
                     intent_rate_m_per_s: 0.0,
+                    device_force_n: f0,
                 }
             }
             Operator::Hand(hand) => {
                 let x0 = state.intent_m;
                 let rate = match &hand.intent {
-                    Intent::Trajectory(p) => (p.at(t0_s + h_s) - x0) / h_s,
+                    Intent::Trajectory(p) => (p.at_from(t0_s + h_s, &mut state.segment) - x0) / h_s,
                     Intent::ForceRegulation {
                         target_n,
                         gain_m_per_ns,
@@ -189,7 +218,7 @@ impl Operator {
                             let d = retract_to_m - x0;
                             (d / h_s).clamp(-max_speed_m_per_s, *max_speed_m_per_s)
                         } else {
-                            gain_m_per_ns * (target_n.at(t0_s) - indicator_n)
+                            gain_m_per_ns * (target_n.at_from(t0_s, &mut state.segment) - indicator_n)
                         };
                         v.clamp(-max_speed_m_per_s, *max_speed_m_per_s)
                     }
@@ -204,6 +233,7 @@ impl Operator {
                     },
                     intent_m: x0,
                     intent_rate_m_per_s: rate,
+                    device_force_n: hand.force(x0, rate, x_m, v_m_per_s),
                 }
             }
         }
@@ -213,11 +243,76 @@ impl Operator {
     pub fn force_on_device(&self, t_s: f64, state: &OperatorState, x_m: f64, v_m_per_s: f64) -> f64 {
         match self {
             Operator::Force(p) => p.at(t_s),
-            Operator::Hand(h) => {
-                let d = state.intent_m - x_m;
-                h.stiffness_n_per_m * d
-                    + h.damping_ns_per_m * (state.intent_rate_m_per_s - v_m_per_s)
-                    + h.cubic_n_per_m3 * d * d * d
+            Operator::Hand(h) => h.force(state.intent_m, state.intent_rate_m_per_s, x_m, v_m_per_s),
+        }
+    }
+}
+
+impl Hand {
+    /// `F_h = k_h d + b_h (ẋ_i − ẋ) + k₃ d³`, `d = x_i − x`: the hand's force on the device, N.
+    #[inline]
+    pub fn force(&self, intent_m: f64, intent_rate_m_per_s: f64, x_m: f64, v_m_per_s: f64) -> f64 {
+        let d = intent_m - x_m;
+        self.stiffness_n_per_m * d
+            + self.damping_ns_per_m * (intent_rate_m_per_s - v_m_per_s)
+            + self.cubic_n_per_m3 * d * d * d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The definition `at_from` must reproduce: the first segment `[a, b]` with `t ≤ b.t`.
+    fn at_by_scan(points: &[(f64, f64)], t: f64) -> f64 {
+        let (Some(first), Some(last)) = (points.first(), points.last()) else {
+            return 0.0;
+        };
+        if t <= first.0 {
+            return first.1;
+        }
+        if t >= last.0 {
+            return last.1;
+        }
+        for w in points.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if t <= b.0 {
+                let span = b.0 - a.0;
+                return if span > 0.0 {
+                    a.1 + (b.1 - a.1) * (t - a.0) / span
+                } else {
+                    b.1
+                };
+            }
+        }
+        last.1
+    }
+
+    #[test]
+    fn at_from_equals_the_scan_for_any_hint_and_any_order_of_times() {
+        let profiles = [
+            vec![],
+            vec![(1.0, 3.0)],
+            vec![(0.0, 0.0), (0.5, 0.0), (3.0, 10.0), (15.0, 10.0), (17.0, 0.0)],
+            // A step (repeated time) and a flat end.
+            vec![(0.0, 1.0), (1.0, 2.0), (1.0, 5.0), (2.0, 5.0), (2.0, -1.0), (4.0, -1.0)],
+        ];
+        for pts in profiles {
+            let p = Profile::new(pts.clone());
+            let mut hint = 0usize;
+            // Increasing times (the loop's case), then jumps back and forth.
+            let times: Vec<f64> = (0..2500)
+                .map(|i| -0.5 + 0.002 * i as f64)
+                .chain([3.0, 0.7, 1.0, 2.0, 16.9, 0.0, 1.0, -1.0, 17.0, 1.0000001, 0.9999999])
+                .collect();
+            for &t in &times {
+                let want = at_by_scan(&pts, t);
+                assert_eq!(p.at_from(t, &mut hint).to_bits(), want.to_bits(), "t = {t}, {pts:?}");
+                assert_eq!(p.at(t).to_bits(), want.to_bits());
+                for start in 0..pts.len() + 2 {
+                    let mut h = start;
+                    assert_eq!(p.at_from(t, &mut h).to_bits(), want.to_bits(), "t = {t}, hint {start}");
+                }
             }
         }
     }

@@ -242,7 +242,69 @@ impl ExactPropagator {
     }
 
     /// Propagates `s0` over `h` seconds under `forcing` (see the module docs).
+    ///
+    /// Most samples have no event: the device moves, the velocity keeps its sign to the
+    /// end of a nominal interval and cannot have dipped through zero inside it. That case
+    /// is the precomputed 2×2 map and is decided here with the same tests as the general
+    /// path (the sign of the acceleration is that of its numerator, `M > 0`), so the
+    /// result is the same to the bit. So is the other common case, stuck for the whole
+    /// interval. Everything else goes to the general path.
+    #[inline]
     pub fn step(&mut self, s0: State, forcing: Forcing, h: f64) -> State {
+        let v0 = s0.velocity_m_per_s;
+        if v0 != 0.0 && h == self.nominal.h {
+            let p = &self.plant;
+            let sign = if v0 > 0.0 { 1.0 } else { -1.0 };
+            let g0 = forcing.f0_n - sign * p.coulomb_n;
+            let end = self.nominal.apply(s0, g0, forcing.f1_n_per_s);
+            if sign * end.velocity_m_per_s >= 0.0 {
+                // `moving`'s dip test: a deceleration at the start that has turned into an
+                // acceleration at the end may hide a zero crossing inside the interval.
+                let net0 =
+                    forcing.f0_n - sign * p.coulomb_n - p.damping_ns_per_m * v0 - p.spring_n_per_m * s0.position_m;
+                let decelerating = sign * net0 < 0.0;
+                if !decelerating {
+                    return end;
+                }
+                let net1 = forcing.f0_n + forcing.f1_n_per_s * h
+                    - sign * p.coulomb_n
+                    - p.damping_ns_per_m * end.velocity_m_per_s
+                    - p.spring_n_per_m * end.position_m;
+                let accelerating_at_end = sign * net1 > 0.0;
+                if !accelerating_at_end {
+                    return end;
+                }
+            }
+        } else if v0 == 0.0 {
+            // At rest: friction holds the device for the whole interval when the net force
+            // stays within ±f_c (the general path's stick check, same arithmetic).
+            let p = &self.plant;
+            let fc = p.coulomb_n;
+            let n0 = forcing.f0_n - p.spring_n_per_m * s0.position_m;
+            if n0.abs() <= fc {
+                let slope = forcing.f1_n_per_s;
+                let t_break = if slope > 0.0 {
+                    (fc - n0) / slope
+                } else if slope < 0.0 {
+                    (-fc - n0) / slope
+                } else {
+                    f64::INFINITY
+                };
+                if t_break.is_nan() || t_break >= h {
+                    self.events.sticks += 1;
+                    return State {
+                        position_m: s0.position_m,
+                        velocity_m_per_s: 0.0,
+                    };
+                }
+            }
+        }
+        self.step_general(s0, forcing, h)
+    }
+
+    /// The general path of [`ExactPropagator::step`]: friction events and stick checks.
+    #[inline(never)]
+    fn step_general(&mut self, s0: State, forcing: Forcing, h: f64) -> State {
         let fc = self.plant.coulomb_n;
         let mut s = s0;
         let mut tau = 0.0;
@@ -530,5 +592,70 @@ impl Rk4 {
             tau += hi;
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast paths of `step` (moving without an event, stuck for the whole interval)
+    /// return the general path's state to the bit, and leave the same event counts.
+    #[test]
+    fn fast_paths_equal_the_general_path_to_the_bit() {
+        let plant = Plant {
+            mass_kg: 0.385,
+            damping_ns_per_m: 2.739,
+            spring_n_per_m: 400.0,
+            coulomb_n: 0.243,
+        };
+        let h = 0.002;
+        let mut fast = ExactPropagator::new(plant, h);
+        let mut general = fast;
+        let mut z = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = || {
+            z ^= z << 13;
+            z ^= z >> 7;
+            z ^= z << 17;
+            (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (mut moving, mut stuck) = (0, 0);
+        for i in 0..200_000 {
+            let v = match i % 4 {
+                0 => 0.0,
+                1 => 1e-6 * next(),
+                _ => 0.05 * next(),
+            };
+            let s = State {
+                position_m: 0.02 * next(),
+                velocity_m_per_s: v,
+            };
+            let f = Forcing {
+                f0_n: if i % 8 < 4 { 8.0 } else { 0.4 } * next() + 400.0 * s.position_m,
+                f1_n_per_s: if i % 7 == 0 { 0.0 } else { 300.0 * next() },
+            };
+            let hi = if i % 11 == 0 { h * (1.0 + 0.1 * next()) } else { h };
+            let a = fast.step(s, f, hi);
+            let b = general.step_general(s, f, hi);
+            assert_eq!(
+                (a.position_m.to_bits(), a.velocity_m_per_s.to_bits()),
+                (b.position_m.to_bits(), b.velocity_m_per_s.to_bits()),
+                "state {s:?}, forcing {f:?}, h = {hi}"
+            );
+            assert_eq!(fast.events, general.events);
+            if v != 0.0 && fast.events.zero_crossings == general.events.zero_crossings {
+                moving += 1;
+            }
+            if v == 0.0 && a.velocity_m_per_s == 0.0 {
+                stuck += 1;
+            }
+        }
+        // Both fast paths and the general one were exercised.
+        assert!(moving > 50_000 && stuck > 5_000, "moving {moving}, stuck {stuck}");
+        assert!(
+            fast.events.zero_crossings > 1_000 && fast.events.sticks > 5_000,
+            "{:?}",
+            fast.events
+        );
     }
 }

@@ -194,6 +194,37 @@ pub fn plant_of<E>(setup: &Setup<E>) -> Plant {
     }
 }
 
+/// [`f64::round`] (half away from zero, `-0.0` kept), without the library call that
+/// `round` becomes on the baseline x86-64 target (no SSE4.1 `roundsd`). The encoder
+/// quantises every sample and sits on the loop's critical path, so this is two additions
+/// (`1.5·2⁵²` forces rounding to an integer, ties to even) and a rarely taken branch
+/// that turns an exact tie into half away from zero.
+#[inline]
+pub(crate) fn round_half_away(y: f64) -> f64 {
+    const SHIFT: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
+    if y.abs() < 2_251_799_813_685_248.0 {
+        // |y| < 2^51: y + SHIFT lies in [2^52, 2^53), where the spacing is 1.
+        let r = (y + SHIFT) - SHIFT;
+        let d = y - r; // exact
+        if d.abs() == 0.5 {
+            // A tie (y = k + ½, so y ± ½ is exact): away from zero.
+            return y + 0.5f64.copysign(y);
+        }
+        r.copysign(y)
+    } else if y.abs() < 4_503_599_627_370_496.0 {
+        // 2^51 ≤ |y| < 2^52: halves only; truncate (exact) and step away on a half.
+        let t = y as i64 as f64;
+        if (y - t).abs() == 0.5 {
+            t + 1.0f64.copysign(y)
+        } else {
+            t
+        }
+    } else {
+        // Integral already (or NaN, ±∞), as `round` leaves it.
+        y
+    }
+}
+
 enum Propagator {
     Exact(ExactPropagator),
     Rk4(Rk4),
@@ -245,7 +276,7 @@ pub fn simulate<C: Controller, E: SimEnvironment>(setup: &Setup<E>, controller: 
             x_meas += cfg.position_noise_m * rng.normal();
         }
         if q > 0.0 {
-            x_meas = q * (x_meas * inv_q).round();
+            x_meas = q * round_half_away(x_meas * inv_q);
         }
         let v_raw = prev_meas.map_or(0.0, |p| (x_meas - p) * inv_t);
         prev_meas = Some(x_meas);
@@ -286,8 +317,9 @@ pub fn simulate<C: Controller, E: SimEnvironment>(setup: &Setup<E>, controller: 
         } else {
             t_nom
         };
-        let state_before = op_state;
-        let op = setup.operator.input(&mut op_state, t, h, f_e);
+        let op = setup
+            .operator
+            .input(&mut op_state, t, h, f_e, s.position_m, s.velocity_m_per_s);
         let forcing = Forcing {
             f0_n: op.forcing.f0_n - applied,
             f1_n_per_s: op.forcing.f1_n_per_s,
@@ -306,13 +338,7 @@ pub fn simulate<C: Controller, E: SimEnvironment>(setup: &Setup<E>, controller: 
             ),
         };
         let true_env = setup.environment.force_fast_n(s.position_m, s.velocity_m_per_s);
-        let op_state_now = crate::operator::OperatorState {
-            intent_m: state_before.intent_m,
-            intent_rate_m_per_s: op.intent_rate_m_per_s,
-        };
-        let op_force = setup
-            .operator
-            .force_on_device(t, &op_state_now, s.position_m, s.velocity_m_per_s);
+        let op_force = op.device_force_n;
         acc.push(
             t,
             s.position_m,
@@ -338,7 +364,7 @@ pub fn simulate<C: Controller, E: SimEnvironment>(setup: &Setup<E>, controller: 
                 displayed_stiffness_n_per_m: d.displayed_stiffness_n_per_m,
                 rendered_stiffness_n_per_m: d.rendered_stiffness_n_per_m,
                 operator_force_n: op_force,
-                intent_m: state_before.intent_m,
+                intent_m: op.intent_m,
             });
         }
         s = next;
@@ -356,5 +382,54 @@ pub fn simulate<C: Controller, E: SimEnvironment>(setup: &Setup<E>, controller: 
         metrics: acc.finish(crossings),
         trace,
         final_state: s,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::round_half_away;
+
+    #[test]
+    fn round_half_away_is_f64_round_to_the_bit() {
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            0.3,
+            -0.3,
+            0.5,
+            -0.5,
+            1.5,
+            2.5,
+            -2.5,
+            3.5,
+            -3.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+        ];
+        cases.extend([
+            4503599627370495.5,
+            2251799813685247.5,
+            -2251799813685247.5,
+            2251799813685248.0,
+            1e300,
+            -1e300,
+        ]);
+        cases.extend([f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE, 5e-324, f64::MAX]);
+        // A spread over magnitudes and fractions, with a fixed generator.
+        let mut z = 0x2545_F491_4F6C_DD1Du64;
+        for _ in 0..200_000 {
+            z ^= z << 13;
+            z ^= z >> 7;
+            z ^= z << 17;
+            let mag = 10f64.powi((z % 40) as i32 - 10);
+            let frac = (z >> 11) as f64 / (1u64 << 53) as f64;
+            let y = (frac - 0.5) * mag;
+            cases.push(y);
+            cases.push(y.round() + 0.5); // ties
+        }
+        for y in cases {
+            assert_eq!(round_half_away(y).to_bits(), y.round().to_bits(), "y = {y:e}");
+        }
+        assert!(round_half_away(f64::NAN).is_nan());
     }
 }
