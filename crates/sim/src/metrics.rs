@@ -116,6 +116,16 @@ pub struct Metrics {
     pub samples: u64,
 }
 
+/// `*max = max(*max, x)`, ignoring a NaN `x` as `f64::max` does, but as a compare
+/// and a rarely taken branch instead of `max`'s NaN-propagation masks (five per call,
+/// every sample).
+#[inline]
+fn raise_to(max: &mut f64, x: f64) {
+    if x > *max {
+        *max = x;
+    }
+}
+
 /// Online accumulator behind [`Metrics`].
 #[derive(Debug, Clone)]
 pub struct MetricsAccumulator {
@@ -240,13 +250,13 @@ impl MetricsAccumulator {
         let dx = next_x_m - x_m;
         self.energy += applied_n * dx;
         self.op_work += operator_n * dx;
-        self.max_pen = self.max_pen.max(x_m);
-        self.max_force = self.max_force.max(applied_n.abs());
+        raise_to(&mut self.max_pen, x_m);
+        raise_to(&mut self.max_force, applied_n.abs());
         let in_contact = x_m > 0.0;
         if in_contact {
             let e = applied_n - env_force_n;
             self.sq_sum += e * e;
-            self.max_err = self.max_err.max(e.abs());
+            raise_to(&mut self.max_err, e.abs());
             self.contact_time += h_s;
             self.contact_samples += 1;
             if !self.was_in_contact {
@@ -273,10 +283,10 @@ impl MetricsAccumulator {
             self.fit_open = false;
         }
         if t_s >= self.last_quarter_start_s {
-            self.final_amp = self.final_amp.max(v_m_per_s.abs());
+            raise_to(&mut self.final_amp, v_m_per_s.abs());
         }
         if t_s <= self.first_quarter_end_s {
-            self.first_amp = self.first_amp.max(v_m_per_s.abs());
+            raise_to(&mut self.first_amp, v_m_per_s.abs());
         }
         let sign = if v_m_per_s > 0.0 {
             1.0
