@@ -177,6 +177,19 @@ impl LinearMap {
     }
 }
 
+/// Time after which a stuck device breaks away: `|n₀ + slope·τ|` reaches `f_c` (∞ when
+/// the net force does not change; NaN when the slope is).
+#[inline]
+fn breakaway_s(n0: f64, slope: f64, fc: f64) -> f64 {
+    if slope > 0.0 {
+        (fc - n0) / slope
+    } else if slope < 0.0 {
+        (-fc - n0) / slope
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// Largest number of friction events handled inside one interval; beyond it the
 /// rest of the interval is propagated with the last friction sign (never reached
 /// in practice: the plant's natural period is far longer than a sample).
@@ -282,14 +295,7 @@ impl ExactPropagator {
             let fc = p.coulomb_n;
             let n0 = forcing.f0_n - p.spring_n_per_m * s0.position_m;
             if n0.abs() <= fc {
-                let slope = forcing.f1_n_per_s;
-                let t_break = if slope > 0.0 {
-                    (fc - n0) / slope
-                } else if slope < 0.0 {
-                    (-fc - n0) / slope
-                } else {
-                    f64::INFINITY
-                };
+                let t_break = breakaway_s(n0, forcing.f1_n_per_s, fc);
                 if t_break.is_nan() || t_break >= h {
                     self.events.sticks += 1;
                     return State {
@@ -323,14 +329,7 @@ impl ExactPropagator {
                 let n0 = self.rest_force(f, s.position_m, 0.0);
                 if n0.abs() <= fc {
                     let slope = f.f1_n_per_s;
-                    // Breakaway when |n0 + slope·τ| reaches f_c.
-                    let t_break = if slope > 0.0 {
-                        (fc - n0) / slope
-                    } else if slope < 0.0 {
-                        (-fc - n0) / slope
-                    } else {
-                        f64::INFINITY
-                    };
+                    let t_break = breakaway_s(n0, slope, fc);
                     self.events.sticks += 1;
                     if t_break.is_nan() || t_break >= rest {
                         return State {
