@@ -9,6 +9,20 @@ use crate::math::{powf, sqrt};
 pub trait Environment {
     /// Force at `penetration_m` moving at `velocity_m_per_s`.
     fn force_n(&self, penetration_m: f64, velocity_m_per_s: f64) -> f64;
+
+    /// The force and its partial derivatives, `(F, ∂F/∂x, ∂F/∂ẋ)` in N, N/m and
+    /// N·s/m, at `penetration_m` moving at `velocity_m_per_s`, for solvers that can
+    /// use a slope (the virtual coupling's proxy solve takes Newton steps with it).
+    ///
+    /// `F` must be exactly [`force_n`](Self::force_n). Where `F` has a kink (contact,
+    /// the clamp at `F = 0`) either one-sided derivative will do. The provided
+    /// implementation knows no slope and returns NaN partials; a solver then falls
+    /// back to derivative-free steps, so an environment that implements only
+    /// `force_n` still works, just more slowly.
+    #[inline]
+    fn force_and_partials(&self, penetration_m: f64, velocity_m_per_s: f64) -> (f64, f64, f64) {
+        (self.force_n(penetration_m, velocity_m_per_s), f64::NAN, f64::NAN)
+    }
 }
 
 /// A linear spring–damper wall `F = k·x + b·ẋ` for `x > 0`, clamped at `F ≥ 0`.
@@ -47,6 +61,16 @@ impl Environment for LinearWall {
             0.0
         }
     }
+
+    #[inline]
+    fn force_and_partials(&self, penetration_m: f64, velocity_m_per_s: f64) -> (f64, f64, f64) {
+        let f = self.force_n(penetration_m, velocity_m_per_s);
+        if f > 0.0 {
+            (f, self.stiffness_n_per_m, self.damping_ns_per_m)
+        } else {
+            (f, 0.0, 0.0)
+        }
+    }
 }
 
 /// Hunt–Crossley contact `F = k_e xⁿ + b_e xⁿ ẋ` (paper eq 44), clamped at `F ≥ 0`.
@@ -79,6 +103,19 @@ impl HuntCrossley {
     pub const fn parameters(&self) -> (f64, f64, f64) {
         (self.stiffness, self.damping, self.exponent)
     }
+
+    /// `(xⁿ, n·xⁿ⁻¹)` for `x > 0`, `xⁿ` computed exactly as in `force_n`: for the
+    /// paper's n = 1.5 `(x·√x, 1.5·√x)`, otherwise `xⁿ⁻¹ = xⁿ/x`.
+    #[inline]
+    fn power_and_slope(&self, penetration_m: f64) -> (f64, f64) {
+        if self.exponent == 1.5 {
+            let s = sqrt(penetration_m);
+            (penetration_m * s, 1.5 * s)
+        } else {
+            let xn = powf(penetration_m, self.exponent);
+            (xn, self.exponent * (xn / penetration_m))
+        }
+    }
 }
 
 impl Environment for HuntCrossley {
@@ -86,7 +123,7 @@ impl Environment for HuntCrossley {
     fn force_n(&self, penetration_m: f64, velocity_m_per_s: f64) -> f64 {
         if penetration_m > 0.0 {
             // The paper's n = 1.5 is x·√x, a tenth of the cost of a general pow (the
-            // virtual coupling's proxy solve evaluates this a dozen times per step).
+            // virtual coupling's proxy solve evaluates this every step).
             let xn = if self.exponent == 1.5 {
                 penetration_m * sqrt(penetration_m)
             } else {
@@ -97,17 +134,38 @@ impl Environment for HuntCrossley {
             0.0
         }
     }
+
+    /// `∂F/∂x = n·xⁿ⁻¹(k_e + b_e ẋ)`, `∂F/∂ẋ = b_e xⁿ` where `F > 0`; zero where clamped.
+    #[inline]
+    fn force_and_partials(&self, penetration_m: f64, velocity_m_per_s: f64) -> (f64, f64, f64) {
+        if penetration_m > 0.0 {
+            let (xn, dxn) = self.power_and_slope(penetration_m);
+            let g = self.stiffness + self.damping * velocity_m_per_s;
+            let f = (xn * g).max(0.0);
+            if f > 0.0 {
+                return (f, dxn * g, self.damping * xn);
+            }
+            (f, 0.0, 0.0)
+        } else {
+            (0.0, 0.0, 0.0)
+        }
+    }
 }
 
 impl<E: Environment + ?Sized> Environment for &E {
     fn force_n(&self, penetration_m: f64, velocity_m_per_s: f64) -> f64 {
         (**self).force_n(penetration_m, velocity_m_per_s)
     }
+
+    fn force_and_partials(&self, penetration_m: f64, velocity_m_per_s: f64) -> (f64, f64, f64) {
+        (**self).force_and_partials(penetration_m, velocity_m_per_s)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_relative_eq;
 
     #[test]
     fn hunt_crossley_by_hand() {
@@ -117,6 +175,41 @@ mod tests {
         assert!((f - 5000.0 * 0.004f64 * 0.004f64.sqrt()).abs() < 1e-12);
         assert_eq!(hc.force_n(-0.001, 0.0), 0.0);
         assert_eq!(hc.force_n(0.001, -100.0), 0.0);
+    }
+
+    #[test]
+    fn partials_match_the_force() {
+        let envs = [
+            AnyEnvironment::HuntCrossley(HuntCrossley::PAPER),
+            AnyEnvironment::HuntCrossley(HuntCrossley::new(3000.0, 20.0, 1.3).unwrap()),
+            AnyEnvironment::Linear(LinearWall::new(5000.0, 20.0).unwrap()),
+        ];
+        for env in envs {
+            for x in [-0.001, 0.0, 1e-6, 0.004, 0.0159, 0.1] {
+                for v in [-100.0, -0.5, 0.0, 0.5] {
+                    let (f, fx, fv) = env.force_and_partials(x, v);
+                    assert_eq!(f.to_bits(), env.force_n(x, v).to_bits(), "{env:?} {x} {v}");
+                    if f > 0.0 {
+                        let (hx, hv) = (1e-7 * x, 1e-6);
+                        let fx_fd = (env.force_n(x + hx, v) - env.force_n(x - hx, v)) / (2.0 * hx);
+                        let fv_fd = (env.force_n(x, v + hv) - env.force_n(x, v - hv)) / (2.0 * hv);
+                        assert_relative_eq!(fx, fx_fd, max_relative = 1e-6);
+                        assert_relative_eq!(fv, fv_fd, max_relative = 1e-6, epsilon = 1e-12);
+                    } else {
+                        assert_eq!((fx, fv), (0.0, 0.0), "{env:?} {x} {v}");
+                    }
+                }
+            }
+        }
+        // An environment with only `force_n` gives no slope.
+        struct ForceOnly;
+        impl Environment for ForceOnly {
+            fn force_n(&self, penetration_m: f64, _: f64) -> f64 {
+                penetration_m.max(0.0)
+            }
+        }
+        let (f, fx, fv) = ForceOnly.force_and_partials(0.01, 0.0);
+        assert!(f == 0.01 && fx.is_nan() && fv.is_nan());
     }
 
     #[test]
@@ -145,6 +238,14 @@ impl Environment for AnyEnvironment {
         match self {
             AnyEnvironment::Linear(w) => w.force_n(penetration_m, velocity_m_per_s),
             AnyEnvironment::HuntCrossley(h) => h.force_n(penetration_m, velocity_m_per_s),
+        }
+    }
+
+    #[inline]
+    fn force_and_partials(&self, penetration_m: f64, velocity_m_per_s: f64) -> (f64, f64, f64) {
+        match self {
+            AnyEnvironment::Linear(w) => w.force_and_partials(penetration_m, velocity_m_per_s),
+            AnyEnvironment::HuntCrossley(h) => h.force_and_partials(penetration_m, velocity_m_per_s),
         }
     }
 }
