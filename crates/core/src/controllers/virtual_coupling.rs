@@ -80,12 +80,36 @@ pub struct VirtualCoupling<E> {
     config: VirtualCouplingConfig,
     environment: E,
     proxy_m: f64,
+    /// The proxy of the step before, `p(n−2)`: with `proxy_m` it extrapolates the
+    /// starting point of the next solve.
+    proxy_before_m: f64,
+    /// `1/T`, so that the proxy solve multiplies instead of dividing.
+    inv_period_per_s: f64,
     diag: Diagnostics,
 }
 
-/// Iterations of the proxy solve; the bracketed secant (Illinois) method
-/// converges in a handful for smooth environments, this bounds the worst case.
-const PROXY_ITERATIONS: usize = 60;
+/// Bound on the residual evaluations of one proxy solve. Warm-started Newton
+/// needs two or three; the bisection fallback halves the bracket at least every
+/// second evaluation, which from `[0, x]` reaches the tolerance within ≈ 110.
+const PROXY_ITERATIONS: usize = 128;
+
+/// Relative tolerance of the proxy, `1e-15·x`. The former Illinois iteration
+/// stopped at a bracket of `1e-15·(1 + x)`: the same for penetrations of a metre
+/// and more, but coarse at shallow contact, where it put the force off by up to
+/// 8e-10 relative; this one is right to ≈ 1e-13 there too (tests below).
+const PROXY_TOLERANCE: f64 = 1e-15;
+
+/// A Newton iterate is accepted without evaluating it when the error predicted
+/// from the last two steps is below `PROXY_TOLERANCE·x/PREDICTED_MARGIN` …
+const PREDICTED_MARGIN: f64 = 10.0;
+
+/// … and the residual it predicts is below this fraction of the environment force,
+/// so the force is right to ≈ 1e-13 relative also where the proxy is shallow.
+const PREDICTED_FORCE_FRACTION: f64 = 1e-13;
+
+/// … and the last step was at most this fraction of the one before (the iteration
+/// is in its quadratic regime, where the prediction holds).
+const PREDICTED_RATIO: f64 = 1e-3;
 
 impl<E: Environment> VirtualCoupling<E> {
     /// Coupling with `config` to `environment`, proxy at rest at the surface.
@@ -94,6 +118,8 @@ impl<E: Environment> VirtualCoupling<E> {
             config,
             environment,
             proxy_m: 0.0,
+            proxy_before_m: 0.0,
+            inv_period_per_s: 1.0 / config.period_s,
             diag: Diagnostics::default(),
         }
     }
@@ -108,50 +134,106 @@ impl<E: Environment> VirtualCoupling<E> {
         self.proxy_m
     }
 
-    /// Residual of the proxy balance at proxy penetration `p`.
-    fn residual(&self, x: f64, v: f64, p: f64) -> f64 {
+    /// Residual `r(p)` of the proxy balance at proxy penetration `p`, its slope
+    /// `dr/dp` (NaN when the environment gives no partials) and the environment
+    /// force, with `ẋ_p = (p − p(n−1))/T`:
+    ///
+    /// ```text
+    /// r(p)  = k_vc (x − p) + b_vc (v − ẋ_p) − F_env(p, ẋ_p)
+    /// r'(p) = −k_vc − b_vc/T − ∂F_env/∂x − (∂F_env/∂ẋ)/T
+    /// ```
+    #[inline]
+    fn residual(&self, x: f64, v: f64, p: f64) -> (f64, f64, f64) {
         let c = &self.config;
-        let vp = (p - self.proxy_m) / c.period_s;
-        c.stiffness_n_per_m * (x - p) + c.damping_ns_per_m * (v - vp) - self.environment.force_n(p, vp)
+        let inv_t = self.inv_period_per_s;
+        let vp = (p - self.proxy_m) * inv_t;
+        let (f, df_dx, df_dv) = self.environment.force_and_partials(p, vp);
+        let r = c.stiffness_n_per_m * (x - p) + c.damping_ns_per_m * (v - vp) - f;
+        let dr = -(c.stiffness_n_per_m + c.damping_ns_per_m * inv_t) - (df_dx + df_dv * inv_t);
+        (r, dr, f)
     }
 
-    /// Places the proxy in `[0, x]` (bracketed Illinois iteration).
+    /// Places the proxy in `[0, x]`: the root of the balance `r(p) = 0` (`r` falls
+    /// with `p` for a wall whose force grows with penetration and rate).
+    ///
+    /// Returns `0` when `r(0) ≤ 0` (the coupling cannot push the proxy in) and `x`
+    /// when `r(x) ≥ 0` (the environment cannot hold it back). Otherwise Newton steps
+    /// start from the proxy extrapolated from the last two steps (clamped into
+    /// `[0, x]`) and are kept inside a shrinking bracket `[lo, hi]` with
+    /// `r(lo) > 0 > r(hi)`; a step that leaves the bracket, or that is more than half
+    /// the step before it, is replaced by bisection (an environment without partials
+    /// gets secant slopes). It stops when a step is below `PROXY_TOLERANCE·x`,
+    /// or when the error predicted from the last two Newton steps is far below that
+    /// and below `PREDICTED_FORCE_FRACTION` of the force (so it usually needs two
+    /// evaluations in contact, where the former Illinois iteration needed a dozen).
     fn solve_proxy(&self, x: f64, v: f64) -> f64 {
+        let (r_lo, _, _) = self.residual(x, v, 0.0);
+        if r_lo <= 0.0 {
+            return 0.0; // coupling cannot push the proxy in
+        }
+        let tol = PROXY_TOLERANCE * x;
         let (mut lo, mut hi) = (0.0, x);
-        let mut f_lo = self.residual(x, v, lo);
-        let mut f_hi = self.residual(x, v, hi);
-        if f_lo <= 0.0 {
-            return lo; // coupling cannot push the proxy in
-        }
-        if f_hi >= 0.0 {
-            return hi; // the environment cannot hold the proxy back
-        }
-        let mut side = 0i8;
-        let mut p = hi;
+        // `r(hi) < 0` known; until then `hi = x` is only the end of the interval.
+        let mut hi_known = false;
+        let guess = 2.0 * self.proxy_m - self.proxy_before_m;
+        let mut p = guess.max(0.0).min(x);
+        let mut last_step = x;
+        let mut last_was_newton = false;
+        // The point evaluated before `p`, for a secant slope when `E` gives none.
+        let (mut p_before, mut r_before) = (0.0, r_lo);
         for _ in 0..PROXY_ITERATIONS {
-            p = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-            if !(p > lo && p < hi) {
-                p = 0.5 * (lo + hi);
+            let (r, mut dr, f) = self.residual(x, v, p);
+            let has_slope = !dr.is_nan();
+            if !has_slope {
+                dr = (r - r_before) / (p - p_before);
+                (p_before, r_before) = (p, r);
             }
-            let f_p = self.residual(x, v, p);
-            if f_p == 0.0 || (hi - lo) <= 1e-15 * (1.0 + x.abs()) {
-                break;
-            }
-            if f_p > 0.0 {
+            if r > 0.0 {
+                if p >= x {
+                    return x; // the environment cannot hold the proxy back
+                }
                 lo = p;
-                f_lo = f_p;
-                if side == 1 {
-                    f_hi *= 0.5;
-                }
-                side = 1;
+            } else if r == 0.0 {
+                return p;
             } else {
+                // r < 0, or NaN (hostile input): shrink from above, as the former
+                // Illinois iteration did, so that the loop still ends.
                 hi = p;
-                f_hi = f_p;
-                if side == -1 {
-                    f_lo *= 0.5;
-                }
-                side = -1;
+                hi_known = true;
             }
+            let newton = p - r / dr;
+            let step = newton - p;
+            if step.abs() <= tol {
+                return newton.max(lo).min(hi);
+            }
+            let inside = newton > lo && newton < hi;
+            // Quadratic convergence (Newton, not secant): the error after this step
+            // ≈ |step|·(step/last_step)².
+            let ratio = step / last_step;
+            let predicted = step.abs() * ratio * ratio;
+            if has_slope
+                && last_was_newton
+                && inside
+                && ratio.abs() <= PREDICTED_RATIO
+                && PREDICTED_MARGIN * predicted <= tol
+                && (dr * predicted).abs() <= PREDICTED_FORCE_FRACTION * f
+            {
+                return newton;
+            }
+            last_was_newton = inside && 2.0 * step.abs() <= last_step.abs();
+            let next = if last_was_newton {
+                newton
+            } else if !hi_known && newton >= hi {
+                x // overshoot past an unchecked end: is the root at x?
+            } else {
+                0.5 * (lo + hi)
+            };
+            let step = next - p;
+            if step.abs() <= tol {
+                return next;
+            }
+            last_step = step;
+            p = next;
         }
         p
     }
@@ -176,6 +258,10 @@ impl<E: Environment> Controller for VirtualCoupling<E> {
         };
         self.diag.in_contact = in_contact;
         let k = if in_contact && x > 0.0 { force / x } else { 0.0 };
+        // k_dis = F_e/x of this coupling's own environment model, as the proxy and
+        // the contact above: `sample.env_force_n` is the same number only when the
+        // caller evaluates the same model (a replayed log or another model differs),
+        // and the evaluation is off the solve's dependency chain (≈ free in time).
         self.diag.displayed_stiffness_n_per_m = if x > 0.0 {
             self.environment.force_n(x, v) / x
         } else {
@@ -191,6 +277,7 @@ impl<E: Environment> Controller for VirtualCoupling<E> {
         self.diag.uncompensated_force_n = force;
         let out = finish_step(&mut self.diag, force, c.force_limit_n, previous_force);
         if self.diag.active_limit != ActiveLimit::NonFinite {
+            self.proxy_before_m = self.proxy_m;
             self.proxy_m = proxy.max(0.0);
         }
         out
@@ -198,6 +285,7 @@ impl<E: Environment> Controller for VirtualCoupling<E> {
 
     fn reset(&mut self) {
         self.proxy_m = 0.0;
+        self.proxy_before_m = 0.0;
         self.diag = Diagnostics::default();
     }
 
@@ -213,8 +301,10 @@ impl<E: Environment> Controller for VirtualCoupling<E> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::environment::{HuntCrossley, LinearWall};
+    use crate::environment::{AnyEnvironment, HuntCrossley, LinearWall};
     use approx::assert_relative_eq;
+    extern crate std;
+    use std::format;
 
     #[test]
     fn linear_wall_gives_series_spring() {
@@ -238,6 +328,317 @@ mod tests {
         assert!(p > 0.0 && p < x);
         assert_relative_eq!(f, HuntCrossley::PAPER.force_n(p, vp), max_relative = 1e-9);
         assert_relative_eq!(f, cfg.stiffness_n_per_m * (x - p), max_relative = 1e-9);
+    }
+
+    /// Sets the proxy history and solves once (the controller's state before a step).
+    fn solve_from<E: Environment>(vc: &mut VirtualCoupling<E>, p_prev: f64, p_before: f64, x: f64, v: f64) -> f64 {
+        vc.proxy_m = p_prev;
+        vc.proxy_before_m = p_before;
+        vc.solve_proxy(x, v)
+    }
+
+    /// The coupling force the step commands (before the clamp at 0) with the proxy at `p`.
+    fn coupling_force(c: &VirtualCouplingConfig, p_prev: f64, x: f64, v: f64, p: f64) -> f64 {
+        let vp = (p - p_prev) / c.period_s;
+        c.stiffness_n_per_m * (x - p) + c.damping_ns_per_m * (v - vp)
+    }
+
+    /// The proxy balance written out again, independently of `VirtualCoupling::residual`
+    /// (`force_n` only, division by `T`).
+    fn reference_residual<E: Environment>(
+        c: &VirtualCouplingConfig,
+        env: &E,
+        p_prev: f64,
+        x: f64,
+        v: f64,
+        p: f64,
+    ) -> f64 {
+        let vp = (p - p_prev) / c.period_s;
+        c.stiffness_n_per_m * (x - p) + c.damping_ns_per_m * (v - vp) - env.force_n(p, vp)
+    }
+
+    /// The root by plain bisection on `[0, x]`, to the last bit (until the midpoint
+    /// is one of the ends): 0 or x where the balance has no sign change, as documented.
+    fn bisection_root<E: Environment>(c: &VirtualCouplingConfig, env: &E, p_prev: f64, x: f64, v: f64) -> f64 {
+        let r = |p| reference_residual(c, env, p_prev, x, v, p);
+        if r(0.0) <= 0.0 {
+            return 0.0;
+        }
+        if r(x) >= 0.0 {
+            return x;
+        }
+        let (mut lo, mut hi) = (0.0, x);
+        for _ in 0..2200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if r(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// The former solver (bracketed Illinois on `[0, x]`, 60 iterations, bracket
+    /// 1e-15·(1 + x)), kept to check that the new one agrees with it.
+    fn former_illinois<E: Environment>(c: &VirtualCouplingConfig, env: &E, p_prev: f64, x: f64, v: f64) -> f64 {
+        let r = |p| reference_residual(c, env, p_prev, x, v, p);
+        let (mut lo, mut hi) = (0.0, x);
+        let (mut f_lo, mut f_hi) = (r(lo), r(hi));
+        if f_lo <= 0.0 {
+            return lo;
+        }
+        if f_hi >= 0.0 {
+            return hi;
+        }
+        let mut side = 0i8;
+        let mut p = hi;
+        for _ in 0..60 {
+            p = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+            if !(p > lo && p < hi) {
+                p = 0.5 * (lo + hi);
+            }
+            let f_p = r(p);
+            if f_p == 0.0 || (hi - lo) <= 1e-15 * (1.0 + x.abs()) {
+                break;
+            }
+            if f_p > 0.0 {
+                lo = p;
+                f_lo = f_p;
+                if side == 1 {
+                    f_hi *= 0.5;
+                }
+                side = 1;
+            } else {
+                hi = p;
+                f_hi = f_p;
+                if side == -1 {
+                    f_lo *= 0.5;
+                }
+                side = -1;
+            }
+        }
+        p
+    }
+
+    /// An environment that gives no partials (the trait's provided method): the solve
+    /// must still find the root, with secant slopes.
+    struct NoPartials<E>(E);
+
+    impl<E: Environment> Environment for NoPartials<E> {
+        fn force_n(&self, penetration_m: f64, velocity_m_per_s: f64) -> f64 {
+            self.0.force_n(penetration_m, velocity_m_per_s)
+        }
+    }
+
+    /// Counts the environment evaluations of the solve.
+    struct Counting<'a, E>(E, &'a core::cell::Cell<u32>);
+
+    impl<E: Environment> Environment for Counting<'_, E> {
+        fn force_n(&self, penetration_m: f64, velocity_m_per_s: f64) -> f64 {
+            self.0.force_n(penetration_m, velocity_m_per_s)
+        }
+        fn force_and_partials(&self, penetration_m: f64, velocity_m_per_s: f64) -> (f64, f64, f64) {
+            self.1.set(self.1.get() + 1);
+            self.0.force_and_partials(penetration_m, velocity_m_per_s)
+        }
+    }
+
+    /// Stats of one comparison sweep: cases, worst errors found.
+    #[derive(Default, Debug)]
+    struct Sweep {
+        cases: u32,
+        at_zero: u32,
+        at_x: u32,
+        /// Largest force error as a fraction of what the check allows.
+        worst_force_budget: f64,
+        /// Largest relative force error where the force is well conditioned (not below
+        /// 1 % of the terms that make it up, `k_vc·x`, `b_vc·|v|`, `b_vc·|ẋ_p|`) …
+        worst_force_relative: f64,
+        /// … and the same for the former Illinois iteration.
+        worst_former_force_relative: f64,
+        worst_proxy_vs_bisection: f64,
+        worst_proxy_vs_former: f64,
+    }
+
+    /// Checks one solve against the bisection root `p_ref`: proxy within the tolerance
+    /// `PROXY_TOLERANCE·x`, force within 1e-12 relative plus a floor (what that
+    /// tolerance allows, and the rounding of the terms that cancel in the force).
+    /// Returns the force error, the floor and the size of those terms.
+    fn check_case(c: &VirtualCouplingConfig, p_prev: f64, x: f64, v: f64, p: f64, p_ref: f64, case: &str) -> [f64; 3] {
+        assert!((0.0..=x).contains(&p), "proxy {p:e} outside [0, x], {case}");
+        // The tolerance, or a couple of the smallest steps between doubles.
+        let tol = PROXY_TOLERANCE * x + 1e-323;
+        let dp = (p - p_ref).abs();
+        assert!(
+            dp <= tol,
+            "proxy {p:e} vs bisection {p_ref:e} ({dp:e} > {tol:e}), {case}"
+        );
+        let (f, f_ref) = (
+            coupling_force(c, p_prev, x, v, p),
+            coupling_force(c, p_prev, x, v, p_ref),
+        );
+        let vp = (p_ref - p_prev) / c.period_s;
+        let terms = c.stiffness_n_per_m * x + c.damping_ns_per_m * (v.abs() + vp.abs());
+        let from_tolerance = (c.stiffness_n_per_m + c.damping_ns_per_m / c.period_s) * PROXY_TOLERANCE * x;
+        let floor = from_tolerance + 4.0 * f64::EPSILON * terms;
+        let df = (f - f_ref).abs();
+        assert!(
+            df <= 1e-12 * f_ref.abs() + floor,
+            "force {f:e} vs bisection {f_ref:e}, {case}"
+        );
+        [df, floor, terms]
+    }
+
+    /// Solves every (x, v, p(n−1), p(n−2)) of the grid with `env` (Newton) and with
+    /// `env` behind [`NoPartials`] (secant), checks both with [`check_case`], and the
+    /// Newton proxy against the former Illinois result to the former tolerance.
+    fn sweep<E: Environment>(c: VirtualCouplingConfig, env: E, xs: &[f64], vs: &[f64], sweep: &mut Sweep) {
+        let reference_env = NoPartials(&env);
+        let mut newton = VirtualCoupling::new(c, &env);
+        let mut secant = VirtualCoupling::new(c, NoPartials(&env));
+        for &x in xs {
+            for &v in vs {
+                for p_prev in [0.0, 1e-9 * x, 0.3 * x, 0.9 * x, x, 3.0 * x, 1e-7, 0.01] {
+                    let p_ref = bisection_root(&c, &reference_env, p_prev, x, v);
+                    let p_old = former_illinois(&c, &reference_env, p_prev, x, v);
+                    for p_before in [p_prev, 0.0, 2.0 * p_prev, 0.5 * p_prev + 1e-6] {
+                        let case = format!("x = {x:e}, v = {v:e}, p(n-1) = {p_prev:e}, p(n-2) = {p_before:e}, {c:?}");
+                        let p_secant = solve_from(&mut secant, p_prev, p_before, x, v);
+                        check_case(&c, p_prev, x, v, p_secant, p_ref, &format!("secant, {case}"));
+                        let p = solve_from(&mut newton, p_prev, p_before, x, v);
+                        let [df, floor, terms] = check_case(&c, p_prev, x, v, p, p_ref, &format!("newton, {case}"));
+                        let tol_old = 1e-15 * (1.0 + x);
+                        let d_old = (p - p_old).abs();
+                        assert!(d_old <= tol_old, "proxy {p:e} vs former {p_old:e}, {case}");
+
+                        let f_ref = coupling_force(&c, p_prev, x, v, p_ref);
+                        sweep.cases += 1;
+                        sweep.at_zero += u32::from(p_ref == 0.0);
+                        sweep.at_x += u32::from(p_ref == x);
+                        sweep.worst_force_budget = sweep.worst_force_budget.max(df / (1e-12 * f_ref.abs() + floor));
+                        if terms <= 100.0 * f_ref.abs() {
+                            let df_old = (coupling_force(&c, p_prev, x, v, p_old) - f_ref).abs();
+                            sweep.worst_force_relative = sweep.worst_force_relative.max(df / f_ref.abs());
+                            sweep.worst_former_force_relative =
+                                sweep.worst_former_force_relative.max(df_old / f_ref.abs());
+                        }
+                        sweep.worst_proxy_vs_bisection = sweep
+                            .worst_proxy_vs_bisection
+                            .max((p - p_ref).abs() / (PROXY_TOLERANCE * x));
+                        sweep.worst_proxy_vs_former = sweep.worst_proxy_vs_former.max(d_old / tol_old);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn proxy_solve_matches_bisection_reference() {
+        let period = SamplingPeriod::PAPER;
+        let configs = [
+            VirtualCouplingConfig::passive_default(DeviceParams::OMEGA7, period, 0.0).unwrap(),
+            VirtualCouplingConfig::passive_default(DeviceParams::OMEGA7, period, 0.3).unwrap(),
+            VirtualCouplingConfig::new(20_000.0, 5.0, SamplingPeriod::new(0.001).unwrap()).unwrap(),
+        ];
+        let xs = [1e-12, 1e-9, 1e-6, 1e-4, 1e-3, 0.004, 0.0159, 0.05, 0.3];
+        let vs = [-50.0, -1.0, -0.05, 0.0, 0.05, 1.0, 50.0];
+        let mut s = Sweep::default();
+        for c in configs {
+            sweep(c, HuntCrossley::PAPER, &xs, &vs, &mut s);
+            sweep(c, HuntCrossley::new(3000.0, 20.0, 1.3).unwrap(), &xs, &vs, &mut s);
+            sweep(c, HuntCrossley::new(2e5, 0.0, 1.3).unwrap(), &xs, &vs, &mut s);
+            sweep(c, LinearWall::new(630.0, 0.0).unwrap(), &xs, &vs, &mut s);
+            sweep(c, LinearWall::new(5000.0, 20.0).unwrap(), &xs, &vs, &mut s);
+        }
+        std::println!("{s:?}");
+        // The grid reaches both ends of [0, x] (root at 0: the damper pulls out; at x:
+        // the environment cannot hold the proxy back).
+        assert!(s.at_zero > 100 && s.at_x > 100, "{s:?}");
+    }
+
+    #[test]
+    fn proxy_solve_survives_hostile_finite_inputs() {
+        let c = VirtualCouplingConfig::passive_default(DeviceParams::OMEGA7, SamplingPeriod::PAPER, 0.3).unwrap();
+        let big = [f64::MIN_POSITIVE, 5e-324, 1e-300, 1e150, 1e300, f64::MAX];
+        let envs = [
+            AnyEnvironment::HuntCrossley(HuntCrossley::PAPER),
+            AnyEnvironment::HuntCrossley(HuntCrossley::new(3000.0, 20.0, 1.3).unwrap()),
+            AnyEnvironment::Linear(LinearWall::new(5000.0, 20.0).unwrap()),
+        ];
+        for env in envs {
+            let mut vc = VirtualCoupling::new(c, env);
+            for &x in &big {
+                for v in [-f64::MAX, -1e300, -1.0, 0.0, 1.0, 1e300, f64::MAX] {
+                    for &p_prev in &[0.0, 5e-324, 1e-300, 0.01, 1e300, f64::MAX] {
+                        let p = solve_from(&mut vc, p_prev, p_prev, x, v);
+                        let case = format!("x = {x:e}, v = {v:e}, p(n-1) = {p_prev:e}, {env:?}");
+                        // Where the balance itself is finite, the bisection root is the answer.
+                        let r = |p| reference_residual(&c, &env, p_prev, x, v, p);
+                        if r(0.0).is_finite() && r(x).is_finite() {
+                            assert!((0.0..=x).contains(&p), "proxy {p:e}, {case}");
+                            let p_ref = bisection_root(&c, &env, p_prev, x, v);
+                            let tol = PROXY_TOLERANCE * x + 1e-323;
+                            assert!((p - p_ref).abs() <= tol, "proxy {p:e} vs bisection {p_ref:e}, {case}");
+                        }
+                        // And the whole step stays panic-free with a finite, held or computed force.
+                        vc.proxy_m = p_prev.min(1e300);
+                        let f = vc.step(&Sample::new(x, 0.0).with_velocity(v));
+                        assert!(f.is_finite(), "force {f:e}, {case}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn press_needs_two_or_three_evaluations_per_contact_step() {
+        // A press like the benches' (raised cosine to 15.9 mm, 8 Hz tremor, release).
+        let calls = core::cell::Cell::new(0u32);
+        let cfg = VirtualCouplingConfig::passive_default(DeviceParams::OMEGA7, SamplingPeriod::PAPER, 0.0).unwrap();
+        let mut vc = VirtualCoupling::new(cfg, Counting(HuntCrossley::PAPER, &calls));
+        let mut reference = VirtualCoupling::new(cfg, HuntCrossley::PAPER);
+        let depth = 0.0159;
+        let (mut x_before, mut contact_steps, mut evaluations, mut worst) = (-0.002f64, 0u32, 0u32, 0u32);
+        for n in 0..800 {
+            let t = n as f64 * 0.002;
+            let x = if t < 0.1 {
+                -0.002 + 0.02 * t
+            } else if t < 0.5 {
+                depth * 0.5 * (1.0 - (core::f64::consts::PI * (t - 0.1) / 0.4).cos())
+            } else if t < 1.1 {
+                depth + 0.0002 * (2.0 * core::f64::consts::PI * 8.0 * (t - 0.5)).sin()
+            } else if t < 1.5 {
+                depth * 0.5 * (1.0 + (core::f64::consts::PI * (t - 1.1) / 0.4).cos()) - 0.002 * (t - 1.1) / 0.4
+            } else {
+                -0.002
+            };
+            let v = (x - x_before) / 0.002;
+            x_before = x;
+            let p_prev = reference.proxy_m();
+            let p_ref = bisection_root(&cfg, &HuntCrossley::PAPER, p_prev, x.max(0.0), v);
+            calls.set(0);
+            let sample = Sample::new(x, 0.0).with_velocity(v);
+            let f = vc.step(&sample);
+            reference.step(&sample);
+            if x > 0.0 {
+                contact_steps += 1;
+                evaluations += calls.get();
+                worst = worst.max(calls.get());
+                let f_ref = coupling_force(&cfg, p_prev, x, v, p_ref).max(0.0);
+                assert!(
+                    (f - f_ref).abs() <= 1e-12 * f_ref + 1e-14 * cfg.stiffness_n_per_m * x,
+                    "step {n}: {f} vs {f_ref}"
+                );
+            }
+        }
+        // One evaluation at p = 0 (cheap: no contact there) and two Newton evaluations.
+        let mean = f64::from(evaluations) / f64::from(contact_steps);
+        std::println!("{contact_steps} contact steps, {mean:.3} evaluations on average, at most {worst}");
+        assert!(contact_steps > 600 && mean <= 3.2 && worst <= 8, "{mean} {worst}");
     }
 
     #[test]
