@@ -595,14 +595,16 @@ mod tests {
     }
 
     #[test]
-    fn press_needs_two_or_three_evaluations_per_contact_step() {
+    fn press_needs_two_or_three_newton_evaluations_per_step() {
         // A press like the benches' (raised cosine to 15.9 mm, 8 Hz tremor, release).
         let calls = core::cell::Cell::new(0u32);
         let cfg = VirtualCouplingConfig::passive_default(DeviceParams::OMEGA7, SamplingPeriod::PAPER, 0.0).unwrap();
         let mut vc = VirtualCoupling::new(cfg, Counting(HuntCrossley::PAPER, &calls));
         let mut reference = VirtualCoupling::new(cfg, HuntCrossley::PAPER);
         let depth = 0.0159;
-        let (mut x_before, mut contact_steps, mut evaluations, mut worst) = (-0.002f64, 0u32, 0u32, 0u32);
+        let (mut x_before, mut contact_steps, mut evaluations, mut worst, mut three) =
+            (-0.002f64, 0u32, 0u32, 0u32, 0u32);
+        let (mut worst_relative, mut worst_former_relative) = (0.0f64, 0.0f64);
         for n in 0..800 {
             let t = n as f64 * 0.002;
             let x = if t < 0.1 {
@@ -628,16 +630,24 @@ mod tests {
                 contact_steps += 1;
                 evaluations += calls.get();
                 worst = worst.max(calls.get());
+                three += u32::from(calls.get() == 3);
                 let f_ref = coupling_force(&cfg, p_prev, x, v, p_ref).max(0.0);
                 assert!(
                     (f - f_ref).abs() <= 1e-12 * f_ref + 1e-14 * cfg.stiffness_n_per_m * x,
                     "step {n}: {f} vs {f_ref}"
                 );
+                let p_old = former_illinois(&cfg, &HuntCrossley::PAPER, p_prev, x, v);
+                let f_old = coupling_force(&cfg, p_prev, x, v, p_old).max(0.0);
+                worst_relative = worst_relative.max((f - f_ref).abs() / f_ref);
+                worst_former_relative = worst_former_relative.max((f_old - f_ref).abs() / f_ref);
             }
         }
         // One evaluation at p = 0 (cheap: no contact there) and two Newton evaluations.
         let mean = f64::from(evaluations) / f64::from(contact_steps);
-        std::println!("{contact_steps} contact steps, {mean:.3} evaluations on average, at most {worst}");
+        std::println!(
+            "{contact_steps} contact steps, {mean:.3} evaluations on average, 3 in {three}, at most {worst}; \
+             force vs bisection: worst relative {worst_relative:.2e} (former Illinois {worst_former_relative:.2e})"
+        );
         assert!(contact_steps > 600 && mean <= 3.2 && worst <= 8, "{mean} {worst}");
     }
 
