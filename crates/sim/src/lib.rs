@@ -21,7 +21,6 @@
 //! assert!(out.metrics.force_rmse_n < 2.0);
 //! ```
 
-pub mod env;
 pub mod metrics;
 pub mod operator;
 pub mod plant;

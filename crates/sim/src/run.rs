@@ -6,12 +6,11 @@
 //! Every fault of issue 8 is a field of [`LoopConfig`]; all randomness comes from
 //! one seeded generator, so a run is deterministic for a given seed.
 
-use crate::env::SimEnvironment;
 use crate::metrics::{Metrics, MetricsAccumulator, VerdictConfig};
 use crate::operator::Operator;
 use crate::plant::{ExactPropagator, Forcing, NonlinearForcing, Plant, Rk4, State};
 use crate::rng::Rng;
-use haptic_iss_core::{Controller, DeviceParams, Sample, SamplingPeriod};
+use haptic_iss_core::{Controller, DeviceParams, Environment, Sample, SamplingPeriod};
 use serde::Serialize;
 
 /// Which propagator advances the plant.
@@ -232,7 +231,7 @@ enum Propagator {
 
 /// Runs the loop with `controller` (reset first). With `record`, every sample is
 /// kept in [`Outcome::trace`].
-pub fn simulate<C: Controller, E: SimEnvironment>(setup: &Setup<E>, controller: &mut C, record: bool) -> Outcome {
+pub fn simulate<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mut C, record: bool) -> Outcome {
     let cfg = &setup.loop_config;
     let t_nom = cfg.period_s;
     let plant = plant_of(setup);
@@ -287,7 +286,7 @@ pub fn simulate<C: Controller, E: SimEnvironment>(setup: &Setup<E>, controller: 
             }
             None => v_raw,
         };
-        let f_e = setup.environment.force_fast_n(x_meas, v_est);
+        let f_e = setup.environment.force_n(x_meas, v_est);
         // Controller (skipped on a missed sample: the device keeps the last force).
         let missed = cfg.missed_sample_probability > 0.0 && rng.uniform() < cfg.missed_sample_probability;
         let new_cmd = if missed {
@@ -337,7 +336,7 @@ pub fn simulate<C: Controller, E: SimEnvironment>(setup: &Setup<E>, controller: 
                 h,
             ),
         };
-        let true_env = setup.environment.force_fast_n(s.position_m, s.velocity_m_per_s);
+        let true_env = setup.environment.force_n(s.position_m, s.velocity_m_per_s);
         let op_force = op.device_force_n;
         acc.push(
             t,
