@@ -45,8 +45,8 @@
 
 use crate::compensator::Compensator;
 use crate::device::{DeviceParams, SamplingPeriod};
-use crate::error::{finite, positive, ParamError};
-use crate::iss::StiffnessInterval;
+use crate::error::{positive, ParamError};
+use crate::iss::{IssModel, StiffnessInterval};
 use crate::math::{quadratic_roots, sqrt};
 
 /// Golden-section iterations of the envelope maximisation: the bracket shrinks by
@@ -131,10 +131,7 @@ fn rates_of_c_prime(hprime_s: f64, lambda_per_s: f64, beta: f64, stiffness_n_per
 /// The weighted certificate for one device, period, `H'(0)` and weight `λ`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WeightedCertificate {
-    mass_kg: f64,
-    damping_ns_per_m: f64,
-    period_s: f64,
-    hprime_s: f64,
+    model: IssModel,
     lambda_per_s: f64,
 }
 
@@ -147,18 +144,20 @@ impl WeightedCertificate {
         hprime_s: f64,
         lambda_per_s: f64,
     ) -> Result<Self, ParamError> {
+        Self::for_model(IssModel::new(device, period, hprime_s)?, lambda_per_s)
+    }
+
+    /// The certificate for a loop model (device, period, `H'(0)`) and weight `λ`.
+    pub fn for_model(model: IssModel, lambda_per_s: f64) -> Result<Self, ParamError> {
         Ok(Self {
-            mass_kg: device.mass_kg(),
-            damping_ns_per_m: device.damping_ns_per_m(),
-            period_s: period.seconds(),
-            hprime_s: finite("hprime_s", hprime_s)?,
+            model,
             lambda_per_s: positive("lambda_per_s", lambda_per_s)?,
         })
     }
 
     /// Without compensator: `H'(0) = −T/2` (eq 4).
     pub fn uncompensated(device: DeviceParams, period: SamplingPeriod, lambda_per_s: f64) -> Result<Self, ParamError> {
-        Self::new(device, period, -0.5 * period.seconds(), lambda_per_s)
+        Self::for_model(IssModel::uncompensated(device, period), lambda_per_s)
     }
 
     /// The weight `λ`, 1/s.
@@ -166,36 +165,9 @@ impl WeightedCertificate {
         self.lambda_per_s
     }
 
-    /// `H'(0)`, s.
-    pub const fn hprime_s(&self) -> f64 {
-        self.hprime_s
-    }
-
-    /// Sampling period, s.
-    pub const fn period_s(&self) -> f64 {
-        self.period_s
-    }
-
-    /// Device mass, kg.
-    pub const fn mass_kg(&self) -> f64 {
-        self.mass_kg
-    }
-
-    /// Device damping, N·s/m.
-    pub const fn damping_ns_per_m(&self) -> f64 {
-        self.damping_ns_per_m
-    }
-
-    /// `b_eff = b_d + H'(0)k` (eqs 6, 35).
-    #[inline]
-    pub fn effective_damping(&self, stiffness_n_per_m: f64) -> f64 {
-        self.damping_ns_per_m + self.hprime_s * stiffness_n_per_m
-    }
-
-    /// `k_eff = k + H'(0)k̇` (eqs 6, 35).
-    #[inline]
-    pub fn effective_stiffness(&self, stiffness_n_per_m: f64, rate_n_per_m_s: f64) -> f64 {
-        stiffness_n_per_m + self.hprime_s * rate_n_per_m_s
+    /// The loop model: device, period and `H'(0)` (with `b_eff`, `k_eff`).
+    pub const fn model(&self) -> &IssModel {
+        &self.model
     }
 
     /// `P = k + λb_eff − m_dλ²`, N/m (module docs): a function of `k` alone, so
@@ -203,15 +175,15 @@ impl WeightedCertificate {
     #[inline]
     pub fn energy_weight(&self, stiffness_n_per_m: f64) -> f64 {
         let l = self.lambda_per_s;
-        stiffness_n_per_m + l * self.effective_damping(stiffness_n_per_m) - self.mass_kg * l * l
+        stiffness_n_per_m + l * self.model.effective_damping(stiffness_n_per_m) - self.model.mass_kg() * l * l
     }
 
     /// The margins (a′), (b), γ and (c′) at `(k, k̇)` (module docs).
     #[inline]
     pub fn conditions(&self, stiffness_n_per_m: f64, rate_n_per_m_s: f64) -> WeightedConditions {
-        let (h, l) = (self.hprime_s, self.lambda_per_s);
+        let (h, l) = (self.model.hprime_s(), self.lambda_per_s);
         let (k, r) = (stiffness_n_per_m, rate_n_per_m_s);
-        let beta = self.effective_damping(k) - self.mass_kg * l;
+        let beta = self.model.effective_damping(k) - self.model.mass_kg() * l;
         let gamma = l * k - 0.5 * (1.0 - l * h) * r;
         WeightedConditions {
             energy_weight_n_per_m: self.energy_weight(k),
@@ -224,7 +196,7 @@ impl WeightedCertificate {
     /// `V = ½m_d(x₂ + λx₁)² + ½P x₁²`, J.
     pub fn lyapunov_j(&self, stiffness_n_per_m: f64, position_m: f64, velocity_m_per_s: f64) -> f64 {
         let s = velocity_m_per_s + self.lambda_per_s * position_m;
-        0.5 * self.mass_kg * s * s + 0.5 * self.energy_weight(stiffness_n_per_m) * position_m * position_m
+        0.5 * self.model.mass_kg() * s * s + 0.5 * self.energy_weight(stiffness_n_per_m) * position_m * position_m
     }
 
     /// The exact `V̇` along the loop, W: `−βx₂² − γx₁² − H'(0)k̇·x₁x₂ + F(x₂ + λx₁)`
@@ -241,7 +213,7 @@ impl WeightedCertificate {
         let (x1, x2) = (position_m, velocity_m_per_s);
         -c.velocity_margin_ns_per_m * x2 * x2
             - c.position_margin_n_per_m_s * x1 * x1
-            - self.hprime_s * rate_n_per_m_s * x1 * x2
+            - self.model.hprime_s() * rate_n_per_m_s * x1 * x2
             + force_n * (x2 + self.lambda_per_s * x1)
     }
 
@@ -249,8 +221,8 @@ impl WeightedCertificate {
     /// (a′) `(1 + λH'(0))k + λ(b_d − m_dλ) > 0`, (b) `H'(0)k + b_d − m_dλ > 0`,
     /// (c′) `4βλk > 0`, i.e. `k > 0`.
     pub fn static_interval(&self) -> StiffnessInterval {
-        let (h, l) = (self.hprime_s, self.lambda_per_s);
-        let slack = self.damping_ns_per_m - self.mass_kg * l;
+        let (h, l) = (self.model.hprime_s(), self.lambda_per_s);
+        let slack = self.model.damping_ns_per_m() - self.model.mass_kg() * l;
         let c = StiffnessInterval::ALL;
         let b = linear_in_stiffness(h, slack, c);
         linear_in_stiffness(1.0 + l * h, l * slack, b)
@@ -266,8 +238,8 @@ impl WeightedCertificate {
     /// Condition (b) alone as a stiffness limit, N/m (`None` when unbounded or empty).
     pub fn velocity_margin_limit(&self) -> Option<f64> {
         linear_in_stiffness(
-            self.hprime_s,
-            self.damping_ns_per_m - self.mass_kg * self.lambda_per_s,
+            self.model.hprime_s(),
+            self.model.damping_ns_per_m() - self.model.mass_kg() * self.lambda_per_s,
             StiffnessInterval::ALL,
         )
         .finite_upper()
@@ -282,11 +254,11 @@ impl WeightedCertificate {
             return None;
         }
         let k = stiffness_n_per_m;
-        let beta = self.effective_damping(k) - self.mass_kg * self.lambda_per_s;
+        let beta = self.model.effective_damping(k) - self.model.mass_kg() * self.lambda_per_s;
         if !(beta > 0.0 && self.energy_weight(k) > 0.0) {
             return None;
         }
-        rates_of_c_prime(self.hprime_s, self.lambda_per_s, beta, k)
+        rates_of_c_prime(self.model.hprime_s(), self.lambda_per_s, beta, k)
     }
 
     /// Rate boundary at stiffness `k`, N/(m·s): the upper root of (c′) (see
@@ -313,58 +285,39 @@ pub struct EnvelopePoint {
 /// analysis bound, and C3 uses one λ ((`c3_lambda_per_s` in `controllers`)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WeightedEnvelope {
-    mass_kg: f64,
-    damping_ns_per_m: f64,
-    period_s: f64,
-    hprime_s: f64,
+    model: IssModel,
 }
 
 impl WeightedEnvelope {
     /// The envelope for a device, period and `H'(0)` (s).
     pub fn new(device: DeviceParams, period: SamplingPeriod, hprime_s: f64) -> Result<Self, ParamError> {
-        Ok(Self {
-            mass_kg: device.mass_kg(),
-            damping_ns_per_m: device.damping_ns_per_m(),
-            period_s: period.seconds(),
-            hprime_s: finite("hprime_s", hprime_s)?,
-        })
+        Ok(Self::for_model(IssModel::new(device, period, hprime_s)?))
     }
 
     /// Without compensator (`H'(0) = −T/2`).
     pub fn uncompensated(device: DeviceParams, period: SamplingPeriod) -> Self {
-        Self {
-            mass_kg: device.mass_kg(),
-            damping_ns_per_m: device.damping_ns_per_m(),
-            period_s: period.seconds(),
-            hprime_s: -0.5 * period.seconds(),
-        }
+        Self::for_model(IssModel::uncompensated(device, period))
     }
 
-    /// `H'(0)`, s.
-    pub const fn hprime_s(&self) -> f64 {
-        self.hprime_s
+    /// The envelope for a loop model (device, period, `H'(0)`).
+    pub const fn for_model(model: IssModel) -> Self {
+        Self { model }
     }
 
-    /// Sampling period, s.
-    pub const fn period_s(&self) -> f64 {
-        self.period_s
+    /// The loop model: device, period and `H'(0)`.
+    pub const fn model(&self) -> &IssModel {
+        &self.model
     }
 
     /// The certificate at one λ.
     pub fn at(&self, lambda_per_s: f64) -> Result<WeightedCertificate, ParamError> {
-        Ok(WeightedCertificate {
-            mass_kg: self.mass_kg,
-            damping_ns_per_m: self.damping_ns_per_m,
-            period_s: self.period_s,
-            hprime_s: self.hprime_s,
-            lambda_per_s: positive("lambda_per_s", lambda_per_s)?,
-        })
+        WeightedCertificate::for_model(self.model, lambda_per_s)
     }
 
     /// Supremum of admissible weights at stiffness `k`: condition (b) needs
     /// `λ < b_eff/m_d = (b_d + H'(0)k)/m_d`. `None` when `b_eff ≤ 0`.
     pub fn lambda_sup(&self, stiffness_n_per_m: f64) -> Option<f64> {
-        let l = (self.damping_ns_per_m + self.hprime_s * stiffness_n_per_m) / self.mass_kg;
+        let l = (self.model.damping_ns_per_m() + self.model.hprime_s() * stiffness_n_per_m) / self.model.mass_kg();
         (l > 0.0).then_some(l)
     }
 
@@ -372,7 +325,7 @@ impl WeightedEnvelope {
     /// (`2b_d/T` without compensator, the passivity bound of eq 43), approached as
     /// λ → 0 but not reached (at λ = 0 the rate boundary vanishes). `None` when unbounded.
     pub fn static_limit_sup(&self) -> Option<f64> {
-        (self.hprime_s < 0.0).then(|| self.damping_ns_per_m / -self.hprime_s)
+        (self.model.hprime_s() < 0.0).then(|| self.model.damping_ns_per_m() / -self.model.hprime_s())
     }
 
     /// The weights `λ` that certify the point `(k, k̇)`, as an open interval
@@ -382,11 +335,16 @@ impl WeightedEnvelope {
     /// `4(b_eff − m_dλ)(λ(k + ½H'(0)k̇) − ½k̇) − H'(0)²k̇² > 0`. On the set where `β, γ > 0`
     /// the solution is one interval except possibly for `k ≤ 0` (then the lower one).
     pub fn certifying_lambdas(&self, stiffness_n_per_m: f64, rate_n_per_m_s: f64) -> Option<(f64, f64)> {
-        let (k, r, m, h) = (stiffness_n_per_m, rate_n_per_m_s, self.mass_kg, self.hprime_s);
+        let (k, r, m, h) = (
+            stiffness_n_per_m,
+            rate_n_per_m_s,
+            self.model.mass_kg(),
+            self.model.hprime_s(),
+        );
         if !(k.is_finite() && r.is_finite()) {
             return None;
         }
-        let b_eff = self.damping_ns_per_m + h * k;
+        let b_eff = self.model.damping_ns_per_m() + h * k;
         // (a′): m_dλ² − b_effλ − k < 0 and λ > 0.
         let interval = quadratic_positive(-m, b_eff, k, (0.0, f64::INFINITY))?;
         // (b).
@@ -411,12 +369,12 @@ impl WeightedEnvelope {
     /// Upper rate bound of (c′) at `(k, λ)` with (a′) required and (b) closed (`β ≥ 0`,
     /// so that for `H'(0) = 0` the supremum at `λ → b_eff/m_d` is reached); `−∞` when empty.
     fn closure_rate(&self, k: f64, l: f64) -> f64 {
-        let beta = self.damping_ns_per_m + self.hprime_s * k - self.mass_kg * l;
-        let p = k + l * (self.damping_ns_per_m + self.hprime_s * k) - self.mass_kg * l * l;
+        let beta = self.model.damping_ns_per_m() + self.model.hprime_s() * k - self.model.mass_kg() * l;
+        let p = k + l * (self.model.damping_ns_per_m() + self.model.hprime_s() * k) - self.model.mass_kg() * l * l;
         if !(beta >= 0.0 && p > 0.0) {
             return f64::NEG_INFINITY;
         }
-        let h = self.hprime_s;
+        let h = self.model.hprime_s();
         if h == 0.0 {
             // (c′) is β·(λk − ½k̇) > 0: k̇ < 2λk for every β > 0.
             return 2.0 * l * k;

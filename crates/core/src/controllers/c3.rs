@@ -77,7 +77,12 @@ impl IssControllerConfig {
             cap
         };
         let name = if compensator.is_some() { "c3-foh" } else { "c3" };
-        IssControllerConfig::custom_weighted(name, certificate, cap, compensator)
+        Ok(IssControllerConfig::custom_weighted(
+            name,
+            certificate,
+            cap,
+            compensator,
+        ))
     }
 }
 

@@ -114,15 +114,10 @@ impl IssControllerConfig {
         certificate: WeightedCertificate,
         static_cap_n_per_m: Option<f64>,
         compensator: Option<Compensator>,
-    ) -> Result<Self, ParamError> {
-        let model = IssModel::new(
-            DeviceParams::new(certificate.mass_kg(), certificate.damping_ns_per_m(), 0.0)?,
-            SamplingPeriod::new(certificate.period_s())?,
-            certificate.hprime_s(),
-        )?;
-        let mut config = Self::custom(name, model, static_cap_n_per_m, compensator);
+    ) -> Self {
+        let mut config = Self::custom(name, *certificate.model(), static_cap_n_per_m, compensator);
         config.weighted = Some(certificate);
-        Ok(config)
+        config
     }
 
     /// The weighted certificate behind the rate boundary, if any (C3).
