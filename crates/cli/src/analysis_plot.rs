@@ -167,14 +167,7 @@ fn save<F: Figure>(path: &Path, size: (u32, u32), figure: &F) -> Result<()> {
                 figure.draw_on(&root)?;
                 root.present().map_err(|e| anyhow!("{e}"))?;
             }
-            let mut png = Vec::new();
-            {
-                use image::ImageEncoder;
-                image::codecs::png::PngEncoder::new(&mut png)
-                    .write_image(&buf, size.0, size.1, image::ColorType::Rgb8)
-                    .context("cannot encode PNG")?;
-            }
-            png
+            crate::plot::encode_png(&buf, size)?
         }
         other => {
             return Err(anyhow!(

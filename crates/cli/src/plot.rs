@@ -104,12 +104,7 @@ fn render(
                 root.present()
                     .map_err(|e| anyhow!("cannot draw {}: {e}", path.display()))?;
             }
-            let mut png = Vec::new();
-            {
-                let encoder = image_png_encoder(&mut png);
-                encoder(&buf, SIZE)?;
-            }
-            crate::io::write_atomic(path, &png)
+            crate::io::write_atomic(path, &encode_png(&buf, SIZE)?)
         }
         other => Err(anyhow!(
             "cannot plot to {}: unknown extension '{other}', expected .png or .svg",
@@ -118,14 +113,17 @@ fn render(
     }
 }
 
-/// PNG encoding of an RGB buffer (through the `image` crate plotters already depends on).
-fn image_png_encoder(out: &mut Vec<u8>) -> impl FnOnce(&[u8], (u32, u32)) -> Result<()> + '_ {
-    move |buf, (w, h)| {
-        use image::ImageEncoder;
-        image::codecs::png::PngEncoder::new(out)
-            .write_image(buf, w, h, image::ColorType::Rgb8)
-            .context("cannot encode PNG")
-    }
+/// An 8-bit RGB buffer (as plotters' `BitMapBackend::with_buffer` draws it) encoded
+/// as PNG in memory, so that the file can be written whole or not at all.
+pub(crate) fn encode_png(rgb: &[u8], (width, height): (u32, u32)) -> Result<Vec<u8>> {
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().context("cannot encode PNG")?;
+    writer.write_image_data(rgb).context("cannot encode PNG")?;
+    writer.finish().context("cannot encode PNG")?;
+    Ok(out)
 }
 
 fn ranges(series: &[Series]) -> ((f64, f64), (f64, f64)) {
