@@ -52,20 +52,25 @@ impl Profile {
         if t_s <= first.0 {
             return first.1;
         }
-        if t_s >= last.0 {
+        // At or past the end, and NaN (which no segment holds): the last value.
+        if t_s >= last.0 || t_s.is_nan() {
             return last.1;
         }
-        // The segment `at` uses is the first `i` with `t_s <= t[i+1]`; a hint past it
-        // (time went back) restarts the search.
+        // Here t[0] < t_s < t[last], so there are two points or more. The segment `at`
+        // uses is the first `i` with `t_s <= t[i+1]`; a hint past it (time went back) or
+        // out of range restarts the search.
+        let n = pts.len();
         let mut i = *segment;
-        if i + 1 >= pts.len() || (i > 0 && t_s <= pts[i].0) {
+        if i >= n - 1 || (i > 0 && t_s <= pts[i].0) {
             i = 0;
         }
-        while i + 2 < pts.len() && t_s > pts[i + 1].0 {
+        while i + 2 < n && t_s > pts[i + 1].0 {
             i += 1;
         }
         *segment = i;
-        let (a, b) = (pts[i], pts[i + 1]);
+        let (Some(&a), Some(&b)) = (pts.get(i), pts.get(i + 1)) else {
+            return last.1;
+        };
         let span = b.0 - a.0;
         if span > 0.0 {
             a.1 + (b.1 - a.1) * (t_s - a.0) / span
@@ -304,12 +309,13 @@ mod tests {
             let times: Vec<f64> = (0..2500)
                 .map(|i| -0.5 + 0.002 * i as f64)
                 .chain([3.0, 0.7, 1.0, 2.0, 16.9, 0.0, 1.0, -1.0, 17.0, 1.0000001, 0.9999999])
+                .chain([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 2.5])
                 .collect();
             for &t in &times {
                 let want = at_by_scan(&pts, t);
                 assert_eq!(p.at_from(t, &mut hint).to_bits(), want.to_bits(), "t = {t}, {pts:?}");
                 assert_eq!(p.at(t).to_bits(), want.to_bits());
-                for start in 0..pts.len() + 2 {
+                for start in (0..pts.len() + 2).chain([usize::MAX - 1, usize::MAX]) {
                     let mut h = start;
                     assert_eq!(p.at_from(t, &mut h).to_bits(), want.to_bits(), "t = {t}, hint {start}");
                 }
