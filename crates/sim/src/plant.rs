@@ -265,6 +265,12 @@ impl ExactPropagator {
     #[inline]
     pub fn step(&mut self, s0: State, forcing: Forcing, h: f64) -> State {
         let v0 = s0.velocity_m_per_s;
+        // A non-finite slope or a non-positive interval is left to the general path,
+        // which the fast paths equal only where `f₁·τ` and the interval are ordinary.
+        let ordinary = forcing.f1_n_per_s.is_finite() && h > 0.0;
+        if !ordinary {
+            return self.step_general(s0, forcing, h);
+        }
         if v0 != 0.0 && h == self.nominal.h {
             let p = &self.plant;
             let sign = if v0 > 0.0 { 1.0 } else { -1.0 };
@@ -647,6 +653,44 @@ mod tests {
             }
             if v == 0.0 && a.velocity_m_per_s == 0.0 {
                 stuck += 1;
+            }
+        }
+        // Special values: every combination of NaN, ±∞, ±0 and ordinary numbers.
+        let special = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.0,
+            -0.0,
+            1e-300,
+            0.1,
+            -0.2,
+            3.0,
+        ];
+        for &x in &special {
+            for &v in &special {
+                for &f0 in &special {
+                    for &f1 in &special {
+                        for &hi in &[h, 0.0, -h, f64::NAN, 0.5 * h] {
+                            let s = State {
+                                position_m: x,
+                                velocity_m_per_s: v,
+                            };
+                            let f = Forcing {
+                                f0_n: f0,
+                                f1_n_per_s: f1,
+                            };
+                            let a = fast.step(s, f, hi);
+                            let b = general.step_general(s, f, hi);
+                            assert_eq!(
+                                (a.position_m.to_bits(), a.velocity_m_per_s.to_bits()),
+                                (b.position_m.to_bits(), b.velocity_m_per_s.to_bits()),
+                                "state {s:?}, forcing {f:?}, h = {hi}"
+                            );
+                            assert_eq!(fast.events, general.events, "state {s:?}, forcing {f:?}, h = {hi}");
+                        }
+                    }
+                }
             }
         }
         // Both fast paths and the general one were exercised.
