@@ -120,6 +120,9 @@ pub(crate) fn encode_png(rgb: &[u8], (width, height): (u32, u32)) -> Result<Vec<
     let mut encoder = png::Encoder::new(&mut out, width, height);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
+    // Adaptive per-row filtering, as the image crate used: the default single Sub
+    // filter makes these flat-coloured charts 2–4× larger.
+    encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
     let mut writer = encoder.write_header().context("cannot encode PNG")?;
     writer.write_image_data(rgb).context("cannot encode PNG")?;
     writer.finish().context("cannot encode PNG")?;
@@ -423,4 +426,23 @@ macro_rules! draw_heat {
 pub fn heat_map(path: &Path, map: &HeatMap) -> Result<()> {
     render(path, |root| draw_heat!(root, map), |root| draw_heat!(root, map))
         .with_context(|| format!("cannot write plot {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The encoded PNG decodes to the same RGB pixels, at the same size.
+    #[test]
+    fn png_round_trip_keeps_every_pixel() {
+        let (w, h) = (97u32, 31u32);
+        let rgb: Vec<u8> = (0..w * h * 3).map(|i| (i * 37 % 251) as u8).collect();
+        let bytes = encode_png(&rgb, (w, h)).unwrap();
+        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes)).read_info().unwrap();
+        let mut out = vec![0u8; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut out).unwrap();
+        assert_eq!((info.width, info.height), (w, h));
+        assert_eq!(info.color_type, png::ColorType::Rgb);
+        assert_eq!(&out[..info.buffer_size()], &rgb[..]);
+    }
 }
