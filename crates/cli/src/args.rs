@@ -151,12 +151,11 @@ pub fn load_device_file(path: &Path) -> Result<DeviceParams> {
         .with_context(|| format!("--device-file: cannot read {}", path.display()))
         .map_err(|e| InputError::new(format!("{e:#}")))?;
     let file: DeviceFile = toml::from_str(&text).map_err(|e| {
-        // Name the line: `message()` alone does not say which field has the wrong type.
-        let at = e
-            .span()
-            .map(|s| text.get(..s.start).unwrap_or("").matches('\n').count() + 1);
-        let at = at.map(|l| format!(" line {l}:")).unwrap_or_default();
-        InputError::new(format!("--device-file {}:{at} {}", path.display(), e.message()))
+        InputError::new(format!(
+            "--device-file {}:{}",
+            path.display(),
+            haptic_iss_sim::scenario::toml_error_message(&text, &e)
+        ))
     })?;
     DeviceParams::new(file.device.mass_kg, file.device.damping_ns_per_m, file.device.coulomb_n)
         .map_err(|e| InputError::new(format!("--device-file {}: [device] {}", path.display(), flag_error(e))).into())

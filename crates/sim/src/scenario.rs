@@ -362,17 +362,25 @@ fn profile(field: &str, pts: &[[f64; 2]]) -> Result<Profile, ScenarioError> {
     Ok(Profile::new(out))
 }
 
+/// A TOML parse error as `" line N (`the line`): message"`: `message()` alone does not
+/// say which field has the wrong type, and some messages ("duplicate key") name no key.
+pub fn toml_error_message(text: &str, error: &toml::de::Error) -> String {
+    let Some(span) = error.span() else {
+        return format!(" {}", error.message());
+    };
+    let before = text.get(..span.start).unwrap_or("");
+    let line_no = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let line = text.get(line_start..).unwrap_or("").lines().next().unwrap_or("").trim();
+    let shown: String = line.chars().take(60).collect();
+    let ellipsis = if line.chars().count() > 60 { "…" } else { "" };
+    format!(" line {line_no} (`{shown}{ellipsis}`): {}", error.message())
+}
+
 impl Scenario {
     /// Parses a TOML text (`origin` names the file in messages).
     pub fn parse(text: &str, origin: &str) -> Result<Self, ScenarioError> {
-        toml::from_str(text).map_err(|e| {
-            // Name the line: `message()` alone does not say which field has the wrong type.
-            let at = e
-                .span()
-                .map(|s| text.get(..s.start).unwrap_or("").matches('\n').count() + 1);
-            let at = at.map(|l| format!(" line {l}:")).unwrap_or_default();
-            ScenarioError(format!("{origin}:{at} {}", e.message()))
-        })
+        toml::from_str(text).map_err(|e| ScenarioError(format!("{origin}:{}", toml_error_message(text, &e))))
     }
 
     /// Validates every field.

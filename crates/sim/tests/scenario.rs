@@ -41,6 +41,24 @@ fn bad_fields_are_named() {
     assert!(ValidScenario::builtin("nope").unwrap_err().0.contains("paper"));
 }
 
+/// TOML syntax and type errors name the line and show it (some parser messages, such
+/// as "duplicate key", name no key).
+#[test]
+fn toml_errors_show_the_line() {
+    let e = err(&PAPER_TOML.replace("seed = 1", "seed = 1\nseed = 2"));
+    assert!(
+        e.starts_with("test.toml: line ") && e.contains("(`seed = 2`)") && e.contains("duplicate"),
+        "{e}"
+    );
+    let e = err(&PAPER_TOML.replace("duration_s = 19.0", "duration_s = \"long\""));
+    assert!(e.contains("(`duration_s = \"long\"`)") && e.contains("f64"), "{e}");
+    let long = format!("description = \"{}", "x".repeat(100));
+    let e = err(&PAPER_TOML
+        .replace("description = \"", &long)
+        .replace("retract\"", "retract"));
+    assert!(e.contains("…`)"), "a long line is cut: {e}");
+}
+
 #[test]
 fn runs_are_deterministic_for_a_seed_and_faults_change_them() {
     let faulty = PAPER_TOML.replace(
