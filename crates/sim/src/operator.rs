@@ -153,7 +153,8 @@ pub struct OperatorInput {
     /// Intent rate, m/s.
     pub intent_rate_m_per_s: f64,
     /// Force of the operator on the device at the interval start, N (positive into the
-    /// wall): [`Operator::force_on_device`] at the state given to [`Operator::input`].
+    /// wall): the force source's value, or [`Hand::force`] at the state given to
+    /// [`Operator::input`].
     pub device_force_n: f64,
 }
 
@@ -241,14 +242,6 @@ impl Operator {
                     device_force_n: hand.force(x0, rate, x_m, v_m_per_s),
                 }
             }
-        }
-    }
-
-    /// Force the operator applies to the device at a state (N, positive into the wall).
-    pub fn force_on_device(&self, t_s: f64, state: &OperatorState, x_m: f64, v_m_per_s: f64) -> f64 {
-        match self {
-            Operator::Force(p) => p.at(t_s),
-            Operator::Hand(h) => h.force(state.intent_m, state.intent_rate_m_per_s, x_m, v_m_per_s),
         }
     }
 }
