@@ -71,7 +71,6 @@ fn panel<DB: DrawingBackend>(
         .draw()
         .map_err(|e| anyhow!("{e}"))?;
     for l in lines {
-        let style = ShapeStyle::from(&l.color).stroke_width(l.width);
         let pts: Vec<(f64, f64)> = l
             .bode
             .frequency_hz
@@ -81,28 +80,48 @@ fn panel<DB: DrawingBackend>(
             .filter(|(_, y)| y.is_finite())
             .map(|(x, y)| (x, y.max(y0)))
             .collect();
-        let anno = if l.dashed {
-            chart
-                .draw_series(DashedLineSeries::new(pts, 10, 6, style))
-                .map_err(|e| anyhow!("{e}"))?
-        } else {
-            chart
-                .draw_series(LineSeries::new(pts, style))
-                .map_err(|e| anyhow!("{e}"))?
-        };
-        let (color, width) = (l.color, l.width);
-        anno.label(l.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(width)));
+        draw_line(&mut chart, pts, &l.label, l.color, l.width, l.dashed)?;
     }
+    draw_legend(&mut chart, SeriesLabelPosition::LowerLeft)
+}
+
+/// One line, solid or dashed, with its legend entry (Bode and x–y figures).
+fn draw_line<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    pts: Vec<(f64, f64)>,
+    label: &str,
+    color: RGBColor,
+    width: u32,
+    dashed: bool,
+) -> Result<()> {
+    let style = ShapeStyle::from(&color).stroke_width(width);
+    let anno = if dashed {
+        chart
+            .draw_series(DashedLineSeries::new(pts, 10, 6, style))
+            .map_err(|e| anyhow!("{e}"))?
+    } else {
+        chart
+            .draw_series(LineSeries::new(pts, style))
+            .map_err(|e| anyhow!("{e}"))?
+    };
+    anno.label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(width)));
+    Ok(())
+}
+
+/// The legend box of [`draw_line`]'s entries.
+fn draw_legend<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    position: SeriesLabelPosition,
+) -> Result<()> {
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
         .label_font(("sans-serif", 15))
-        .position(SeriesLabelPosition::LowerLeft)
+        .position(position)
         .draw()
-        .map_err(|e| anyhow!("{e}"))?;
-    Ok(())
+        .map_err(|e| anyhow!("{e}"))
 }
 
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, lines: &[BodeLine]) -> Result<()> {
@@ -250,33 +269,13 @@ impl Figure for XyFigure<'_> {
             .draw()
             .map_err(|e| anyhow!("{e}"))?;
         for l in self.lines {
-            let style = ShapeStyle::from(&l.color).stroke_width(l.width);
             let pts = self.kept(l);
             if pts.is_empty() {
                 continue;
             }
-            let anno = if l.dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(pts, 10, 6, style))
-                    .map_err(|e| anyhow!("{e}"))?
-            } else {
-                chart
-                    .draw_series(LineSeries::new(pts, style))
-                    .map_err(|e| anyhow!("{e}"))?
-            };
-            let (color, width) = (l.color, l.width);
-            anno.label(l.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(width)));
+            draw_line(&mut chart, pts, &l.label, l.color, l.width, l.dashed)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 15))
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()
-            .map_err(|e| anyhow!("{e}"))?;
-        Ok(())
+        draw_legend(&mut chart, SeriesLabelPosition::LowerRight)
     }
 }
 
