@@ -118,6 +118,13 @@ pub struct CompensatorState {
     prev_output: f64,
 }
 
+impl CompensatorState {
+    /// `(x(n−1), y(n−1))`.
+    pub const fn values(&self) -> (f64, f64) {
+        (self.prev_input, self.prev_output)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -29,7 +29,7 @@ pub mod multi_dof;
 pub mod weighted;
 
 pub use compensator::Compensator;
-pub use controller::{ActiveLimit, Controller, Diagnostics, Sample};
+pub use controller::{ActiveLimit, Controller, Diagnostics, Sample, StateBits};
 pub use device::{DeviceParams, SamplingPeriod};
 pub use environment::{AnyEnvironment, Environment, HuntCrossley, LinearWall};
 pub use error::ParamError;

@@ -296,6 +296,14 @@ impl<E: Environment> Controller for VirtualCoupling<E> {
     fn name(&self) -> &'static str {
         "vc"
     }
+
+    fn state_bits(&self) -> Option<crate::controller::StateBits> {
+        crate::controller::StateBits::new()
+            .float(self.proxy_m)
+            .float(self.proxy_before_m)
+            .diagnostics(&self.diag)
+            .finish()
+    }
 }
 
 #[cfg(test)]
