@@ -24,10 +24,11 @@
 pub mod metrics;
 pub mod operator;
 pub mod plant;
+mod repeat;
 pub mod rng;
 pub mod run;
 pub mod scenario;
 
 pub use metrics::{Metrics, Verdict};
-pub use run::{simulate, LoopConfig, Outcome, Setup, TraceRow};
+pub use run::{simulate, simulate_stepping_every_sample, LoopConfig, Outcome, Setup, TraceRow};
 pub use scenario::{Scenario, ScenarioError, ValidScenario};

@@ -79,10 +79,56 @@ impl Profile {
         }
     }
 
+    /// [`Profile::at`] through a cursor: inside the segment of the last call this is the
+    /// interpolation alone (three comparisons guard it), otherwise [`Profile::at_from`]
+    /// finds the segment and the cursor keeps it. The same value as `at` for any times.
+    #[inline]
+    pub fn at_cursor(&self, t_s: f64, cursor: &mut ProfileCursor) -> f64 {
+        if let Some(c) = &cursor.segment {
+            // Inside (t_lo, t_hi] and before the last point, `at` takes this segment
+            // (every earlier one ends at or before t_lo < t) and its span is > 0.
+            if c.t_lo_s < t_s && t_s <= c.t_hi_s && t_s < c.t_end_s {
+                return c.v_lo + c.dv * (t_s - c.t_lo_s) / c.span_s;
+            }
+        }
+        let v = self.at_from(t_s, &mut cursor.hint);
+        let i = cursor.hint;
+        cursor.segment = match (self.points.get(i), self.points.get(i + 1), self.points.last()) {
+            (Some(&a), Some(&b), Some(&end)) if a.0 < t_s && t_s <= b.0 && t_s < end.0 => Some(Segment {
+                t_lo_s: a.0,
+                t_hi_s: b.0,
+                t_end_s: end.0,
+                v_lo: a.1,
+                dv: b.1 - a.1,
+                span_s: b.0 - a.0,
+            }),
+            _ => None,
+        };
+        v
+    }
+
     /// Largest value.
     pub fn max_value(&self) -> f64 {
         self.points.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max)
     }
+}
+
+/// The segment a [`ProfileCursor`] holds, with the numbers of its interpolation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Segment {
+    t_lo_s: f64,
+    t_hi_s: f64,
+    t_end_s: f64,
+    v_lo: f64,
+    dv: f64,
+    span_s: f64,
+}
+
+/// Where [`Profile::at_cursor`] looked last (a hint only: any cursor gives the same values).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ProfileCursor {
+    hint: usize,
+    segment: Option<Segment>,
 }
 
 /// How the hand's intent position moves.
@@ -139,8 +185,8 @@ pub struct OperatorState {
     pub intent_m: f64,
     /// Intent rate over the current interval, m/s.
     pub intent_rate_m_per_s: f64,
-    /// Segment of the profile (force or target) found at the last sample: a hint only.
-    pub segment: usize,
+    /// Where the profile (force or target) was read at the last sample: a hint only.
+    pub cursor: ProfileCursor,
 }
 
 /// What the operator does over one interval.
@@ -177,7 +223,7 @@ impl Operator {
                     Intent::ForceRegulation { start_m, .. } => *start_m,
                 },
                 intent_rate_m_per_s: 0.0,
-                segment: 0,
+                cursor: ProfileCursor::default(),
             },
         }
     }
@@ -196,8 +242,8 @@ impl Operator {
     ) -> OperatorInput {
         match self {
             Operator::Force(p) => {
-                let f0 = p.at_from(t0_s, &mut state.segment);
-                let f1 = p.at_from(t0_s + h_s, &mut state.segment);
+                let f0 = p.at_cursor(t0_s, &mut state.cursor);
+                let f1 = p.at_cursor(t0_s + h_s, &mut state.cursor);
                 OperatorInput {
                     forcing: Forcing {
                         f0_n: f0,
@@ -211,7 +257,7 @@ impl Operator {
             Operator::Hand(hand) => {
                 let x0 = state.intent_m;
                 let rate = match &hand.intent {
-                    Intent::Trajectory(p) => (p.at_from(t0_s + h_s, &mut state.segment) - x0) / h_s,
+                    Intent::Trajectory(p) => (p.at_cursor(t0_s + h_s, &mut state.cursor) - x0) / h_s,
                     Intent::ForceRegulation {
                         target_n,
                         gain_m_per_ns,
@@ -224,7 +270,7 @@ impl Operator {
                             let d = retract_to_m - x0;
                             (d / h_s).clamp(-max_speed_m_per_s, *max_speed_m_per_s)
                         } else {
-                            gain_m_per_ns * (target_n.at_from(t0_s, &mut state.segment) - indicator_n)
+                            gain_m_per_ns * (target_n.at_cursor(t0_s, &mut state.cursor) - indicator_n)
                         };
                         v.clamp(-max_speed_m_per_s, *max_speed_m_per_s)
                     }
@@ -304,9 +350,15 @@ mod tests {
                 .chain([3.0, 0.7, 1.0, 2.0, 16.9, 0.0, 1.0, -1.0, 17.0, 1.0000001, 0.9999999])
                 .chain([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 2.5])
                 .collect();
+            let mut cursor = ProfileCursor::default();
             for &t in &times {
                 let want = at_by_scan(&pts, t);
                 assert_eq!(p.at_from(t, &mut hint).to_bits(), want.to_bits(), "t = {t}, {pts:?}");
+                assert_eq!(
+                    p.at_cursor(t, &mut cursor).to_bits(),
+                    want.to_bits(),
+                    "cursor, t = {t}, {pts:?}"
+                );
                 assert_eq!(p.at(t).to_bits(), want.to_bits());
                 for start in (0..pts.len() + 2).chain([usize::MAX - 1, usize::MAX]) {
                     let mut h = start;

@@ -9,6 +9,7 @@
 use crate::metrics::{Metrics, MetricsAccumulator, VerdictConfig};
 use crate::operator::Operator;
 use crate::plant::{ExactPropagator, Forcing, NonlinearForcing, Plant, Rk4, State};
+use crate::repeat::Repeats;
 use crate::rng::Rng;
 use haptic_iss_core::{Controller, DeviceParams, Environment, Sample, SamplingPeriod};
 use serde::Serialize;
@@ -224,6 +225,29 @@ pub(crate) fn round_half_away(y: f64) -> f64 {
     }
 }
 
+/// The last value of a pure function of two floats, reused when both arguments repeat
+/// to the bit: while friction holds the device still (most samples of a contact), the
+/// encoder and the environment see the same numbers sample after sample.
+#[derive(Debug, Clone, Copy)]
+struct Memo2 {
+    args: Option<(u64, u64)>,
+    value: f64,
+}
+
+impl Memo2 {
+    const EMPTY: Self = Self { args: None, value: 0.0 };
+
+    #[inline]
+    fn get(&mut self, a: f64, b: f64, f: impl FnOnce(f64, f64) -> f64) -> f64 {
+        let key = (a.to_bits(), b.to_bits());
+        if self.args != Some(key) {
+            self.value = f(a, b);
+            self.args = Some(key);
+        }
+        self.value
+    }
+}
+
 enum Propagator {
     Exact(ExactPropagator),
     Rk4(Rk4),
@@ -231,7 +255,25 @@ enum Propagator {
 
 /// Runs the loop with `controller` (reset first). With `record`, every sample is
 /// kept in [`Outcome::trace`].
+///
+/// Controller steps that would only repeat themselves, while friction holds the device
+/// still, are skipped (`crate::repeat`); the outcome, and the controller's state at the
+/// end, are the same to the bit as [`simulate_stepping_every_sample`]'s.
 pub fn simulate<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mut C, record: bool) -> Outcome {
+    run(setup, controller, record, true)
+}
+
+/// [`simulate`] with the controller stepped on every sample (the reference the skipping
+/// is tested against, and the bench's measure of what the skipping saves).
+pub fn simulate_stepping_every_sample<C: Controller, E: Environment>(
+    setup: &Setup<E>,
+    controller: &mut C,
+    record: bool,
+) -> Outcome {
+    run(setup, controller, record, false)
+}
+
+fn run<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mut C, record: bool, skip: bool) -> Outcome {
     let cfg = &setup.loop_config;
     let t_nom = cfg.period_s;
     let plant = plant_of(setup);
@@ -244,6 +286,7 @@ pub fn simulate<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mu
         Integrator::Rk4 { substeps } => Propagator::Rk4(Rk4::new(plant, substeps)),
     };
     controller.reset();
+    let mut repeats = Repeats::new(skip);
     let mut rng = Rng::new(cfg.seed);
     let mut acc = MetricsAccumulator::new(setup.verdict);
     let n_samples = cfg.samples();
@@ -268,15 +311,15 @@ pub fn simulate<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mu
     let q = cfg.encoder_resolution_m;
     let inv_q = if q > 0.0 { 1.0 / q } else { 0.0 };
     let inv_t = 1.0 / t_nom;
+    let (mut encoder, mut env_measured, mut env_true) = (Memo2::EMPTY, Memo2::EMPTY, Memo2::EMPTY);
+    let quantise = |x: f64, _: f64| if q > 0.0 { q * round_half_away(x * inv_q) } else { x };
     for _ in 0..n_samples {
         // Sensor.
-        let mut x_meas = s.position_m;
-        if cfg.position_noise_m > 0.0 {
-            x_meas += cfg.position_noise_m * rng.normal();
-        }
-        if q > 0.0 {
-            x_meas = q * round_half_away(x_meas * inv_q);
-        }
+        let x_meas = if cfg.position_noise_m > 0.0 {
+            quantise(s.position_m + cfg.position_noise_m * rng.normal(), 0.0)
+        } else {
+            encoder.get(s.position_m, 0.0, quantise)
+        };
         let v_raw = prev_meas.map_or(0.0, |p| (x_meas - p) * inv_t);
         prev_meas = Some(x_meas);
         let v_est = match alpha {
@@ -286,14 +329,14 @@ pub fn simulate<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mu
             }
             None => v_raw,
         };
-        let f_e = setup.environment.force_n(x_meas, v_est);
+        let f_e = env_measured.get(x_meas, v_est, |x, v| setup.environment.force_n(x, v));
         // Controller (skipped on a missed sample: the device keeps the last force).
         let missed = cfg.missed_sample_probability > 0.0 && rng.uniform() < cfg.missed_sample_probability;
         let new_cmd = if missed {
             acc.missed += 1;
             None
         } else {
-            command = controller.step(&Sample::new(x_meas, f_e).with_velocity(v_est));
+            command = repeats.step(controller, &Sample::new(x_meas, f_e).with_velocity(v_est));
             Some(command)
         };
         let out = if delay == 0 {
@@ -336,7 +379,7 @@ pub fn simulate<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mu
                 h,
             ),
         };
-        let true_env = setup.environment.force_n(s.position_m, s.velocity_m_per_s);
+        let true_env = env_true.get(s.position_m, s.velocity_m_per_s, |x, v| setup.environment.force_n(x, v));
         let op_force = op.device_force_n;
         acc.push(
             t,
@@ -349,7 +392,7 @@ pub fn simulate<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mu
             next.position_m,
         );
         if record {
-            let d = controller.diagnostics();
+            let d = repeats.diagnostics(controller);
             trace.push(TraceRow {
                 t_s: t,
                 position_m: s.position_m,
@@ -373,6 +416,7 @@ pub fn simulate<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mu
             break;
         }
     }
+    repeats.leave(controller);
     let crossings = match &prop {
         Propagator::Exact(p) => p.events.zero_crossings,
         Propagator::Rk4(_) => 0,

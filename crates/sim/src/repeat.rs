@@ -1,0 +1,165 @@
+//! Skipping controller steps that would repeat themselves, exactly.
+//!
+//! A controller step is a function `(S(n), y(n)) = G(S(n−1), s(n))` of its state and
+//! the sample. While friction holds the device still the sample repeats to the bit (the
+//! same quantised position, a zero velocity estimate, the same environment force): in
+//! the paper's run that is 73 % of the samples. If then `S(n) = S(n−1)`, every further
+//! step with the same sample returns `y(n)` and leaves the state alone; if
+//! `S(n) = S(n−2)` (and steps n−1 and n saw the sample), the state and the output
+//! alternate with period 2: C2's compensator settles into a 2-cycle of its last bit
+//! about as often as into a fixed point. States are compared with
+//! [`Controller::state_bits`], to the bit; a controller that gives none is stepped
+//! every sample.
+//!
+//! Once a cycle is found the steps are skipped and the output (and the diagnostics, for
+//! the trace) is read off the cycle. When the sample changes, or the run ends, the
+//! controller is brought to the state it would have had: for period 2 after an odd
+//! number of skips that is one step more with the repeated sample. The result is the
+//! same to the bit as stepping every sample (the tests of `run` compare both).
+
+use haptic_iss_core::{Controller, Diagnostics, Sample, StateBits};
+
+fn same_sample(a: &Sample, b: &Sample) -> bool {
+    a.position_m.to_bits() == b.position_m.to_bits()
+        && a.velocity_m_per_s.to_bits() == b.velocity_m_per_s.to_bits()
+        && a.env_force_n.to_bits() == b.env_force_n.to_bits()
+}
+
+/// A cycle found while the sample repeats.
+#[derive(Debug, Clone, Copy)]
+struct Cycle {
+    /// 1 or 2.
+    period: u8,
+    /// Outputs and diagnostics of the cycle's steps, in the order the skipped steps take them.
+    outputs: [f64; 2],
+    diagnostics: [Diagnostics; 2],
+    /// Index of the next skipped step's output.
+    phase: usize,
+    /// Steps skipped since the cycle was found.
+    skips: u64,
+}
+
+/// The run-time state of the skipping (see the module docs).
+#[derive(Debug, Clone)]
+pub(crate) struct Repeats {
+    enabled: bool,
+    /// The sample of the controller's last step.
+    last_sample: Option<Sample>,
+    /// States after the last two steps with the repeated sample (`[n−1, n]`), their
+    /// outputs and diagnostics.
+    states: [Option<StateBits>; 2],
+    outputs: [f64; 2],
+    diagnostics: [Diagnostics; 2],
+    /// Output of the controller's last step.
+    last_output: f64,
+    cycle: Option<Cycle>,
+    /// Steps skipped in the run.
+    pub(crate) skipped: u64,
+}
+
+impl Repeats {
+    /// Skipping on (`enabled`) or off (every sample stepped).
+    pub(crate) fn new(enabled: bool) -> Self {
+        Self {
+            enabled,
+            last_sample: None,
+            states: [None; 2],
+            outputs: [0.0; 2],
+            diagnostics: [Diagnostics::default(); 2],
+            last_output: 0.0,
+            cycle: None,
+            skipped: 0,
+        }
+    }
+
+    /// The controller's force for `sample`: a step, or the cycle's output.
+    #[inline]
+    pub(crate) fn step<C: Controller>(&mut self, controller: &mut C, sample: &Sample) -> f64 {
+        if !self.enabled {
+            return controller.step(sample);
+        }
+        let repeated = self.last_sample.as_ref().is_some_and(|l| same_sample(l, sample));
+        if repeated {
+            if let Some(c) = &mut self.cycle {
+                let i = c.phase;
+                if c.period == 2 {
+                    c.phase ^= 1;
+                }
+                c.skips += 1;
+                self.skipped += 1;
+                return c.outputs.get(i).copied().unwrap_or(0.0);
+            }
+            return self.step_and_look(controller, sample);
+        }
+        self.leave(controller);
+        self.last_sample = Some(*sample);
+        self.last_output = controller.step(sample);
+        self.last_output
+    }
+
+    /// A step inside a run of repeated samples, looking for a cycle.
+    #[cold]
+    fn step_and_look<C: Controller>(&mut self, controller: &mut C, sample: &Sample) -> f64 {
+        if self.states[1].is_none() {
+            // The state before this step came from a step with this same sample.
+            self.states[1] = controller.state_bits();
+            self.outputs[1] = self.last_output;
+            self.diagnostics[1] = controller.diagnostics();
+            if self.states[1].is_none() {
+                // No state bits: step every sample from here on.
+                self.enabled = false;
+                self.last_output = controller.step(sample);
+                return self.last_output;
+            }
+        }
+        let y = controller.step(sample);
+        let d = controller.diagnostics();
+        let bits = controller.state_bits();
+        let cycle = if bits.is_some() && bits == self.states[1] {
+            Some(Cycle {
+                period: 1,
+                outputs: [y, y],
+                diagnostics: [d, d],
+                phase: 0,
+                skips: 0,
+            })
+        } else if bits.is_some() && bits == self.states[0] {
+            // S(n) = S(n−2): the next step returns y(n−1), then y(n), and so on.
+            Some(Cycle {
+                period: 2,
+                outputs: [self.outputs[1], y],
+                diagnostics: [self.diagnostics[1], d],
+                phase: 0,
+                skips: 0,
+            })
+        } else {
+            None
+        };
+        self.states = [self.states[1], bits];
+        self.outputs = [self.outputs[1], y];
+        self.diagnostics = [self.diagnostics[1], d];
+        self.cycle = cycle;
+        self.last_output = y;
+        y
+    }
+
+    /// Diagnostics of the last step (skipped or not).
+    pub(crate) fn diagnostics<C: Controller>(&self, controller: &C) -> Diagnostics {
+        match &self.cycle {
+            // The step just skipped used the entry before `phase` (period 1: the only one).
+            Some(c) if c.skips > 0 => c.diagnostics[(c.phase + usize::from(c.period) - 1) % 2],
+            _ => controller.diagnostics(),
+        }
+    }
+
+    /// Ends a run of repeated samples: the controller gets the state it would have had.
+    pub(crate) fn leave<C: Controller>(&mut self, controller: &mut C) {
+        if let (Some(c), Some(s)) = (&self.cycle, &self.last_sample) {
+            if c.period == 2 && c.phase == 1 {
+                controller.step(s);
+            }
+        }
+        self.cycle = None;
+        self.states = [None; 2];
+    }
+}

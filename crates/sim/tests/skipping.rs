@@ -1,0 +1,76 @@
+//! The simulator's shortcuts change nothing: `simulate` (repeated controller steps
+//! skipped, repeated encoder and environment evaluations reused) and
+//! `simulate_stepping_every_sample` give the same metrics, trace and final controller
+//! state, to the bit, for every built-in scenario and controller, with and without
+//! the fault knobs, the velocity filter, RK4, saturation and a windowed TDPA.
+use haptic_iss_core::controllers::{AnyController, ControllerKind, Tdpa, TdpaConfig};
+use haptic_iss_core::{Controller, DeviceParams, SamplingPeriod};
+use haptic_iss_sim::run::Integrator;
+use haptic_iss_sim::scenario::BUILTIN;
+use haptic_iss_sim::{simulate, simulate_stepping_every_sample, Outcome, ValidScenario};
+
+fn bits(o: &Outcome) -> (String, Vec<u64>) {
+    let trace = o.trace.iter().flat_map(|r| r.values()).map(f64::to_bits).collect();
+    (format!("{:?} {:?}", o.metrics, o.final_state), trace)
+}
+
+#[test]
+fn skipping_and_reuse_equal_stepping_every_sample_to_the_bit() {
+    for (name, _) in BUILTIN {
+        let base = ValidScenario::builtin(name).unwrap();
+        for variant in 0..6 {
+            let mut sc = base.clone();
+            let l = &mut sc.setup.loop_config;
+            l.duration_s = l.duration_s.min(8.0);
+            match variant {
+                0 => {}
+                1 => {
+                    l.position_noise_m = 2e-6;
+                    l.jitter_fraction = 0.05;
+                    l.missed_sample_probability = 0.02;
+                    l.compute_delay_samples = 2;
+                }
+                2 => l.velocity_filter_hz = Some(50.0),
+                3 => {
+                    l.integrator = Integrator::Rk4 { substeps: 2 };
+                    l.duration_s = 3.0;
+                }
+                4 => {
+                    l.force_limit_n = 6.0;
+                    l.missed_sample_probability = 0.01;
+                }
+                _ => l.encoder_resolution_m = 0.0,
+            }
+            let mut controllers: Vec<AnyController> = ControllerKind::ALL
+                .iter()
+                .map(|&k| AnyController::from_spec(&sc.controller_spec(k).unwrap()).unwrap())
+                .collect();
+            let windowed = TdpaConfig::new(DeviceParams::OMEGA7, SamplingPeriod::PAPER)
+                .with_window(16)
+                .unwrap();
+            controllers.push(AnyController::Tdpa(Tdpa::new(windowed)));
+            for c in controllers {
+                let (mut fast, mut every) = (c, c);
+                for record in [true, false] {
+                    let a = simulate(&sc.setup, &mut fast, record);
+                    let b = simulate_stepping_every_sample(&sc.setup, &mut every, record);
+                    let (what, ta) = bits(&a);
+                    let (what_every, tb) = bits(&b);
+                    let at = format!("{name}, variant {variant}, {}, record {record}", c.name());
+                    assert_eq!(what, what_every, "{at}");
+                    assert_eq!(ta.len(), tb.len(), "{at}");
+                    if let Some(i) = ta.iter().zip(&tb).position(|(x, y)| x != y) {
+                        panic!("{at}: trace differs at sample {}, column {}", i / 13, i % 13);
+                    }
+                    assert_eq!(
+                        fast.state_bits(),
+                        every.state_bits(),
+                        "{name}, variant {variant}, {}",
+                        c.name()
+                    );
+                    assert_eq!(fast.diagnostics(), every.diagnostics());
+                }
+            }
+        }
+    }
+}
