@@ -126,6 +126,58 @@ fn raise_to(max: &mut f64, x: f64) {
     }
 }
 
+/// The accumulators that a sample at rest changes once the first one at that position
+/// has set the flags (contact entry, window contact or loss): a copy a loop can keep in
+/// registers ([`MetricsAccumulator::rest_sums`], [`RestSums::push`],
+/// [`MetricsAccumulator::set_rest_sums`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RestSums {
+    samples: u64,
+    energy: f64,
+    op_work: f64,
+    max_force: f64,
+    sq_sum: f64,
+    max_err: f64,
+    contact_time: f64,
+    contact_samples: u64,
+    win_env_sum: f64,
+    win_force_sum: f64,
+    win_count: u64,
+}
+
+impl RestSums {
+    /// [`MetricsAccumulator::push_at_rest`] after a first one at `x_m` and with the same
+    /// window membership (`in_window`): the same arithmetic on the copies.
+    #[inline(always)]
+    pub(crate) fn push(
+        &mut self,
+        x_m: f64,
+        in_window: bool,
+        env_force_n: f64,
+        applied_n: f64,
+        operator_n: f64,
+        h_s: f64,
+    ) {
+        self.samples += 1;
+        let dx = 0.0; // x_m − x_m (finite x_m)
+        self.energy += applied_n * dx;
+        self.op_work += operator_n * dx;
+        raise_to(&mut self.max_force, applied_n.abs());
+        if x_m > 0.0 {
+            let e = applied_n - env_force_n;
+            self.sq_sum += e * e;
+            raise_to(&mut self.max_err, e.abs());
+            self.contact_time += h_s;
+            self.contact_samples += 1;
+            if in_window {
+                self.win_env_sum += env_force_n;
+                self.win_force_sum += applied_n;
+                self.win_count += 1;
+            }
+        }
+    }
+}
+
 /// Online accumulator behind [`Metrics`].
 #[derive(Debug, Clone)]
 pub struct MetricsAccumulator {
@@ -310,6 +362,98 @@ impl MetricsAccumulator {
         }
     }
 
+    /// [`push`](Self::push) of a sample at rest where the last one was: velocity `+0`,
+    /// the next position `x_m` again, `x_m` finite with `|x_m| ≤ 1` (the loop's case
+    /// while friction holds the device). The same result as `push` with those
+    /// arguments, without the work that cannot change anything at rest (the velocity
+    /// extrema and the half-cycle tracking).
+    #[inline]
+    pub(crate) fn push_at_rest(
+        &mut self,
+        t_s: f64,
+        x_m: f64,
+        env_force_n: f64,
+        applied_n: f64,
+        operator_n: f64,
+        h_s: f64,
+    ) {
+        self.samples += 1;
+        let dx = 0.0; // `push`'s x_m − x_m: +0 for the finite x_m of a sample at rest
+        self.energy += applied_n * dx;
+        self.op_work += operator_n * dx;
+        raise_to(&mut self.max_pen, x_m);
+        raise_to(&mut self.max_force, applied_n.abs());
+        let in_contact = x_m > 0.0;
+        if in_contact {
+            let e = applied_n - env_force_n;
+            self.sq_sum += e * e;
+            raise_to(&mut self.max_err, e.abs());
+            self.contact_time += h_s;
+            self.contact_samples += 1;
+            if !self.was_in_contact {
+                self.entries += 1;
+            }
+        }
+        self.was_in_contact = in_contact;
+        if t_s < self.cfg.window_start_s || t_s > self.cfg.window_end_s {
+            return;
+        }
+        if in_contact {
+            self.made_contact_in_window = true;
+            self.win_env_sum += env_force_n;
+            self.win_force_sum += applied_n;
+            self.win_count += 1;
+        } else if self.made_contact_in_window {
+            if !self.lost_in_window {
+                self.emit_peak();
+                self.half_max = 0.0;
+            }
+            self.lost_in_window = true;
+            self.fit_open = false;
+        }
+        // |v| = 0 raises no extremum (they are ≥ 0) and starts no half-cycle (sign 0).
+    }
+
+    /// True when `t_s` is inside the stability window (where `push` does the window's work).
+    #[inline]
+    pub(crate) fn in_window(&self, t_s: f64) -> bool {
+        !(t_s < self.cfg.window_start_s || t_s > self.cfg.window_end_s)
+    }
+
+    /// The accumulators of [`RestSums`].
+    #[inline]
+    pub(crate) fn rest_sums(&self) -> RestSums {
+        RestSums {
+            samples: self.samples,
+            energy: self.energy,
+            op_work: self.op_work,
+            max_force: self.max_force,
+            sq_sum: self.sq_sum,
+            max_err: self.max_err,
+            contact_time: self.contact_time,
+            contact_samples: self.contact_samples,
+            win_env_sum: self.win_env_sum,
+            win_force_sum: self.win_force_sum,
+            win_count: self.win_count,
+        }
+    }
+
+    /// Takes back the accumulators of [`RestSums`].
+    #[inline]
+    pub(crate) fn set_rest_sums(&mut self, r: RestSums) {
+        self.samples = r.samples;
+        self.energy = r.energy;
+        self.op_work = r.op_work;
+        self.max_force = r.max_force;
+        self.sq_sum = r.sq_sum;
+        self.max_err = r.max_err;
+        self.contact_time = r.contact_time;
+        self.contact_samples = r.contact_samples;
+        self.win_env_sum = r.win_env_sum;
+        self.win_force_sum = r.win_force_sum;
+        self.win_count = r.win_count;
+    }
+
     /// Records propagation problems (non-finite state).
     pub fn mark_diverged(&mut self) {
         self.diverged = true;
@@ -377,6 +521,57 @@ impl MetricsAccumulator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `push_at_rest` equals `push` with `v = +0` and no motion, after any history.
+    #[test]
+    fn push_at_rest_equals_push_at_rest_arguments() {
+        let mut z = 0x9E37_79B9_7F4A_7C15u64;
+        let mut unit = move || {
+            z ^= z << 13;
+            z ^= z >> 7;
+            z ^= z << 17;
+            (z >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..400 {
+            let mut a = MetricsAccumulator::new(VerdictConfig::for_window(0.5, 1.5));
+            let mut b = a.clone();
+            let mut t = 0.0;
+            let mut x = 0.01 * (unit() - 0.3);
+            for _ in 0..300 {
+                let h = 0.002;
+                if unit() < 0.3 {
+                    // Moving: a general sample into a new rest position.
+                    let v = 0.2 * (unit() - 0.5);
+                    let next = if unit() < 0.2 { -x } else { x + 0.001 * (unit() - 0.5) };
+                    let (f, fr, fo) = (10.0 * unit(), 10.0 * unit() - 1.0, 10.0 * (unit() - 0.5));
+                    a.push(t, x, v, f, fr, fo, h, next);
+                    b.push(t, x, v, f, fr, fo, h, next);
+                    x = next;
+                } else {
+                    let (f, fr, fo) = (10.0 * unit(), 10.0 * unit() - 1.0, 10.0 * (unit() - 0.5));
+                    let fo = if unit() < 0.1 { -0.0 } else { fo };
+                    a.push(t, x, 0.0, f, fr, fo, h, x);
+                    b.push_at_rest(t, x, f, fr, fo, h);
+                    // Then a run at the same position through `RestSums`, as the loop does,
+                    // while the window membership stays.
+                    let inside = b.in_window(t);
+                    let mut sums = b.rest_sums();
+                    for _ in 0..(unit() * 8.0) as usize {
+                        t += h;
+                        if b.in_window(t) != inside {
+                            break;
+                        }
+                        let (fr, fo) = (10.0 * unit() - 1.0, 10.0 * (unit() - 0.5));
+                        a.push(t, x, 0.0, f, fr, fo, h, x);
+                        sums.push(x, inside, f, fr, fo, h);
+                    }
+                    b.set_rest_sums(sums);
+                }
+                t += h;
+            }
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "case {case}");
+        }
+    }
 
     /// σ of a sampled, exponentially decaying sinusoid v = A e^{σt} cos(ωt + φ) is σ,
     /// wherever the window's start cuts a half-cycle (the cut one must not count).

@@ -82,7 +82,7 @@ impl Profile {
     /// [`Profile::at`] through a cursor: inside the segment of the last call this is the
     /// interpolation alone (three comparisons guard it), otherwise [`Profile::at_from`]
     /// finds the segment and the cursor keeps it. The same value as `at` for any times.
-    #[inline]
+    #[inline(always)]
     pub fn at_cursor(&self, t_s: f64, cursor: &mut ProfileCursor) -> f64 {
         if let Some(c) = &cursor.segment {
             // Inside (t_lo, t_hi] and before the last point, `at` takes this segment
@@ -91,6 +91,13 @@ impl Profile {
                 return c.v_lo + c.dv * (t_s - c.t_lo_s) / c.span_s;
             }
         }
+        self.at_cursor_search(t_s, cursor)
+    }
+
+    /// [`Profile::at_cursor`] outside the cursor's segment.
+    #[cold]
+    #[inline(never)]
+    fn at_cursor_search(&self, t_s: f64, cursor: &mut ProfileCursor) -> f64 {
         let v = self.at_from(t_s, &mut cursor.hint);
         let i = cursor.hint;
         cursor.segment = match (self.points.get(i), self.points.get(i + 1), self.points.last()) {
@@ -230,7 +237,7 @@ impl Operator {
 
     /// The operator's input over `[t0, t0 + h]`, given the indicator force `F_e(n)` at `t0`
     /// and the device state `(x, ẋ)` at `t0`; advances `state` to `t0 + h`.
-    #[inline]
+    #[inline(always)]
     pub fn input(
         &self,
         state: &mut OperatorState,

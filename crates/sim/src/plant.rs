@@ -262,7 +262,7 @@ impl ExactPropagator {
     /// path (the sign of the acceleration is that of its numerator, `M > 0`), so the
     /// result is the same to the bit. So is the other common case, stuck for the whole
     /// interval. Everything else goes to the general path.
-    #[inline]
+    #[inline(always)]
     pub fn step(&mut self, s0: State, forcing: Forcing, h: f64) -> State {
         let v0 = s0.velocity_m_per_s;
         // A non-finite slope or a non-positive interval is left to the general path,

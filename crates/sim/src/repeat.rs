@@ -73,7 +73,7 @@ impl Repeats {
     }
 
     /// The controller's force for `sample`: a step, or the cycle's output.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn step<C: Controller>(&mut self, controller: &mut C, sample: &Sample) -> f64 {
         if !self.enabled {
             return controller.step(sample);
@@ -141,6 +141,30 @@ impl Repeats {
         self.cycle = cycle;
         self.last_output = y;
         y
+    }
+
+    /// When every further step with `sample` would be skipped: the cycle's outputs, its
+    /// period and the index of the next output (for a loop that keeps them in registers
+    /// and reports back with [`Repeats::skipped_steps`]).
+    #[inline]
+    pub(crate) fn cycle_for(&self, sample: &Sample) -> Option<([f64; 2], u8, usize)> {
+        match (&self.cycle, &self.last_sample) {
+            (Some(c), Some(l)) if self.enabled && same_sample(l, sample) => Some((c.outputs, c.period, c.phase)),
+            _ => None,
+        }
+    }
+
+    /// Records `n` steps skipped by such a loop: the same as `n` calls of
+    /// [`Repeats::step`] with the cycle's sample.
+    #[inline]
+    pub(crate) fn skipped_steps(&mut self, n: u64) {
+        if let Some(c) = &mut self.cycle {
+            if c.period == 2 && n % 2 == 1 {
+                c.phase ^= 1;
+            }
+            c.skips += n;
+            self.skipped += n;
+        }
     }
 
     /// Diagnostics of the last step (skipped or not).

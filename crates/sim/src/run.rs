@@ -7,7 +7,7 @@
 //! one seeded generator, so a run is deterministic for a given seed.
 
 use crate::metrics::{Metrics, MetricsAccumulator, VerdictConfig};
-use crate::operator::Operator;
+use crate::operator::{Operator, OperatorState};
 use crate::plant::{ExactPropagator, Forcing, NonlinearForcing, Plant, Rk4, State};
 use crate::repeat::Repeats;
 use crate::rng::Rng;
@@ -248,6 +248,172 @@ impl Memo2 {
     }
 }
 
+/// What repeats while the device rests (see `run`).
+#[derive(Debug, Clone, Copy)]
+struct Rest {
+    sample: Sample,
+    true_env_n: f64,
+}
+
+/// What a run of samples at rest works on (see [`rest_run`]).
+struct RestLoop<'a, C> {
+    operator: &'a Operator,
+    propagator: &'a mut ExactPropagator,
+    repeats: &'a mut Repeats,
+    controller: &'a mut C,
+    acc: &'a mut MetricsAccumulator,
+    op_state: &'a mut OperatorState,
+    force_limit_n: f64,
+    period_s: f64,
+}
+
+/// How a run of samples at rest ended.
+struct RestEnd {
+    samples: u64,
+    t_s: f64,
+    /// The controller's last output and the force held, if any sample ran.
+    command_n: Option<f64>,
+    applied_n: f64,
+    /// The state after the interval in which the device moved off, if it did.
+    moved_to: Option<State>,
+}
+
+/// Samples at rest, from state `s` at time `t_s`, until the device moves or `max_samples`
+/// ran: the general loop's sample with the sensor, environment and controller input of
+/// the last sample (`rest`), which they repeat. A function of its own so that its loop
+/// keeps its few numbers in registers.
+#[inline(never)]
+fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f64, max_samples: u64) -> RestEnd {
+    let (mut command, mut applied) = (None, 0.0);
+    let mut samples = 0;
+    let h = l.period_s;
+    while samples < max_samples {
+        // One sample through the shared parts (sets the accumulator's contact and window flags).
+        samples += 1;
+        let c = l.repeats.step(l.controller, &rest.sample);
+        let sat = c.clamp(-l.force_limit_n, l.force_limit_n);
+        if sat != c {
+            l.acc.saturated += 1;
+        }
+        command = Some(c);
+        applied = sat;
+        let op = l.operator.input(
+            l.op_state,
+            t_s,
+            h,
+            rest.sample.env_force_n,
+            s.position_m,
+            s.velocity_m_per_s,
+        );
+        let forcing = Forcing {
+            f0_n: op.forcing.f0_n - applied,
+            f1_n_per_s: op.forcing.f1_n_per_s,
+        };
+        let next = l.propagator.step(s, forcing, h);
+        if !same_state(&next, &s) {
+            l.acc.push(
+                t_s,
+                s.position_m,
+                s.velocity_m_per_s,
+                rest.true_env_n,
+                applied,
+                op.device_force_n,
+                h,
+                next.position_m,
+            );
+            return RestEnd {
+                samples,
+                t_s: t_s + h,
+                command_n: command,
+                applied_n: applied,
+                moved_to: Some(next),
+            };
+        }
+        l.acc
+            .push_at_rest(t_s, s.position_m, rest.true_env_n, applied, op.device_force_n, h);
+        let in_window = l.acc.in_window(t_s);
+        t_s += h;
+        // Then, with the controller's cycle known, samples with every changing number in
+        // registers, while the window membership stays (the flags are set).
+        let Some((outputs, period, mut phase)) = l.repeats.cycle_for(&rest.sample) else {
+            continue;
+        };
+        let mut sums = l.acc.rest_sums();
+        let mut op_state = *l.op_state;
+        let (mut skipped, mut saturated) = (0u64, 0u64);
+        let mut moved = None;
+        while samples < max_samples && l.acc.in_window(t_s) == in_window {
+            samples += 1;
+            let c = if phase == 0 { outputs[0] } else { outputs[1] };
+            if period == 2 {
+                phase ^= 1;
+            }
+            skipped += 1;
+            let sat = c.clamp(-l.force_limit_n, l.force_limit_n);
+            if sat != c {
+                saturated += 1;
+            }
+            command = Some(c);
+            applied = sat;
+            let op = l.operator.input(
+                &mut op_state,
+                t_s,
+                h,
+                rest.sample.env_force_n,
+                s.position_m,
+                s.velocity_m_per_s,
+            );
+            let forcing = Forcing {
+                f0_n: op.forcing.f0_n - applied,
+                f1_n_per_s: op.forcing.f1_n_per_s,
+            };
+            let next = l.propagator.step(s, forcing, h);
+            if !same_state(&next, &s) {
+                moved = Some((next, op.device_force_n));
+                break;
+            }
+            sums.push(s.position_m, in_window, rest.true_env_n, applied, op.device_force_n, h);
+            t_s += h;
+        }
+        l.acc.set_rest_sums(sums);
+        l.acc.saturated += saturated;
+        *l.op_state = op_state;
+        l.repeats.skipped_steps(skipped);
+        if let Some((next, op_force)) = moved {
+            l.acc.push(
+                t_s,
+                s.position_m,
+                s.velocity_m_per_s,
+                rest.true_env_n,
+                applied,
+                op_force,
+                h,
+                next.position_m,
+            );
+            return RestEnd {
+                samples,
+                t_s: t_s + h,
+                command_n: command,
+                applied_n: applied,
+                moved_to: Some(next),
+            };
+        }
+    }
+    RestEnd {
+        samples,
+        t_s,
+        command_n: command,
+        applied_n: applied,
+        moved_to: None,
+    }
+}
+
+/// Equal to the bit.
+#[inline]
+fn same_state(a: &State, b: &State) -> bool {
+    a.position_m.to_bits() == b.position_m.to_bits() && a.velocity_m_per_s.to_bits() == b.velocity_m_per_s.to_bits()
+}
+
 enum Propagator {
     Exact(ExactPropagator),
     Rk4(Rk4),
@@ -274,6 +440,29 @@ pub fn simulate_stepping_every_sample<C: Controller, E: Environment>(
 }
 
 fn run<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mut C, record: bool, skip: bool) -> Outcome {
+    let cfg = &setup.loop_config;
+    // The loop without the fault knobs, the trace and RK4 is compiled on its own: the
+    // common case then carries none of their state or branches.
+    let lean = cfg.position_noise_m == 0.0
+        && cfg.jitter_fraction == 0.0
+        && cfg.missed_sample_probability == 0.0
+        && cfg.compute_delay_samples == 0
+        && !record
+        && cfg.integrator == Integrator::Exact;
+    if lean {
+        run_loop::<C, E, true>(setup, controller, record, skip)
+    } else {
+        run_loop::<C, E, false>(setup, controller, record, skip)
+    }
+}
+
+/// The loop; with `LEAN` the fault knobs, the trace and RK4 are off (see [`run`]).
+fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
+    setup: &Setup<E>,
+    controller: &mut C,
+    record: bool,
+    skip: bool,
+) -> Outcome {
     let cfg = &setup.loop_config;
     let t_nom = cfg.period_s;
     let plant = plant_of(setup);
@@ -313,9 +502,57 @@ fn run<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mut C, reco
     let inv_t = 1.0 / t_nom;
     let (mut encoder, mut env_measured, mut env_true) = (Memo2::EMPTY, Memo2::EMPTY, Memo2::EMPTY);
     let quantise = |x: f64, _: f64| if q > 0.0 { q * round_half_away(x * inv_q) } else { x };
-    for _ in 0..n_samples {
+    // At rest (`resting`): friction held the device over the last interval and its
+    // sample repeated, so this sample's sensor reading, environment forces and controller
+    // input are the last one's; only the controller (through `repeats`), the operator,
+    // the friction check and the metrics run. The faults that draw random numbers every
+    // sample, the delay queue, RK4 and the trace take the general path.
+    let rest_allowed = cfg.position_noise_m == 0.0
+        && cfg.jitter_fraction == 0.0
+        && cfg.missed_sample_probability == 0.0
+        && delay == 0
+        && !record
+        && skip
+        && matches!(prop, Propagator::Exact(_));
+    let mut resting: Option<Rest> = None;
+    let mut done = 0u64;
+    while done < n_samples {
+        if let (Some(r), Propagator::Exact(p)) = (&resting, &mut prop) {
+            let end = rest_run(
+                RestLoop {
+                    operator: &setup.operator,
+                    propagator: p,
+                    repeats: &mut repeats,
+                    controller: &mut *controller,
+                    acc: &mut acc,
+                    op_state: &mut op_state,
+                    force_limit_n: cfg.force_limit_n,
+                    period_s: t_nom,
+                },
+                r,
+                s,
+                t,
+                n_samples - done,
+            );
+            done += end.samples;
+            t = end.t_s;
+            if let Some(c) = end.command_n {
+                command = c;
+                applied = end.applied_n;
+            }
+            if let Some(next) = end.moved_to {
+                resting = None;
+                s = next;
+                if !(s.position_m.is_finite() && s.velocity_m_per_s.is_finite()) || s.position_m.abs() > 1.0 {
+                    acc.mark_diverged();
+                    break;
+                }
+            }
+            continue;
+        }
+        done += 1;
         // Sensor.
-        let x_meas = if cfg.position_noise_m > 0.0 {
+        let x_meas = if !LEAN && cfg.position_noise_m > 0.0 {
             quantise(s.position_m + cfg.position_noise_m * rng.normal(), 0.0)
         } else {
             encoder.get(s.position_m, 0.0, quantise)
@@ -331,7 +568,7 @@ fn run<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mut C, reco
         };
         let f_e = env_measured.get(x_meas, v_est, |x, v| setup.environment.force_n(x, v));
         // Controller (skipped on a missed sample: the device keeps the last force).
-        let missed = cfg.missed_sample_probability > 0.0 && rng.uniform() < cfg.missed_sample_probability;
+        let missed = !LEAN && cfg.missed_sample_probability > 0.0 && rng.uniform() < cfg.missed_sample_probability;
         let new_cmd = if missed {
             acc.missed += 1;
             None
@@ -339,7 +576,7 @@ fn run<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mut C, reco
             command = repeats.step(controller, &Sample::new(x_meas, f_e).with_velocity(v_est));
             Some(command)
         };
-        let out = if delay == 0 {
+        let out = if LEAN || delay == 0 {
             new_cmd
         } else {
             let slot = queue.get_mut(q_head).and_then(|v| core::mem::replace(v, new_cmd));
@@ -354,7 +591,7 @@ fn run<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mut C, reco
             applied = sat;
         }
         // Interval.
-        let h = if cfg.jitter_fraction > 0.0 {
+        let h = if !LEAN && cfg.jitter_fraction > 0.0 {
             t_nom * (1.0 + cfg.jitter_fraction * (2.0 * rng.uniform() - 1.0))
         } else {
             t_nom
@@ -391,7 +628,7 @@ fn run<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mut C, reco
             h,
             next.position_m,
         );
-        if record {
+        if !LEAN && record {
             let d = repeats.diagnostics(controller);
             trace.push(TraceRow {
                 t_s: t,
@@ -409,6 +646,11 @@ fn run<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mut C, reco
                 intent_m: op.intent_m,
             });
         }
+        resting = (rest_allowed && v_est.to_bits() == 0 && s.velocity_m_per_s.to_bits() == 0 && same_state(&next, &s))
+            .then_some(Rest {
+                sample: Sample::new(x_meas, f_e).with_velocity(v_est),
+                true_env_n: true_env,
+            });
         s = next;
         t += h;
         if !(s.position_m.is_finite() && s.velocity_m_per_s.is_finite()) || s.position_m.abs() > 1.0 {
