@@ -114,7 +114,12 @@ impl Repeats {
         }
         let y = controller.step(sample);
         let d = controller.diagnostics();
-        let bits = controller.state_bits();
+        // A cycle found at this step shows in the outputs one or two steps later
+        // (period 1: y(n+1) = y(n); period 2: y(n+2) = y(n)), so the state is read only
+        // when the output repeats one of the last two: the converging steps before a
+        // cycle skip the copy, and a cycle is found at most two steps later.
+        let maybe = y.to_bits() == self.outputs[1].to_bits() || y.to_bits() == self.outputs[0].to_bits();
+        let bits = if maybe { controller.state_bits() } else { None };
         let cycle = if bits.is_some() && bits == self.states[1] {
             Some(Cycle {
                 period: 1,
@@ -177,7 +182,16 @@ impl Repeats {
     }
 
     /// Ends a run of repeated samples: the controller gets the state it would have had.
+    #[inline(always)]
     pub(crate) fn leave<C: Controller>(&mut self, controller: &mut C) {
+        if self.cycle.is_some() || self.states[0].is_some() || self.states[1].is_some() {
+            self.leave_run(controller);
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn leave_run<C: Controller>(&mut self, controller: &mut C) {
         if let (Some(c), Some(s)) = (&self.cycle, &self.last_sample) {
             if c.period == 2 && c.phase == 1 {
                 controller.step(s);
@@ -185,5 +199,93 @@ impl Repeats {
         }
         self.cycle = None;
         self.states = [None; 2];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A controller whose state cycles with a period set by the sample (1 to 4) beside a
+    /// value that converges to the sample's position in its last bits; with `counter`
+    /// only the cycle (so a state of one run of samples recurs in another).
+    #[derive(Debug, Clone, Copy, Default)]
+    struct Cycler {
+        counter: bool,
+        k: u64,
+        acc: f64,
+        diag: Diagnostics,
+    }
+
+    impl Controller for Cycler {
+        fn step(&mut self, s: &Sample) -> f64 {
+            let period = 1 + (s.position_m * 10.0) as u64 % 4;
+            self.k = (self.k + 1) % period;
+            if !self.counter {
+                self.acc = 0.5 * (self.acc + s.position_m);
+            }
+            let y = self.acc + self.k as f64;
+            self.diag.force_n = y;
+            self.diag.displayed_stiffness_n_per_m = self.k as f64;
+            y
+        }
+        fn reset(&mut self) {
+            *self = Self {
+                counter: self.counter,
+                ..Self::default()
+            };
+        }
+        fn diagnostics(&self) -> Diagnostics {
+            self.diag
+        }
+        fn name(&self) -> &'static str {
+            "cycler"
+        }
+        fn state_bits(&self) -> Option<StateBits> {
+            StateBits::new()
+                .word(self.k)
+                .float(self.acc)
+                .diagnostics(&self.diag)
+                .finish()
+        }
+    }
+
+    /// Skipped or not, every output, diagnostic and the final state equal plain stepping,
+    /// over runs of repeated samples of random lengths, periods 1–4 and missed steps.
+    #[test]
+    fn repeats_equal_stepping_every_sample() {
+        let mut z = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = move |n: u64| {
+            z ^= z << 13;
+            z ^= z >> 7;
+            z ^= z << 17;
+            z % n
+        };
+        let mut skipped = 0;
+        for case in 0..600 {
+            let c = Cycler {
+                counter: case % 2 == 1,
+                ..Cycler::default()
+            };
+            let (mut fast, mut plain) = (c, c);
+            let mut r = Repeats::new(true);
+            for _run in 0..20 {
+                let s = Sample::new(0.1 * next(8) as f64 + 0.05, 1.0);
+                let longest = if next(2) == 0 { 4 } else { 120 };
+                for _ in 0..next(longest) {
+                    if next(10) == 0 {
+                        continue; // a missed sample: neither steps
+                    }
+                    let a = r.step(&mut fast, &s);
+                    let b = plain.step(&s);
+                    assert_eq!(a.to_bits(), b.to_bits());
+                    assert_eq!(r.diagnostics(&fast), plain.diagnostics());
+                }
+            }
+            r.leave(&mut fast);
+            assert_eq!(fast.state_bits(), plain.state_bits());
+            skipped += r.skipped;
+        }
+        assert!(skipped > 10_000, "the test skipped only {skipped} steps");
     }
 }

@@ -230,19 +230,26 @@ pub(crate) fn round_half_away(y: f64) -> f64 {
 /// encoder and the environment see the same numbers sample after sample.
 #[derive(Debug, Clone, Copy)]
 struct Memo2 {
-    args: Option<(u64, u64)>,
+    a: u64,
+    b: u64,
+    filled: bool,
     value: f64,
 }
 
 impl Memo2 {
-    const EMPTY: Self = Self { args: None, value: 0.0 };
+    const EMPTY: Self = Self {
+        a: 0,
+        b: 0,
+        filled: false,
+        value: 0.0,
+    };
 
-    #[inline]
+    #[inline(always)]
     fn get(&mut self, a: f64, b: f64, f: impl FnOnce(f64, f64) -> f64) -> f64 {
-        let key = (a.to_bits(), b.to_bits());
-        if self.args != Some(key) {
+        let (ka, kb) = (a.to_bits(), b.to_bits());
+        if !(self.filled && ka == self.a && kb == self.b) {
             self.value = f(a, b);
-            self.args = Some(key);
+            (self.a, self.b, self.filled) = (ka, kb, true);
         }
         self.value
     }
@@ -291,12 +298,8 @@ fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f
         // One sample through the shared parts (sets the accumulator's contact and window flags).
         samples += 1;
         let c = l.repeats.step(l.controller, &rest.sample);
-        let sat = c.clamp(-l.force_limit_n, l.force_limit_n);
-        if sat != c {
-            l.acc.saturated += 1;
-        }
         command = Some(c);
-        applied = sat;
+        applied = saturate(c, l.force_limit_n, &mut l.acc.saturated);
         let op = l.operator.input(
             l.op_state,
             t_s,
@@ -349,12 +352,8 @@ fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f
                 phase ^= 1;
             }
             skipped += 1;
-            let sat = c.clamp(-l.force_limit_n, l.force_limit_n);
-            if sat != c {
-                saturated += 1;
-            }
             command = Some(c);
-            applied = sat;
+            applied = saturate(c, l.force_limit_n, &mut saturated);
             let op = l.operator.input(
                 &mut op_state,
                 t_s,
@@ -405,6 +404,25 @@ fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f
         command_n: command,
         applied_n: applied,
         moved_to: None,
+    }
+}
+
+/// The amplifier: `f` clamped to `±limit_n` (`limit_n > 0`, validated), counting the
+/// samples it did not pass unchanged. A NaN (from a controller that breaks the safe-output
+/// rule) passes, as with `f64::clamp`, and counts, as it always has.
+#[inline(always)]
+fn saturate(f: f64, limit_n: f64, count: &mut u64) -> f64 {
+    if f > limit_n {
+        *count += 1;
+        limit_n
+    } else if f < -limit_n {
+        *count += 1;
+        -limit_n
+    } else {
+        if f.is_nan() {
+            *count += 1;
+        }
+        f
     }
 }
 
@@ -554,6 +572,9 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
         // Sensor.
         let x_meas = if !LEAN && cfg.position_noise_m > 0.0 {
             quantise(s.position_m + cfg.position_noise_m * rng.normal(), 0.0)
+        } else if LEAN {
+            // Samples at rest take `rest_run`: here the inputs change (almost) every sample.
+            quantise(s.position_m, 0.0)
         } else {
             encoder.get(s.position_m, 0.0, quantise)
         };
@@ -566,7 +587,11 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
             }
             None => v_raw,
         };
-        let f_e = env_measured.get(x_meas, v_est, |x, v| setup.environment.force_n(x, v));
+        let f_e = if LEAN {
+            setup.environment.force_n(x_meas, v_est)
+        } else {
+            env_measured.get(x_meas, v_est, |x, v| setup.environment.force_n(x, v))
+        };
         // Controller (skipped on a missed sample: the device keeps the last force).
         let missed = !LEAN && cfg.missed_sample_probability > 0.0 && rng.uniform() < cfg.missed_sample_probability;
         let new_cmd = if missed {
@@ -584,11 +609,7 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
             slot
         };
         if let Some(f) = out {
-            let sat = f.clamp(-cfg.force_limit_n, cfg.force_limit_n);
-            if sat != f {
-                acc.saturated += 1;
-            }
-            applied = sat;
+            applied = saturate(f, cfg.force_limit_n, &mut acc.saturated);
         }
         // Interval.
         let h = if !LEAN && cfg.jitter_fraction > 0.0 {
@@ -616,7 +637,11 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
                 h,
             ),
         };
-        let true_env = env_true.get(s.position_m, s.velocity_m_per_s, |x, v| setup.environment.force_n(x, v));
+        let true_env = if LEAN {
+            setup.environment.force_n(s.position_m, s.velocity_m_per_s)
+        } else {
+            env_true.get(s.position_m, s.velocity_m_per_s, |x, v| setup.environment.force_n(x, v))
+        };
         let op_force = op.device_force_n;
         acc.push(
             t,
@@ -646,11 +671,13 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
                 intent_m: op.intent_m,
             });
         }
-        resting = (rest_allowed && v_est.to_bits() == 0 && s.velocity_m_per_s.to_bits() == 0 && same_state(&next, &s))
-            .then_some(Rest {
+        // (`resting` is None here: the branch above consumes it.)
+        if rest_allowed && v_est.to_bits() == 0 && s.velocity_m_per_s.to_bits() == 0 && same_state(&next, &s) {
+            resting = Some(Rest {
                 sample: Sample::new(x_meas, f_e).with_velocity(v_est),
                 true_env_n: true_env,
             });
+        }
         s = next;
         t += h;
         if !(s.position_m.is_finite() && s.velocity_m_per_s.is_finite()) || s.position_m.abs() > 1.0 {

@@ -21,7 +21,6 @@ fn skipping_and_reuse_equal_stepping_every_sample_to_the_bit() {
         for variant in 0..6 {
             let mut sc = base.clone();
             let l = &mut sc.setup.loop_config;
-            l.duration_s = l.duration_s.min(8.0);
             match variant {
                 0 => {}
                 1 => {
