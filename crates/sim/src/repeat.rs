@@ -52,6 +52,8 @@ pub(crate) struct Repeats {
     diagnostics: [Diagnostics; 2],
     /// Output of the controller's last step.
     last_output: f64,
+    /// Inside a run of repeated samples (its first state is taken).
+    in_run: bool,
     cycle: Option<Cycle>,
     /// Steps skipped in the run.
     pub(crate) skipped: u64,
@@ -67,6 +69,7 @@ impl Repeats {
             outputs: [0.0; 2],
             diagnostics: [Diagnostics::default(); 2],
             last_output: 0.0,
+            in_run: false,
             cycle: None,
             skipped: 0,
         }
@@ -100,8 +103,9 @@ impl Repeats {
     /// A step inside a run of repeated samples, looking for a cycle.
     #[cold]
     fn step_and_look<C: Controller>(&mut self, controller: &mut C, sample: &Sample) -> f64 {
-        if self.states[1].is_none() {
+        if !self.in_run {
             // The state before this step came from a step with this same sample.
+            self.in_run = true;
             self.states[1] = controller.state_bits();
             self.outputs[1] = self.last_output;
             self.diagnostics[1] = controller.diagnostics();
@@ -184,7 +188,7 @@ impl Repeats {
     /// Ends a run of repeated samples: the controller gets the state it would have had.
     #[inline(always)]
     pub(crate) fn leave<C: Controller>(&mut self, controller: &mut C) {
-        if self.cycle.is_some() || self.states[0].is_some() || self.states[1].is_some() {
+        if self.in_run {
             self.leave_run(controller);
         }
     }
@@ -199,6 +203,7 @@ impl Repeats {
         }
         self.cycle = None;
         self.states = [None; 2];
+        self.in_run = false;
     }
 }
 
