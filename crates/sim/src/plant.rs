@@ -294,24 +294,38 @@ impl ExactPropagator {
                     return end;
                 }
             }
-        } else if v0 == 0.0 {
-            // At rest: friction holds the device for the whole interval when the net force
-            // stays within ±f_c (the general path's stick check, same arithmetic).
-            let p = &self.plant;
-            let fc = p.coulomb_n;
-            let n0 = forcing.f0_n - p.spring_n_per_m * s0.position_m;
-            if n0.abs() <= fc {
-                let t_break = breakaway_s(n0, forcing.f1_n_per_s, fc);
-                if t_break.is_nan() || t_break >= h {
-                    self.events.sticks += 1;
-                    return State {
-                        position_m: s0.position_m,
-                        velocity_m_per_s: 0.0,
-                    };
-                }
-            }
+        } else if v0 == 0.0 && self.stick_holds(s0.position_m, forcing, h) {
+            self.events.sticks += 1;
+            return State {
+                position_m: s0.position_m,
+                velocity_m_per_s: 0.0,
+            };
         }
         self.step_general(s0, forcing, h)
+    }
+
+    /// At rest at `x`: friction holds the device for the whole interval when the net force
+    /// stays within ±f_c (the general path's stick check, same arithmetic). For an
+    /// ordinary slope and interval (see [`ExactPropagator::step`]).
+    #[inline(always)]
+    fn stick_holds(&self, x_m: f64, forcing: Forcing, h: f64) -> bool {
+        let p = &self.plant;
+        let fc = p.coulomb_n;
+        let n0 = forcing.f0_n - p.spring_n_per_m * x_m;
+        if n0.abs() <= fc {
+            let t_break = breakaway_s(n0, forcing.f1_n_per_s, fc);
+            t_break.is_nan() || t_break >= h
+        } else {
+            false
+        }
+    }
+
+    /// True when [`ExactPropagator::step`] from rest at `x_m` (velocity `+0`) returns
+    /// the same state, by its stuck case; then the caller counts the stick
+    /// ([`EventCounts::sticks`]) itself. False sends the caller to `step`.
+    #[inline(always)]
+    pub(crate) fn holds_at_rest(&self, x_m: f64, forcing: Forcing, h: f64) -> bool {
+        forcing.f1_n_per_s.is_finite() && h > 0.0 && self.stick_holds(x_m, forcing, h)
     }
 
     /// The general path of [`ExactPropagator::step`]: friction events and stick checks.

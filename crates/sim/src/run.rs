@@ -294,20 +294,16 @@ fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f
     let (mut command, mut applied) = (None, 0.0);
     let mut samples = 0;
     let h = l.period_s;
+    let x = s.position_m;
     while samples < max_samples {
         // One sample through the shared parts (sets the accumulator's contact and window flags).
         samples += 1;
         let c = l.repeats.step(l.controller, &rest.sample);
         command = Some(c);
         applied = saturate(c, l.force_limit_n, &mut l.acc.saturated);
-        let op = l.operator.input(
-            l.op_state,
-            t_s,
-            h,
-            rest.sample.env_force_n,
-            s.position_m,
-            s.velocity_m_per_s,
-        );
+        let op = l
+            .operator
+            .input(l.op_state, t_s, h, rest.sample.env_force_n, x, s.velocity_m_per_s);
         let forcing = Forcing {
             f0_n: op.forcing.f0_n - applied,
             f1_n_per_s: op.forcing.f1_n_per_s,
@@ -316,7 +312,7 @@ fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f
         if !same_state(&next, &s) {
             l.acc.push(
                 t_s,
-                s.position_m,
+                x,
                 s.velocity_m_per_s,
                 rest.true_env_n,
                 applied,
@@ -333,7 +329,7 @@ fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f
             };
         }
         l.acc
-            .push_at_rest(t_s, s.position_m, rest.true_env_n, applied, op.device_force_n, h);
+            .push_at_rest(t_s, x, rest.true_env_n, applied, op.device_force_n, h);
         let in_window = l.acc.in_window(t_s);
         t_s += h;
         // Then, with the controller's cycle known, samples with every changing number in
@@ -343,7 +339,7 @@ fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f
         };
         let mut sums = l.acc.rest_sums();
         let mut op_state = *l.op_state;
-        let (mut skipped, mut saturated) = (0u64, 0u64);
+        let (mut skipped, mut saturated, mut sticks) = (0u64, 0u64, 0u64);
         let mut moved = None;
         while samples < max_samples && l.acc.in_window(t_s) == in_window {
             samples += 1;
@@ -354,34 +350,34 @@ fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f
             skipped += 1;
             command = Some(c);
             applied = saturate(c, l.force_limit_n, &mut saturated);
-            let op = l.operator.input(
-                &mut op_state,
-                t_s,
-                h,
-                rest.sample.env_force_n,
-                s.position_m,
-                s.velocity_m_per_s,
-            );
+            let op = l
+                .operator
+                .input(&mut op_state, t_s, h, rest.sample.env_force_n, x, s.velocity_m_per_s);
             let forcing = Forcing {
                 f0_n: op.forcing.f0_n - applied,
                 f1_n_per_s: op.forcing.f1_n_per_s,
             };
-            let next = l.propagator.step(s, forcing, h);
-            if !same_state(&next, &s) {
-                moved = Some((next, op.device_force_n));
-                break;
+            if l.propagator.holds_at_rest(x, forcing, h) {
+                sticks += 1;
+            } else {
+                let next = l.propagator.step(s, forcing, h);
+                if !same_state(&next, &s) {
+                    moved = Some((next, op.device_force_n));
+                    break;
+                }
             }
-            sums.push(s.position_m, in_window, rest.true_env_n, applied, op.device_force_n, h);
+            sums.push(x, in_window, rest.true_env_n, applied, op.device_force_n, h);
             t_s += h;
         }
         l.acc.set_rest_sums(sums);
         l.acc.saturated += saturated;
+        l.propagator.events.sticks += sticks;
         *l.op_state = op_state;
         l.repeats.skipped_steps(skipped);
         if let Some((next, op_force)) = moved {
             l.acc.push(
                 t_s,
-                s.position_m,
+                x,
                 s.velocity_m_per_s,
                 rest.true_env_n,
                 applied,
