@@ -282,7 +282,7 @@ impl MetricsAccumulator {
     /// One sample: time, true state at `t_n`, true environment force there, the held
     /// force `F_r(n)`, operator force, interval length and the position at `t_{n+1}`.
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     pub fn push(
         &mut self,
         t_s: f64,
@@ -295,7 +295,8 @@ impl MetricsAccumulator {
         next_x_m: f64,
     ) {
         self.samples += 1;
-        if !(x_m.is_finite() && v_m_per_s.is_finite() && next_x_m.is_finite()) || x_m.abs() > 1.0 {
+        // Non-finite or |x| > 1 (`!(|x| ≤ 1)` holds for NaN and ±∞ too).
+        if !(x_m.abs() <= 1.0 && v_m_per_s.abs() < f64::INFINITY && next_x_m.abs() < f64::INFINITY) {
             self.diverged = true;
             return;
         }

@@ -267,7 +267,7 @@ impl ExactPropagator {
         let v0 = s0.velocity_m_per_s;
         // A non-finite slope or a non-positive interval is left to the general path,
         // which the fast paths equal only where `f₁·τ` and the interval are ordinary.
-        let ordinary = forcing.f1_n_per_s.is_finite() && h > 0.0;
+        let ordinary = forcing.f1_n_per_s.abs() < f64::INFINITY && h > 0.0; // finite f₁
         if !ordinary {
             return self.step_general(s0, forcing, h);
         }
@@ -325,7 +325,7 @@ impl ExactPropagator {
     /// ([`EventCounts::sticks`]) itself. False sends the caller to `step`.
     #[inline(always)]
     pub(crate) fn holds_at_rest(&self, x_m: f64, forcing: Forcing, h: f64) -> bool {
-        forcing.f1_n_per_s.is_finite() && h > 0.0 && self.stick_holds(x_m, forcing, h)
+        forcing.f1_n_per_s.abs() < f64::INFINITY && h > 0.0 && self.stick_holds(x_m, forcing, h)
     }
 
     /// The general path of [`ExactPropagator::step`]: friction events and stick checks.

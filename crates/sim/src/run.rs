@@ -403,6 +403,13 @@ fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f
     }
 }
 
+/// The loop's stop: a non-finite state, or the device a metre or more from the wall.
+/// (`!(|x| ≤ 1)` is true for a NaN and ±∞ too: one comparison for three tests.)
+#[inline(always)]
+fn diverged(s: &State) -> bool {
+    !(s.position_m.abs() <= 1.0 && s.velocity_m_per_s.abs() < f64::INFINITY)
+}
+
 /// The amplifier: `f` clamped to `±limit_n` (`limit_n > 0`, validated), counting the
 /// samples it did not pass unchanged. A NaN (from a controller that breaks the safe-output
 /// rule) passes, as with `f64::clamp`, and counts, as it always has.
@@ -557,7 +564,7 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
             if let Some(next) = end.moved_to {
                 resting = None;
                 s = next;
-                if !(s.position_m.is_finite() && s.velocity_m_per_s.is_finite()) || s.position_m.abs() > 1.0 {
+                if diverged(&s) {
                     acc.mark_diverged();
                     break;
                 }
@@ -676,7 +683,7 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
         }
         s = next;
         t += h;
-        if !(s.position_m.is_finite() && s.velocity_m_per_s.is_finite()) || s.position_m.abs() > 1.0 {
+        if diverged(&s) {
             acc.mark_diverged();
             break;
         }
