@@ -300,40 +300,8 @@ impl MetricsAccumulator {
             self.diverged = true;
             return;
         }
-        let dx = next_x_m - x_m;
-        self.energy += applied_n * dx;
-        self.op_work += operator_n * dx;
-        raise_to(&mut self.max_pen, x_m);
-        raise_to(&mut self.max_force, applied_n.abs());
-        let in_contact = x_m > 0.0;
-        if in_contact {
-            let e = applied_n - env_force_n;
-            self.sq_sum += e * e;
-            raise_to(&mut self.max_err, e.abs());
-            self.contact_time += h_s;
-            self.contact_samples += 1;
-            if !self.was_in_contact {
-                self.entries += 1;
-            }
-        }
-        self.was_in_contact = in_contact;
-        let w0 = self.cfg.window_start_s;
-        let w1 = self.cfg.window_end_s;
-        if t_s < w0 || t_s > w1 {
+        if !self.push_forces(t_s, x_m, next_x_m - x_m, env_force_n, applied_n, operator_n, h_s) {
             return;
-        }
-        if in_contact {
-            self.made_contact_in_window = true;
-            self.win_env_sum += env_force_n;
-            self.win_force_sum += applied_n;
-            self.win_count += 1;
-        } else if self.made_contact_in_window {
-            if !self.lost_in_window {
-                self.emit_peak();
-                self.half_max = 0.0;
-            }
-            self.lost_in_window = true;
-            self.fit_open = false;
         }
         if t_s >= self.last_quarter_start_s {
             raise_to(&mut self.final_amp, v_m_per_s.abs());
@@ -379,9 +347,27 @@ impl MetricsAccumulator {
         h_s: f64,
     ) {
         self.samples += 1;
-        let dx = 0.0; // `push`'s x_m − x_m: +0 for the finite x_m of a sample at rest
-        self.energy += applied_n * dx;
-        self.op_work += operator_n * dx;
+        // `push`'s x_m − x_m is +0 for the finite x_m of a sample at rest; |v| = 0 raises
+        // no extremum (they are ≥ 0) and starts no half-cycle (sign 0).
+        self.push_forces(t_s, x_m, 0.0, env_force_n, applied_n, operator_n, h_s);
+    }
+
+    /// The part of [`push`](Self::push) that the velocity does not enter: work, maxima,
+    /// contact and the window's contact bookkeeping. True when `t_s` is in the window.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn push_forces(
+        &mut self,
+        t_s: f64,
+        x_m: f64,
+        dx_m: f64,
+        env_force_n: f64,
+        applied_n: f64,
+        operator_n: f64,
+        h_s: f64,
+    ) -> bool {
+        self.energy += applied_n * dx_m;
+        self.op_work += operator_n * dx_m;
         raise_to(&mut self.max_pen, x_m);
         raise_to(&mut self.max_force, applied_n.abs());
         let in_contact = x_m > 0.0;
@@ -397,7 +383,7 @@ impl MetricsAccumulator {
         }
         self.was_in_contact = in_contact;
         if t_s < self.cfg.window_start_s || t_s > self.cfg.window_end_s {
-            return;
+            return false;
         }
         if in_contact {
             self.made_contact_in_window = true;
@@ -412,7 +398,7 @@ impl MetricsAccumulator {
             self.lost_in_window = true;
             self.fit_open = false;
         }
-        // |v| = 0 raises no extremum (they are ≥ 0) and starts no half-cycle (sign 0).
+        true
     }
 
     /// True when `t_s` is inside the stability window (where `push` does the window's work).

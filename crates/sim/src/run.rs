@@ -309,72 +309,56 @@ fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f
             f1_n_per_s: op.forcing.f1_n_per_s,
         };
         let next = l.propagator.step(s, forcing, h);
-        if !same_state(&next, &s) {
-            l.acc.push(
-                t_s,
-                x,
-                s.velocity_m_per_s,
-                rest.true_env_n,
-                applied,
-                op.device_force_n,
-                h,
-                next.position_m,
-            );
-            return RestEnd {
-                samples,
-                t_s: t_s + h,
-                command_n: command,
-                applied_n: applied,
-                moved_to: Some(next),
-            };
-        }
-        l.acc
-            .push_at_rest(t_s, x, rest.true_env_n, applied, op.device_force_n, h);
-        let in_window = l.acc.in_window(t_s);
-        t_s += h;
-        // Then, with the controller's cycle known, samples with every changing number in
-        // registers, while the window membership stays (the flags are set).
-        let Some((outputs, period, mut phase)) = l.repeats.cycle_for(&rest.sample) else {
-            continue;
-        };
-        let mut sums = l.acc.rest_sums();
-        let mut op_state = *l.op_state;
-        let (mut skipped, mut saturated, mut sticks) = (0u64, 0u64, 0u64);
-        let mut moved = None;
-        while samples < max_samples && l.acc.in_window(t_s) == in_window {
-            samples += 1;
-            let c = if phase == 0 { outputs[0] } else { outputs[1] };
-            if period == 2 {
-                phase ^= 1;
-            }
-            skipped += 1;
-            command = Some(c);
-            applied = saturate(c, l.force_limit_n, &mut saturated);
-            let op = l
-                .operator
-                .input(&mut op_state, t_s, h, rest.sample.env_force_n, x, s.velocity_m_per_s);
-            let forcing = Forcing {
-                f0_n: op.forcing.f0_n - applied,
-                f1_n_per_s: op.forcing.f1_n_per_s,
-            };
-            if l.propagator.holds_at_rest(x, forcing, h) {
-                sticks += 1;
-            } else {
-                let next = l.propagator.step(s, forcing, h);
-                if !same_state(&next, &s) {
-                    moved = Some((next, op.device_force_n));
-                    break;
-                }
-            }
-            sums.push(x, in_window, rest.true_env_n, applied, op.device_force_n, h);
+        let mut moved = (!same_state(&next, &s)).then_some((next, op.device_force_n));
+        if moved.is_none() {
+            l.acc
+                .push_at_rest(t_s, x, rest.true_env_n, applied, op.device_force_n, h);
+            let in_window = l.acc.in_window(t_s);
             t_s += h;
+            // Then, with the controller's cycle known, samples with every changing number
+            // in registers, while the window membership stays (the flags are set).
+            let Some((outputs, period, mut phase)) = l.repeats.cycle_for(&rest.sample) else {
+                continue;
+            };
+            let mut sums = l.acc.rest_sums();
+            let mut op_state = *l.op_state;
+            let (mut skipped, mut saturated, mut sticks) = (0u64, 0u64, 0u64);
+            while samples < max_samples && l.acc.in_window(t_s) == in_window {
+                samples += 1;
+                let c = if phase == 0 { outputs[0] } else { outputs[1] };
+                if period == 2 {
+                    phase ^= 1;
+                }
+                skipped += 1;
+                command = Some(c);
+                applied = saturate(c, l.force_limit_n, &mut saturated);
+                let op = l
+                    .operator
+                    .input(&mut op_state, t_s, h, rest.sample.env_force_n, x, s.velocity_m_per_s);
+                let forcing = Forcing {
+                    f0_n: op.forcing.f0_n - applied,
+                    f1_n_per_s: op.forcing.f1_n_per_s,
+                };
+                if l.propagator.holds_at_rest(x, forcing, h) {
+                    sticks += 1;
+                } else {
+                    let next = l.propagator.step(s, forcing, h);
+                    if !same_state(&next, &s) {
+                        moved = Some((next, op.device_force_n));
+                        break;
+                    }
+                }
+                sums.push(x, in_window, rest.true_env_n, applied, op.device_force_n, h);
+                t_s += h;
+            }
+            l.acc.set_rest_sums(sums);
+            l.acc.saturated += saturated;
+            l.propagator.events.sticks += sticks;
+            *l.op_state = op_state;
+            l.repeats.skipped_steps(skipped);
         }
-        l.acc.set_rest_sums(sums);
-        l.acc.saturated += saturated;
-        l.propagator.events.sticks += sticks;
-        *l.op_state = op_state;
-        l.repeats.skipped_steps(skipped);
         if let Some((next, op_force)) = moved {
+            // The sample in whose interval the device moved off.
             l.acc.push(
                 t_s,
                 x,
