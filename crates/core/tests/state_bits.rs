@@ -1,7 +1,7 @@
 //! `Controller::state_bits`: equal bits mean equal behaviour from then on, and while a
 //! sample repeats every controller but a windowed TDPA reaches a state it had 1 or 2
 //! steps before (the cycle the simulator skips; C2's compensator settles into a
-//! 2-cycle of its last bit as often as into a fixed point).
+//! 2-cycle of its last bit more often than into a fixed point).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 
 use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec, RateReference, Tdpa, TdpaConfig};

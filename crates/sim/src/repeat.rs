@@ -7,7 +7,8 @@
 //! step with the same sample returns `y(n)` and leaves the state alone; if
 //! `S(n) = S(n−2)` (and steps n−1 and n saw the sample), the state and the output
 //! alternate with period 2: C2's compensator settles into a 2-cycle of its last bit
-//! about as often as into a fixed point. States are compared with
+//! more often than into a fixed point (in the paper run 5 180 of its skipped steps are
+//! in 2-cycles, 1 118 at fixed points). States are compared with
 //! [`Controller::state_bits`], to the bit; a controller that gives none is stepped
 //! every sample.
 //!

@@ -518,6 +518,7 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
         && delay == 0
         && !record
         && skip
+        && inv_t < f64::INFINITY
         && matches!(prop, Propagator::Exact(_));
     let mut resting: Option<Rest> = None;
     let mut done = 0u64;
@@ -658,8 +659,17 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
                 intent_m: op.intent_m,
             });
         }
-        // (`resting` is None here: the branch above consumes it.)
-        if rest_allowed && v_est.to_bits() == 0 && s.velocity_m_per_s.to_bits() == 0 && same_state(&next, &s) {
+        // (`resting` is None here: the branch above consumes it.) The next sample repeats
+        // this one when the device stays put and its velocity estimate, the backward
+        // difference `(x_m − x_m)/T` of a repeated reading, is +0 as this one's: so the
+        // reading must be finite (∞ − ∞ is NaN; `rest_allowed` has 1/T finite), which
+        // the first sample, whose estimate is 0 by definition, does not show.
+        if rest_allowed
+            && v_est.to_bits() == 0
+            && x_meas.abs() < f64::INFINITY
+            && s.velocity_m_per_s.to_bits() == 0
+            && same_state(&next, &s)
+        {
             resting = Some(Rest {
                 sample: Sample::new(x_meas, f_e).with_velocity(v_est),
                 true_env_n: true_env,

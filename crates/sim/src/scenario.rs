@@ -52,6 +52,22 @@ fn non_negative(field: &str, v: f64) -> Result<f64, ScenarioError> {
     }
 }
 
+/// 0 (no quantisation) or a resolution whose inverse is finite: a subnormal quantum
+/// would put every reading at ±∞.
+fn encoder_resolution(v: f64) -> Result<f64, ScenarioError> {
+    let field = "loop.encoder_resolution_m";
+    let q = non_negative(field, v)?;
+    if q == 0.0 || q >= f64::MIN_POSITIVE {
+        Ok(q)
+    } else {
+        Err(bad(
+            field,
+            format!("{v:e}"),
+            "0 (no quantisation) or a resolution >= 2.3e-308 m (with a finite inverse)",
+        ))
+    }
+}
+
 /// The paper's scenario (section V): Omega.7, Hunt–Crossley, hand pressing to 10 N on the indicator.
 pub const PAPER_TOML: &str = include_str!("builtin/paper.toml");
 /// A pure force source pressing to 10 N (no hand impedance).
@@ -414,6 +430,14 @@ impl Scenario {
         };
         let l = &self.loop_;
         let period = SamplingPeriod::new(l.period_s).map_err(|e| bad("loop.period_s", e.value, e.expected))?;
+        if period.seconds() < f64::MIN_POSITIVE {
+            // Subnormal: 1/T overflows and every velocity estimate is NaN.
+            return Err(bad(
+                "loop.period_s",
+                format!("{:e}", l.period_s),
+                "a period whose inverse is finite (T >= 2.3e-308 s)",
+            ));
+        }
         let jitter = non_negative("loop.jitter_fraction", l.jitter_fraction)?;
         if jitter >= 1.0 {
             return Err(bad("loop.jitter_fraction", jitter, "a fraction of T in [0, 1)"));
@@ -449,7 +473,7 @@ impl Scenario {
             missed_sample_probability: p_miss,
             compute_delay_samples: l.compute_delay_samples,
             position_noise_m: non_negative("loop.position_noise_m", l.position_noise_m)?,
-            encoder_resolution_m: non_negative("loop.encoder_resolution_m", l.encoder_resolution_m)?,
+            encoder_resolution_m: encoder_resolution(l.encoder_resolution_m)?,
             velocity_filter_hz: if filter > 0.0 { Some(filter) } else { None },
             force_limit_n: if limit > 0.0 { limit } else { f64::INFINITY },
             seed: self.seed,

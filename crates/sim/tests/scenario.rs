@@ -29,6 +29,16 @@ fn bad_fields_are_named() {
     assert!(e.contains("operator.gain_m_per_ns"), "{e}");
     let e = err(&PAPER_TOML.replace("window_end_s = 15.0", "window_end_s = 30.0"));
     assert!(e.contains("metrics.window_end_s"), "{e}");
+    let e = err(&PAPER_TOML.replace("encoder_resolution_m = 1e-5", "encoder_resolution_m = 5e-324"));
+    assert!(
+        e.contains("loop.encoder_resolution_m = 5e-324") && e.contains("finite inverse"),
+        "{e}"
+    );
+    let e = err(&PAPER_TOML.replace("period_s = 0.002", "period_s = 5e-324"));
+    assert!(
+        e.contains("loop.period_s = 5e-324") && e.contains("inverse is finite"),
+        "{e}"
+    );
     let e = err(&PAPER_TOML.replace("[loop]", "[loop]\nbogus = 1"));
     assert!(e.contains("bogus"), "{e}");
     let e = err(&PAPER_TOML.replace("[3.0, 10.0], [15.0, 10.0]", "[15.0, 10.0], [3.0, 10.0]"));

@@ -1,10 +1,11 @@
 //! The simulator's shortcuts change nothing: `simulate` (repeated controller steps
-//! skipped, repeated encoder and environment evaluations reused) and
-//! `simulate_stepping_every_sample` give the same metrics, trace and final controller
-//! state, to the bit, for every built-in scenario and controller, with and without
-//! the fault knobs, the velocity filter, RK4, saturation and a windowed TDPA.
+//! skipped, samples at rest on their own path, repeated encoder and environment
+//! evaluations reused) and `simulate_stepping_every_sample` give the same metrics,
+//! trace and final controller state, to the bit, for every built-in scenario and
+//! controller, with and without the fault knobs, the velocity filter, RK4, saturation,
+//! a windowed TDPA, and numbers past validation (non-finite readings, 1/T = ∞).
 use haptic_iss_core::controllers::{AnyController, ControllerKind, Tdpa, TdpaConfig};
-use haptic_iss_core::{Controller, DeviceParams, SamplingPeriod};
+use haptic_iss_core::{Controller, DeviceParams, SamplingPeriod, StateBits};
 use haptic_iss_sim::run::Integrator;
 use haptic_iss_sim::scenario::BUILTIN;
 use haptic_iss_sim::{simulate, simulate_stepping_every_sample, Outcome, ValidScenario};
@@ -16,10 +17,15 @@ fn bits(o: &Outcome) -> (String, Vec<u64>) {
 
 #[test]
 fn skipping_and_reuse_equal_stepping_every_sample_to_the_bit() {
-    for (name, _) in BUILTIN {
+    for (name, text) in BUILTIN {
         let base = ValidScenario::builtin(name).unwrap();
-        for variant in 0..6 {
-            let mut sc = base.clone();
+        // Starting in contact (the paper's hand too): the first samples are at rest.
+        let in_contact = text
+            .replace("position_m = -0.005", "position_m = 0.001")
+            .replace("start_m = -0.005", "start_m = 0.001");
+        let in_contact = ValidScenario::from_toml(&in_contact, name).unwrap();
+        for variant in 0..8 {
+            let mut sc = if variant >= 6 { in_contact.clone() } else { base.clone() };
             let l = &mut sc.setup.loop_config;
             match variant {
                 0 => {}
@@ -38,7 +44,18 @@ fn skipping_and_reuse_equal_stepping_every_sample_to_the_bit() {
                     l.force_limit_n = 6.0;
                     l.missed_sample_probability = 0.01;
                 }
-                _ => l.encoder_resolution_m = 0.0,
+                5 => l.encoder_resolution_m = 0.0,
+                // Past validation (which rejects them): readings at ±∞ from a subnormal
+                // quantum, and 1/T = ∞ from a subnormal period. The first velocity estimate
+                // is 0 by definition, the next ones NaN: the rest path must not start.
+                6 => {
+                    l.encoder_resolution_m = 5e-324;
+                    l.duration_s = 1.0;
+                }
+                _ => {
+                    l.period_s = 5e-324;
+                    l.duration_s = 2000.0 * 5e-324;
+                }
             }
             let mut controllers: Vec<AnyController> = ControllerKind::ALL
                 .iter()
@@ -67,7 +84,8 @@ fn skipping_and_reuse_equal_stepping_every_sample_to_the_bit() {
                         "{name}, variant {variant}, {}",
                         c.name()
                     );
-                    assert_eq!(fast.diagnostics(), every.diagnostics());
+                    let exact = |d| StateBits::new().diagnostics(&d);
+                    assert_eq!(exact(fast.diagnostics()), exact(every.diagnostics()));
                 }
             }
         }
