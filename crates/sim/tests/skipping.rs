@@ -91,3 +91,55 @@ fn skipping_and_reuse_equal_stepping_every_sample_to_the_bit() {
         }
     }
 }
+
+/// A fixed xorshift generator, so that the random cases are the same every run.
+struct Xorshift(u64);
+
+impl Xorshift {
+    fn below(&mut self, n: u64) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0 % n
+    }
+
+    fn pick<T: Copy>(&mut self, v: &[T]) -> T {
+        v[self.below(v.len() as u64) as usize]
+    }
+}
+
+/// Random combinations of the loop's knobs, start states, windows and controllers
+/// (300 short runs): the same to the bit, as above.
+#[test]
+fn random_setups_equal_stepping_every_sample_to_the_bit() {
+    let mut r = Xorshift(0x9E37_79B9_7F4A_7C15);
+    let bases: Vec<ValidScenario> = BUILTIN
+        .iter()
+        .map(|(n, _)| ValidScenario::builtin(n).unwrap())
+        .collect();
+    for case in 0..300 {
+        let mut sc = bases[r.below(bases.len() as u64) as usize].clone();
+        let l = &mut sc.setup.loop_config;
+        l.duration_s = r.pick(&[0.3, 1.0, 2.5]);
+        l.encoder_resolution_m = r.pick(&[0.0, 1e-6, 1e-5, 1e-4]);
+        l.position_noise_m = r.pick(&[0.0, 0.0, 0.0, 1e-6]);
+        l.jitter_fraction = r.pick(&[0.0, 0.0, 0.0, 0.1]);
+        l.missed_sample_probability = r.pick(&[0.0, 0.0, 0.0, 0.05]);
+        l.compute_delay_samples = r.pick(&[0, 0, 0, 1, 3]);
+        l.velocity_filter_hz = r.pick(&[None, None, Some(30.0)]);
+        l.force_limit_n = r.pick(&[f64::INFINITY, 12.0, 4.0, 0.5]);
+        sc.setup.initial.position_m = r.pick(&[-0.005, 0.0, 0.0005, 0.004, 0.012]);
+        sc.setup.initial.velocity_m_per_s = r.pick(&[0.0, -0.0, 0.02]);
+        sc.setup.device_damping_override_ns_per_m = r.pick(&[None, None, Some(0.0)]);
+        (sc.setup.verdict.window_start_s, sc.setup.verdict.window_end_s) =
+            r.pick(&[(0.1, 0.2), (0.0, 2.0), (0.25, 1.7)]);
+        let kind = r.pick(&ControllerKind::ALL);
+        let c = AnyController::from_spec(&sc.controller_spec(kind).unwrap()).unwrap();
+        let (mut fast, mut every) = (c, c);
+        let a = simulate(&sc.setup, &mut fast, false);
+        let b = simulate_stepping_every_sample(&sc.setup, &mut every, false);
+        let at = format!("case {case}: {}, {:?}", kind.as_str(), sc.setup.loop_config);
+        assert_eq!(bits(&a), bits(&b), "{at}");
+        assert_eq!(fast.state_bits(), every.state_bits(), "{at}");
+    }
+}
