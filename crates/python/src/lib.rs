@@ -500,6 +500,67 @@ fn check_n3(name: &str, a: &PyReadonlyArray2<'_, f64>, n: Option<usize>) -> PyRe
     Ok(rows)
 }
 
+/// A 3-DOF controller as the `(n, 3)` replay drives it.
+trait Step3 {
+    fn reset3(&mut self);
+    /// Forces for one sample of penetration, velocity and environment force vectors.
+    fn step3(&mut self, p: [f64; 3], v: [f64; 3], f: [f64; 3]) -> [f64; 3];
+}
+
+impl Step3 for CoreMultiAxis<AnyController, 3> {
+    fn reset3(&mut self) {
+        self.reset();
+    }
+    fn step3(&mut self, p: [f64; 3], v: [f64; 3], f: [f64; 3]) -> [f64; 3] {
+        self.step(&axes(p, v, f))
+    }
+}
+
+impl Step3 for CoreNormalAxis<AnyController> {
+    fn reset3(&mut self) {
+        self.reset();
+    }
+    fn step3(&mut self, p: [f64; 3], v: [f64; 3], f: [f64; 3]) -> [f64; 3] {
+        self.step(&VectorSample {
+            penetration_m: p,
+            velocity_m_per_s: v,
+            env_force_n: f,
+        })
+    }
+}
+
+/// The vectorised replay of both 3-DOF classes: shapes checked first (nothing is reset
+/// on a bad shape), then a reset unless `reset` is false, then one step per row.
+fn replay_n3<'py>(
+    py: Python<'py>,
+    inner: &mut impl Step3,
+    penetration_m: &PyReadonlyArray2<'py, f64>,
+    env_force_n: &PyReadonlyArray2<'py, f64>,
+    velocity_m_per_s: Option<&PyReadonlyArray2<'py, f64>>,
+    reset: bool,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = check_n3("penetration_m", penetration_m, None)?;
+    check_n3("env_force_n", env_force_n, Some(n))?;
+    if let Some(v) = velocity_m_per_s {
+        check_n3("velocity_m_per_s", v, Some(n))?;
+    }
+    if reset {
+        inner.reset3();
+    }
+    let p = penetration_m.as_array();
+    let f = env_force_n.as_array();
+    let v = velocity_m_per_s.map(|v| v.as_array());
+    let mut out = Array2::<f64>::zeros((n, 3));
+    for i in 0..n {
+        let row = |a: &numpy::ndarray::ArrayView2<'_, f64>| [a[(i, 0)], a[(i, 1)], a[(i, 2)]];
+        let vel = v.as_ref().map_or([0.0; 3], row);
+        for (j, fj) in inner.step3(row(&p), vel, row(&f)).into_iter().enumerate() {
+            out[(i, j)] = fj;
+        }
+    }
+    Ok(out.into_pyarray(py))
+}
+
 #[pymethods]
 impl MultiAxis {
     #[new]
@@ -534,27 +595,14 @@ impl MultiAxis {
         velocity_m_per_s: Option<PyReadonlyArray2<'py, f64>>,
         reset: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let n = check_n3("penetration_m", &penetration_m, None)?;
-        check_n3("env_force_n", &env_force_n, Some(n))?;
-        if let Some(v) = &velocity_m_per_s {
-            check_n3("velocity_m_per_s", v, Some(n))?;
-        }
-        if reset {
-            self.inner.reset();
-        }
-        let p = penetration_m.as_array();
-        let f = env_force_n.as_array();
-        let v = velocity_m_per_s.as_ref().map(|v| v.as_array());
-        let mut out = Array2::<f64>::zeros((n, 3));
-        for i in 0..n {
-            let row = |a: &numpy::ndarray::ArrayView2<'_, f64>| [a[(i, 0)], a[(i, 1)], a[(i, 2)]];
-            let vel = v.as_ref().map_or([0.0; 3], row);
-            let forces = self.inner.step(&axes(row(&p), vel, row(&f)));
-            for (j, fj) in forces.into_iter().enumerate() {
-                out[(i, j)] = fj;
-            }
-        }
-        Ok(out.into_pyarray(py))
+        replay_n3(
+            py,
+            &mut self.inner,
+            &penetration_m,
+            &env_force_n,
+            velocity_m_per_s.as_ref(),
+            reset,
+        )
     }
 
     /// Resets every axis.
@@ -630,30 +678,14 @@ impl NormalAxis {
         velocity_m_per_s: Option<PyReadonlyArray2<'py, f64>>,
         reset: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let n = check_n3("penetration_m", &penetration_m, None)?;
-        check_n3("env_force_n", &env_force_n, Some(n))?;
-        if let Some(v) = &velocity_m_per_s {
-            check_n3("velocity_m_per_s", v, Some(n))?;
-        }
-        if reset {
-            self.inner.reset();
-        }
-        let p = penetration_m.as_array();
-        let f = env_force_n.as_array();
-        let v = velocity_m_per_s.as_ref().map(|v| v.as_array());
-        let mut out = Array2::<f64>::zeros((n, 3));
-        for i in 0..n {
-            let row = |a: &numpy::ndarray::ArrayView2<'_, f64>| [a[(i, 0)], a[(i, 1)], a[(i, 2)]];
-            let s = VectorSample {
-                penetration_m: row(&p),
-                velocity_m_per_s: v.as_ref().map_or([0.0; 3], row),
-                env_force_n: row(&f),
-            };
-            for (j, fj) in self.inner.step(&s).into_iter().enumerate() {
-                out[(i, j)] = fj;
-            }
-        }
-        Ok(out.into_pyarray(py))
+        replay_n3(
+            py,
+            &mut self.inner,
+            &penetration_m,
+            &env_force_n,
+            velocity_m_per_s.as_ref(),
+            reset,
+        )
     }
 
     /// Resets the controller.
