@@ -618,6 +618,29 @@ impl Rk4 {
 mod tests {
     use super::*;
 
+    /// `step` and the general path from `s`: the same state to the bit and the same event
+    /// counts; and at rest (`v = +0`) `holds_at_rest` says whether `step` kept the state.
+    fn same_step(fast: &mut ExactPropagator, general: &mut ExactPropagator, s: State, f: Forcing, h: f64) -> State {
+        let holds = fast.holds_at_rest(s.position_m, f, h);
+        let a = fast.step(s, f, h);
+        let b = general.step_general(s, f, h);
+        let at = format!("state {s:?}, forcing {f:?}, h = {h}");
+        assert_eq!(
+            (a.position_m.to_bits(), a.velocity_m_per_s.to_bits()),
+            (b.position_m.to_bits(), b.velocity_m_per_s.to_bits()),
+            "{at}"
+        );
+        assert_eq!(fast.events, general.events, "{at}");
+        if s.velocity_m_per_s.to_bits() == 0 && holds {
+            assert_eq!(
+                (a.position_m.to_bits(), a.velocity_m_per_s.to_bits()),
+                (s.position_m.to_bits(), 0),
+                "{at}"
+            );
+        }
+        a
+    }
+
     /// The fast paths of `step` (moving without an event, stuck for the whole interval)
     /// return the general path's state to the bit, and leave the same event counts.
     #[test]
@@ -654,14 +677,7 @@ mod tests {
                 f1_n_per_s: if i % 7 == 0 { 0.0 } else { 300.0 * next() },
             };
             let hi = if i % 11 == 0 { h * (1.0 + 0.1 * next()) } else { h };
-            let a = fast.step(s, f, hi);
-            let b = general.step_general(s, f, hi);
-            assert_eq!(
-                (a.position_m.to_bits(), a.velocity_m_per_s.to_bits()),
-                (b.position_m.to_bits(), b.velocity_m_per_s.to_bits()),
-                "state {s:?}, forcing {f:?}, h = {hi}"
-            );
-            assert_eq!(fast.events, general.events);
+            let a = same_step(&mut fast, &mut general, s, f, hi);
             if v != 0.0 && fast.events.zero_crossings == general.events.zero_crossings {
                 moving += 1;
             }
@@ -694,14 +710,7 @@ mod tests {
                                 f0_n: f0,
                                 f1_n_per_s: f1,
                             };
-                            let a = fast.step(s, f, hi);
-                            let b = general.step_general(s, f, hi);
-                            assert_eq!(
-                                (a.position_m.to_bits(), a.velocity_m_per_s.to_bits()),
-                                (b.position_m.to_bits(), b.velocity_m_per_s.to_bits()),
-                                "state {s:?}, forcing {f:?}, h = {hi}"
-                            );
-                            assert_eq!(fast.events, general.events, "state {s:?}, forcing {f:?}, h = {hi}");
+                            same_step(&mut fast, &mut general, s, f, hi);
                         }
                     }
                 }
