@@ -122,7 +122,8 @@ impl Repeats {
         // A cycle found at this step shows in the outputs one or two steps later
         // (period 1: y(n+1) = y(n); period 2: y(n+2) = y(n)), so the state is read only
         // when the output repeats one of the last two: the converging steps before a
-        // cycle skip the copy, and a cycle is found at most two steps later.
+        // cycle skip the copy, and a cycle is still found at most three steps after it
+        // begins (the states it compares must both have been read).
         let maybe = y.to_bits() == self.outputs[1].to_bits() || y.to_bits() == self.outputs[0].to_bits();
         let bits = if maybe { controller.state_bits() } else { None };
         let cycle = if bits.is_some() && bits == self.states[1] {
