@@ -458,11 +458,39 @@ fn axes3(s: &HissSample3) -> [Sample; 3] {
     ]
 }
 
+/// An opaque handle of the C ABI: a boxed struct that starts with its magic word.
+trait Handle {
+    /// The magic word of a live handle (0 after destroy).
+    const MAGIC: u64;
+
+    /// Reads the magic word.
+    ///
+    /// # Safety
+    /// `ptr` is non-null, aligned, and its `magic` field is readable.
+    unsafe fn magic(ptr: *const Self) -> u64;
+}
+
+impl Handle for HissController {
+    const MAGIC: u64 = CONTROLLER_MAGIC;
+    unsafe fn magic(ptr: *const Self) -> u64 {
+        // SAFETY: the caller's contract.
+        unsafe { core::ptr::addr_of!((*ptr).magic).read() }
+    }
+}
+
+impl Handle for HissMultiAxis3 {
+    const MAGIC: u64 = MULTI_MAGIC;
+    unsafe fn magic(ptr: *const Self) -> u64 {
+        // SAFETY: the caller's contract.
+        unsafe { core::ptr::addr_of!((*ptr).magic).read() }
+    }
+}
+
 /// A handle pointer checked for NULL, alignment and magic.
 ///
 /// # Safety
 /// `ptr` is NULL or points to readable memory of at least 8 bytes if aligned.
-unsafe fn controller_ref<'a>(ptr: *const HissController) -> Result<&'a HissController, HissStatus> {
+unsafe fn handle_ref<'a, H: Handle>(ptr: *const H) -> Result<&'a H, HissStatus> {
     if ptr.is_null() {
         return Err(HissStatus::NullPointer);
     }
@@ -470,47 +498,19 @@ unsafe fn controller_ref<'a>(ptr: *const HissController) -> Result<&'a HissContr
         return Err(HissStatus::InvalidHandle);
     }
     // SAFETY: non-null and aligned; the caller guarantees readability of the magic field.
-    let magic = unsafe { core::ptr::addr_of!((*ptr).magic).read() };
-    if magic != CONTROLLER_MAGIC {
+    if unsafe { H::magic(ptr) } != H::MAGIC {
         return Err(HissStatus::InvalidHandle);
     }
-    // SAFETY: the magic identifies a handle made by `hiss_controller_new`.
+    // SAFETY: the magic identifies a handle made by this library's `_new` function.
     Ok(unsafe { &*ptr })
 }
 
 /// # Safety
-/// As [`controller_ref`]; the handle is not used elsewhere during the borrow.
-unsafe fn controller_mut<'a>(ptr: *mut HissController) -> Result<&'a mut HissController, HissStatus> {
+/// As [`handle_ref`]; the handle is not used elsewhere during the borrow.
+unsafe fn handle_mut<'a, H: Handle>(ptr: *mut H) -> Result<&'a mut H, HissStatus> {
     // SAFETY: forwarded.
-    unsafe { controller_ref(ptr) }?;
+    unsafe { handle_ref(ptr) }?;
     // SAFETY: checked above; exclusive use is the caller's contract.
-    Ok(unsafe { &mut *ptr })
-}
-
-/// # Safety
-/// As [`controller_ref`].
-unsafe fn multi_ref<'a>(ptr: *const HissMultiAxis3) -> Result<&'a HissMultiAxis3, HissStatus> {
-    if ptr.is_null() {
-        return Err(HissStatus::NullPointer);
-    }
-    if !ptr.is_aligned() {
-        return Err(HissStatus::InvalidHandle);
-    }
-    // SAFETY: non-null and aligned; the caller guarantees readability.
-    let magic = unsafe { core::ptr::addr_of!((*ptr).magic).read() };
-    if magic != MULTI_MAGIC {
-        return Err(HissStatus::InvalidHandle);
-    }
-    // SAFETY: the magic identifies a handle made by `hiss_multi_axis_new`.
-    Ok(unsafe { &*ptr })
-}
-
-/// # Safety
-/// As [`multi_ref`]; exclusive use during the borrow.
-unsafe fn multi_mut<'a>(ptr: *mut HissMultiAxis3) -> Result<&'a mut HissMultiAxis3, HissStatus> {
-    // SAFETY: forwarded.
-    unsafe { multi_ref(ptr) }?;
-    // SAFETY: checked above.
     Ok(unsafe { &mut *ptr })
 }
 
@@ -783,7 +783,7 @@ pub unsafe extern "C" fn hiss_controller_step(
     guard(|| {
         // SAFETY: checked handle; pointers checked for NULL.
         status_of(unsafe {
-            controller_mut(controller).and_then(|c| {
+            handle_mut(controller).and_then(|c| {
                 let (Some(s), false) = (sample.as_ref(), force_n.is_null()) else {
                     return Err(HissStatus::NullPointer);
                 };
@@ -808,7 +808,7 @@ pub unsafe extern "C" fn hiss_controller_step_block(
     guard(|| {
         // SAFETY: checked handle; slices built from the caller's (non-NULL) buffers.
         status_of(unsafe {
-            controller_mut(controller).and_then(|c| {
+            handle_mut(controller).and_then(|c| {
                 if count == 0 {
                     return Ok(());
                 }
@@ -834,7 +834,7 @@ pub unsafe extern "C" fn hiss_controller_step_block(
 pub unsafe extern "C" fn hiss_controller_reset(controller: *mut HissController) -> HissStatus {
     guard(|| {
         // SAFETY: checked handle.
-        status_of(unsafe { controller_mut(controller) }.map(|c| c.inner.reset()))
+        status_of(unsafe { handle_mut(controller) }.map(|c| c.inner.reset()))
     })
 }
 
@@ -850,7 +850,7 @@ pub unsafe extern "C" fn hiss_controller_diagnostics(
     guard(|| {
         // SAFETY: checked handle; out checked for NULL.
         status_of(unsafe {
-            controller_ref(controller).and_then(|c| {
+            handle_ref(controller).and_then(|c| {
                 if out.is_null() {
                     return Err(HissStatus::NullPointer);
                 }
@@ -874,7 +874,7 @@ pub unsafe extern "C" fn hiss_controller_name(
     guard(|| {
         // SAFETY: checked handle; buffer per the caller's contract.
         status_of(unsafe {
-            controller_ref(controller).and_then(|c| {
+            handle_ref(controller).and_then(|c| {
                 if buf.is_null() {
                     return Err(HissStatus::NullPointer);
                 }
@@ -901,7 +901,7 @@ pub unsafe extern "C" fn hiss_controller_destroy(controller: *mut HissController
         }
         // SAFETY: checked handle, made by Box::into_raw in hiss_controller_new.
         status_of(unsafe {
-            controller_mut(controller).map(|c| {
+            handle_mut(controller).map(|c| {
                 c.magic = 0;
                 drop(Box::from_raw(controller));
             })
@@ -958,7 +958,7 @@ pub unsafe extern "C" fn hiss_multi_axis_step(
     guard(|| {
         // SAFETY: checked handle; pointers checked for NULL.
         status_of(unsafe {
-            multi_mut(multi).and_then(|m| {
+            handle_mut(multi).and_then(|m| {
                 let (Some(s), false) = (sample.as_ref(), forces_n.is_null()) else {
                     return Err(HissStatus::NullPointer);
                 };
@@ -983,7 +983,7 @@ pub unsafe extern "C" fn hiss_multi_axis_step_block(
     guard(|| {
         // SAFETY: checked handle; slices from the caller's buffers.
         status_of(unsafe {
-            multi_mut(multi).and_then(|m| {
+            handle_mut(multi).and_then(|m| {
                 if count == 0 {
                     return Ok(());
                 }
@@ -1012,7 +1012,7 @@ pub unsafe extern "C" fn hiss_multi_axis_step_block(
 pub unsafe extern "C" fn hiss_multi_axis_reset(multi: *mut HissMultiAxis3) -> HissStatus {
     guard(|| {
         // SAFETY: checked handle.
-        status_of(unsafe { multi_mut(multi) }.map(|m| m.inner.reset()))
+        status_of(unsafe { handle_mut(multi) }.map(|m| m.inner.reset()))
     })
 }
 
@@ -1028,7 +1028,7 @@ pub unsafe extern "C" fn hiss_multi_axis_diagnostics(
     guard(|| {
         // SAFETY: checked handle; out checked for NULL and valid for 3 per the contract.
         status_of(unsafe {
-            multi_ref(multi).and_then(|m| {
+            handle_ref(multi).and_then(|m| {
                 if out.is_null() {
                     return Err(HissStatus::NullPointer);
                 }
@@ -1053,7 +1053,7 @@ pub unsafe extern "C" fn hiss_multi_axis_destroy(multi: *mut HissMultiAxis3) -> 
         }
         // SAFETY: checked handle, made by Box::into_raw.
         status_of(unsafe {
-            multi_mut(multi).map(|m| {
+            handle_mut(multi).map(|m| {
                 m.magic = 0;
                 drop(Box::from_raw(multi));
             })
