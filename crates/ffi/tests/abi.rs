@@ -234,7 +234,10 @@ fn null_and_foreign_handles_give_error_codes() {
     assert_eq!(unsafe { hiss_multi_axis_destroy(pm) }, HissStatus::InvalidHandle);
     let odd_m = unsafe { fake.as_mut_ptr().cast::<u8>().add(1) }.cast::<HissMultiAxis3>();
     assert_eq!(unsafe { hiss_multi_axis_reset(odd_m) }, HissStatus::InvalidHandle);
-    assert_eq!(unsafe { hiss_multi_axis_reset(ptr::null_mut()) }, HissStatus::NullPointer);
+    assert_eq!(
+        unsafe { hiss_multi_axis_reset(ptr::null_mut()) },
+        HissStatus::NullPointer
+    );
     unsafe {
         hiss_controller_destroy(h);
         hiss_multi_axis_destroy(m);
