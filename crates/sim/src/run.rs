@@ -511,15 +511,8 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
     // sample repeated, so this sample's sensor reading, environment forces and controller
     // input are the last one's; only the controller (through `repeats`), the operator,
     // the friction check and the metrics run. The faults that draw random numbers every
-    // sample, the delay queue, RK4 and the trace take the general path.
-    let rest_allowed = cfg.position_noise_m == 0.0
-        && cfg.jitter_fraction == 0.0
-        && cfg.missed_sample_probability == 0.0
-        && delay == 0
-        && !record
-        && skip
-        && inv_t < f64::INFINITY
-        && matches!(prop, Propagator::Exact(_));
+    // sample, the delay queue, RK4 and the trace take the general path (not `LEAN`).
+    let rest_allowed = LEAN && skip && inv_t < f64::INFINITY;
     let mut resting: Option<Rest> = None;
     let mut done = 0u64;
     while done < n_samples {
