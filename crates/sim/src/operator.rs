@@ -211,6 +211,18 @@ pub struct OperatorInput {
     pub device_force_n: f64,
 }
 
+impl OperatorInput {
+    /// The plant's affine forcing over the interval with the held force `F_r` against
+    /// the operator's: `f₀ − F_r`, `f₁`.
+    #[inline(always)]
+    pub fn forcing_against(&self, held_n: f64) -> Forcing {
+        Forcing {
+            f0_n: self.forcing.f0_n - held_n,
+            f1_n_per_s: self.forcing.f1_n_per_s,
+        }
+    }
+}
+
 impl Operator {
     /// Mass, damping and spring the operator adds to the plant.
     pub fn impedance(&self) -> (f64, f64, f64) {

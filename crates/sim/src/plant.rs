@@ -195,6 +195,13 @@ fn breakaway_s(n0: f64, slope: f64, fc: f64) -> f64 {
 /// in practice: the plant's natural period is far longer than a sample).
 const MAX_EVENTS: usize = 16;
 
+/// A finite slope `f₁` (`!(|f₁| < ∞)` also catches NaN) and an interval `h > 0`: where
+/// the fast paths of [`ExactPropagator::step`] equal its general path.
+#[inline(always)]
+fn ordinary(forcing: Forcing, h: f64) -> bool {
+    forcing.f1_n_per_s.abs() < f64::INFINITY && h > 0.0
+}
+
 /// Counters of what the propagator did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct EventCounts {
@@ -267,8 +274,7 @@ impl ExactPropagator {
         let v0 = s0.velocity_m_per_s;
         // A non-finite slope or a non-positive interval is left to the general path,
         // which the fast paths equal only where `f₁·τ` and the interval are ordinary.
-        let ordinary = forcing.f1_n_per_s.abs() < f64::INFINITY && h > 0.0; // finite f₁
-        if !ordinary {
+        if !ordinary(forcing, h) {
             return self.step_general(s0, forcing, h);
         }
         if v0 != 0.0 && h == self.nominal.h {
@@ -325,7 +331,7 @@ impl ExactPropagator {
     /// ([`EventCounts::sticks`]) itself. False sends the caller to `step`.
     #[inline(always)]
     pub(crate) fn holds_at_rest(&self, x_m: f64, forcing: Forcing, h: f64) -> bool {
-        forcing.f1_n_per_s.abs() < f64::INFINITY && h > 0.0 && self.stick_holds(x_m, forcing, h)
+        ordinary(forcing, h) && self.stick_holds(x_m, forcing, h)
     }
 
     /// The general path of [`ExactPropagator::step`]: friction events and stick checks.

@@ -8,7 +8,7 @@
 
 use crate::metrics::{Metrics, MetricsAccumulator, VerdictConfig};
 use crate::operator::{Operator, OperatorState};
-use crate::plant::{ExactPropagator, Forcing, NonlinearForcing, Plant, Rk4, State};
+use crate::plant::{ExactPropagator, NonlinearForcing, Plant, Rk4, State};
 use crate::repeat::Repeats;
 use crate::rng::Rng;
 use haptic_iss_core::{Controller, DeviceParams, Environment, Sample, SamplingPeriod};
@@ -304,10 +304,7 @@ fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f
         let op = l
             .operator
             .input(l.op_state, t_s, h, rest.sample.env_force_n, x, s.velocity_m_per_s);
-        let forcing = Forcing {
-            f0_n: op.forcing.f0_n - applied,
-            f1_n_per_s: op.forcing.f1_n_per_s,
-        };
+        let forcing = op.forcing_against(applied);
         let next = l.propagator.step(s, forcing, h);
         let mut moved = (!same_state(&next, &s)).then_some((next, op.device_force_n));
         if moved.is_none() {
@@ -335,10 +332,7 @@ fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f
                 let op = l
                     .operator
                     .input(&mut op_state, t_s, h, rest.sample.env_force_n, x, s.velocity_m_per_s);
-                let forcing = Forcing {
-                    f0_n: op.forcing.f0_n - applied,
-                    f1_n_per_s: op.forcing.f1_n_per_s,
-                };
+                let forcing = op.forcing_against(applied);
                 if l.propagator.holds_at_rest(x, forcing, h) {
                     sticks += 1;
                 } else {
@@ -601,10 +595,7 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
         let op = setup
             .operator
             .input(&mut op_state, t, h, f_e, s.position_m, s.velocity_m_per_s);
-        let forcing = Forcing {
-            f0_n: op.forcing.f0_n - applied,
-            f1_n_per_s: op.forcing.f1_n_per_s,
-        };
+        let forcing = op.forcing_against(applied);
         let next = match &mut prop {
             Propagator::Exact(p) => p.step(s, forcing, h),
             Propagator::Rk4(r) => r.step(
