@@ -56,8 +56,6 @@ pub(crate) struct Repeats {
     /// Inside a run of repeated samples (its first state is taken).
     in_run: bool,
     cycle: Option<Cycle>,
-    /// Steps skipped in the run.
-    pub(crate) skipped: u64,
 }
 
 impl Repeats {
@@ -72,7 +70,6 @@ impl Repeats {
             last_output: 0.0,
             in_run: false,
             cycle: None,
-            skipped: 0,
         }
     }
 
@@ -90,7 +87,6 @@ impl Repeats {
                     c.phase ^= 1;
                 }
                 c.skips += 1;
-                self.skipped += 1;
                 return c.outputs.get(i).copied().unwrap_or(0.0);
             }
             return self.step_and_look(controller, sample);
@@ -174,7 +170,6 @@ impl Repeats {
                 c.phase ^= 1;
             }
             c.skips += n;
-            self.skipped += n;
         }
     }
 
@@ -222,10 +217,13 @@ mod tests {
         k: u64,
         acc: f64,
         diag: Diagnostics,
+        /// Steps taken (written only: not part of the behaviour, so not of the bits).
+        steps: u64,
     }
 
     impl Controller for Cycler {
         fn step(&mut self, s: &Sample) -> f64 {
+            self.steps += 1;
             let period = 1 + (s.position_m * 10.0) as u64 % 4;
             self.k = (self.k + 1) % period;
             if !self.counter {
@@ -239,6 +237,7 @@ mod tests {
         fn reset(&mut self) {
             *self = Self {
                 counter: self.counter,
+                steps: self.steps,
                 ..Self::default()
             };
         }
@@ -291,7 +290,7 @@ mod tests {
             }
             r.leave(&mut fast);
             assert_eq!(fast.state_bits(), plain.state_bits());
-            skipped += r.skipped;
+            skipped += plain.steps - fast.steps;
         }
         assert!(skipped > 10_000, "the test skipped only {skipped} steps");
     }
