@@ -25,6 +25,7 @@ pub mod metrics;
 pub mod operator;
 pub mod plant;
 mod repeat;
+mod repeated_sum;
 pub mod rng;
 pub mod run;
 pub mod scenario;

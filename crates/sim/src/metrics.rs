@@ -17,6 +17,7 @@
 //!   max |ẋ| there ≥ max |ẋ| in the first quarter), else `stable`. Bounded chatter below the
 //!   sustain floor (10 mm/s) is not called unstable.
 
+use crate::repeated_sum::add_repeated;
 use serde::Serialize;
 
 /// Thresholds of the stability verdict.
@@ -146,33 +147,56 @@ pub(crate) struct RestSums {
 }
 
 impl RestSums {
-    /// [`MetricsAccumulator::push_at_rest`] after a first one at `x_m` and with the same
-    /// window membership (`in_window`): the same arithmetic on the copies.
+    /// The operator's part of [`MetricsAccumulator::push_at_rest`] after a first one at
+    /// the same position: its work over no motion, `F_op·0`.
     #[inline(always)]
-    pub(crate) fn push(
+    pub(crate) fn push_operator_at_rest(&mut self, operator_n: f64) {
+        let dx = 0.0; // x_m − x_m (finite x_m)
+        self.op_work += operator_n * dx;
+    }
+
+    /// The rest of [`MetricsAccumulator::push_at_rest`] for `n` samples after a first one
+    /// at `x_m` and with the same window membership (`in_window`), holding the forces of a
+    /// cycle (`held[phase]` first, alternating when `period` is 2): the sums as the
+    /// sample-by-sample additions round ([`add_repeated`]), the maxima once per force.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub(crate) fn push_held_at_rest(
         &mut self,
         x_m: f64,
         in_window: bool,
         env_force_n: f64,
-        applied_n: f64,
-        operator_n: f64,
+        held: [f64; 2],
+        phase: usize,
+        period: u8,
+        n: u64,
         h_s: f64,
     ) {
-        self.samples += 1;
+        if n == 0 {
+            return;
+        }
+        let order = if phase == 0 { held } else { [held[1], held[0]] };
+        let held = if period == 2 { order } else { [order[0], order[0]] };
+        // The forces the stretch holds: the second only from its second sample on.
+        let present = if n >= 2 { 2 } else { 1 };
         let dx = 0.0; // x_m − x_m (finite x_m)
-        self.energy += applied_n * dx;
-        self.op_work += operator_n * dx;
-        raise_to(&mut self.max_force, applied_n.abs());
+        self.energy = add_repeated(self.energy, held.map(|f| f * dx), n);
+        for &f in &held[..present] {
+            raise_to(&mut self.max_force, f.abs());
+        }
+        self.samples += n;
         if x_m > 0.0 {
-            let e = applied_n - env_force_n;
-            self.sq_sum += e * e;
-            raise_to(&mut self.max_err, e.abs());
-            self.contact_time += h_s;
-            self.contact_samples += 1;
+            let errors = held.map(|f| f - env_force_n);
+            self.sq_sum = add_repeated(self.sq_sum, errors.map(|e| e * e), n);
+            for &e in &errors[..present] {
+                raise_to(&mut self.max_err, e.abs());
+            }
+            self.contact_time = add_repeated(self.contact_time, [h_s, h_s], n);
+            self.contact_samples += n;
             if in_window {
-                self.win_env_sum += env_force_n;
-                self.win_force_sum += applied_n;
-                self.win_count += 1;
+                self.win_env_sum = add_repeated(self.win_env_sum, [env_force_n, env_force_n], n);
+                self.win_force_sum = add_repeated(self.win_force_sum, held, n);
+                self.win_count += n;
             }
         }
     }
@@ -539,19 +563,30 @@ mod tests {
                     let fo = if unit() < 0.1 { -0.0 } else { fo };
                     a.push(t, x, 0.0, f, fr, fo, h, x);
                     b.push_at_rest(t, x, f, fr, fo, h);
-                    // Then a run at the same position through `RestSums`, as the loop does,
-                    // while the window membership stays.
+                    // Then a stretch at the same position through `RestSums`, as the loop
+                    // does, while the window membership stays, holding the forces of a
+                    // cycle of period 1 or 2 from either phase.
                     let inside = b.in_window(t);
                     let mut sums = b.rest_sums();
-                    for _ in 0..(unit() * 8.0) as usize {
+                    let held = [10.0 * unit() - 1.0, 10.0 * unit() - 1.0];
+                    let (period, phase) = (1 + (unit() < 0.5) as u8, (unit() < 0.5) as usize);
+                    let mut n = 0;
+                    for k in 0..(unit() * 30.0) as usize {
                         t += h;
                         if b.in_window(t) != inside {
                             break;
                         }
-                        let (fr, fo) = (10.0 * unit() - 1.0, 10.0 * (unit() - 0.5));
+                        let fr = if period == 1 {
+                            held[phase]
+                        } else {
+                            held[(phase + k) % 2]
+                        };
+                        let fo = 10.0 * (unit() - 0.5);
                         a.push(t, x, 0.0, f, fr, fo, h, x);
-                        sums.push(x, inside, f, fr, fo, h);
+                        sums.push_operator_at_rest(fo);
+                        n += 1;
                     }
+                    sums.push_held_at_rest(x, inside, f, held, phase, period, n, h);
                     b.set_rest_sums(sums);
                 }
                 t += h;

@@ -87,8 +87,8 @@ impl Profile {
         if let Some(c) = &cursor.segment {
             // Inside (t_lo, t_hi] and before the last point, `at` takes this segment
             // (every earlier one ends at or before t_lo < t) and its span is > 0.
-            if c.t_lo_s < t_s && t_s <= c.t_hi_s && t_s < c.t_end_s {
-                return c.v_lo + c.dv * (t_s - c.t_lo_s) / c.span_s;
+            if c.serves(t_s) {
+                return c.value(t_s);
             }
         }
         self.at_cursor_search(t_s, cursor)
@@ -129,6 +129,21 @@ struct Segment {
     v_lo: f64,
     dv: f64,
     span_s: f64,
+}
+
+impl Segment {
+    /// The interpolation of [`Profile::at`] on this segment.
+    #[inline(always)]
+    fn value(&self, t_s: f64) -> f64 {
+        self.v_lo + self.dv * (t_s - self.t_lo_s) / self.span_s
+    }
+
+    /// True when [`Profile::at_cursor`] reads `t_s` on this segment (the profile's
+    /// interpolation there is this segment's).
+    #[inline(always)]
+    fn serves(&self, t_s: f64) -> bool {
+        self.t_lo_s < t_s && t_s <= self.t_hi_s && t_s < self.t_end_s
+    }
 }
 
 /// Where [`Profile::at_cursor`] looked last (a hint only: any cursor gives the same values).
@@ -311,6 +326,227 @@ impl Operator {
     }
 }
 
+/// The operator while the device rests (velocity `+0`) over a stretch of samples in which
+/// its profile stays on one segment and its model on one branch: [`Operator::input`]
+/// with those checks and that choice made once ([`Operator::at_rest`]).
+pub(crate) trait AtRest: Copy {
+    /// True when the sample at `t0_s` lies in the stretch.
+    fn serves(&self, t0_s: f64, h_s: f64) -> bool;
+    /// [`Operator::input`] at `t0_s` (in the stretch) with `v = +0`.
+    fn input(&self, state: &mut OperatorState, t0_s: f64, h_s: f64, indicator_n: f64, x_m: f64) -> OperatorInput;
+}
+
+/// [`AtRest`] for a force source on one segment.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ForceAtRest {
+    segment: Segment,
+}
+
+impl AtRest for ForceAtRest {
+    #[inline(always)]
+    fn serves(&self, t0_s: f64, h_s: f64) -> bool {
+        // Both reads, at t and t + h, on the segment.
+        self.segment.serves(t0_s) && self.segment.serves(t0_s + h_s)
+    }
+
+    #[inline(always)]
+    fn input(&self, _: &mut OperatorState, t0_s: f64, h_s: f64, _: f64, _: f64) -> OperatorInput {
+        let f0 = self.segment.value(t0_s);
+        let f1 = self.segment.value(t0_s + h_s);
+        OperatorInput {
+            forcing: Forcing {
+                f0_n: f0,
+                f1_n_per_s: (f1 - f0) / h_s,
+            },
+            intent_m: 0.0,
+            intent_rate_m_per_s: 0.0,
+            device_force_n: f0,
+        }
+    }
+}
+
+/// The hand's numbers that [`Operator::input`] reads.
+#[derive(Debug, Clone, Copy)]
+struct HandNumbers {
+    stiffness_n_per_m: f64,
+    damping_ns_per_m: f64,
+    cubic_n_per_m3: f64,
+}
+
+impl HandNumbers {
+    /// [`Operator::input`]'s hand part from the intent `x0` and its rate.
+    #[inline(always)]
+    fn input(
+        &self,
+        state: &mut OperatorState,
+        x0: f64,
+        rate: f64,
+        h_s: f64,
+        x_m: f64,
+        v_m_per_s: f64,
+    ) -> OperatorInput {
+        state.intent_m = x0 + rate * h_s;
+        state.intent_rate_m_per_s = rate;
+        let k = self.stiffness_n_per_m;
+        let d = x0 - x_m;
+        OperatorInput {
+            forcing: Forcing {
+                f0_n: k * x0 + self.damping_ns_per_m * rate,
+                f1_n_per_s: k * rate,
+            },
+            intent_m: x0,
+            intent_rate_m_per_s: rate,
+            // `Hand::force`.
+            device_force_n: k * d + self.damping_ns_per_m * (rate - v_m_per_s) + self.cubic_n_per_m3 * d * d * d,
+        }
+    }
+}
+
+/// [`AtRest`] for a hand following a trajectory on one segment.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TrajectoryAtRest {
+    hand: HandNumbers,
+    segment: Segment,
+}
+
+impl AtRest for TrajectoryAtRest {
+    #[inline(always)]
+    fn serves(&self, t0_s: f64, h_s: f64) -> bool {
+        self.segment.serves(t0_s + h_s)
+    }
+
+    #[inline(always)]
+    fn input(&self, state: &mut OperatorState, t0_s: f64, h_s: f64, _: f64, x_m: f64) -> OperatorInput {
+        let x0 = state.intent_m;
+        let rate = (self.segment.value(t0_s + h_s) - x0) / h_s;
+        self.hand.input(state, x0, rate, h_s, x_m, 0.0)
+    }
+}
+
+/// [`AtRest`] for a force-regulating hand, before it retracts, with its target on one segment.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RegulatingAtRest {
+    hand: HandNumbers,
+    segment: Segment,
+    retract_at_s: f64,
+    gain_m_per_ns: f64,
+    max_speed_m_per_s: f64,
+}
+
+impl AtRest for RegulatingAtRest {
+    #[inline(always)]
+    fn serves(&self, t0_s: f64, _: f64) -> bool {
+        self.segment.serves(t0_s) && t0_s < self.retract_at_s
+    }
+
+    #[inline(always)]
+    fn input(&self, state: &mut OperatorState, t0_s: f64, h_s: f64, indicator_n: f64, x_m: f64) -> OperatorInput {
+        let x0 = state.intent_m;
+        let max = self.max_speed_m_per_s;
+        let v = self.gain_m_per_ns * (self.segment.value(t0_s) - indicator_n);
+        self.hand.input(state, x0, v.clamp(-max, max), h_s, x_m, 0.0)
+    }
+}
+
+/// [`AtRest`] for a force-regulating hand that retracts.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RetractingAtRest {
+    hand: HandNumbers,
+    retract_at_s: f64,
+    retract_to_m: f64,
+    max_speed_m_per_s: f64,
+}
+
+impl AtRest for RetractingAtRest {
+    #[inline(always)]
+    fn serves(&self, t0_s: f64, _: f64) -> bool {
+        t0_s >= self.retract_at_s
+    }
+
+    #[inline(always)]
+    fn input(&self, state: &mut OperatorState, _: f64, h_s: f64, _: f64, x_m: f64) -> OperatorInput {
+        let x0 = state.intent_m;
+        let max = self.max_speed_m_per_s;
+        // `input` clamps twice here; the second clamp of a clamped value changes nothing.
+        let v = ((self.retract_to_m - x0) / h_s).clamp(-max, max);
+        self.hand.input(state, x0, v, h_s, x_m, 0.0)
+    }
+}
+
+/// Runs something with the operator's [`AtRest`] (see [`Operator::at_rest`]).
+pub(crate) trait WithAtRest {
+    /// What it gives.
+    type Output;
+    /// Runs with `at_rest`.
+    fn run<A: AtRest>(self, at_rest: A) -> Self::Output;
+}
+
+impl Operator {
+    /// Runs `w` with the operator's [`AtRest`] for the stretch that starts with the next
+    /// sample, with the cursor of the state after [`Operator::input`] at the sample before;
+    /// `None` (without running `w`) when that left the cursor on no segment. Which samples
+    /// the stretch serves (the segment's, before the regulating hand retracts) is
+    /// [`AtRest::serves`]'s to say.
+    pub(crate) fn at_rest<W: WithAtRest>(&self, cursor: &ProfileCursor, t0_s: f64, w: W) -> Option<W::Output> {
+        if let Operator::Hand(Hand {
+            intent:
+                Intent::ForceRegulation {
+                    max_speed_m_per_s,
+                    retract_at_s,
+                    retract_to_m,
+                    ..
+                },
+            ..
+        }) = self
+        {
+            if t0_s >= *retract_at_s {
+                return Some(w.run(RetractingAtRest {
+                    hand: self.hand_numbers()?,
+                    retract_at_s: *retract_at_s,
+                    retract_to_m: *retract_to_m,
+                    max_speed_m_per_s: *max_speed_m_per_s,
+                }));
+            }
+        }
+        let segment = cursor.segment?;
+        Some(match self {
+            Operator::Force(_) => w.run(ForceAtRest { segment }),
+            Operator::Hand(h) => {
+                let hand = self.hand_numbers()?;
+                match &h.intent {
+                    Intent::Trajectory(_) => w.run(TrajectoryAtRest { hand, segment }),
+                    Intent::ForceRegulation {
+                        gain_m_per_ns,
+                        max_speed_m_per_s,
+                        retract_at_s,
+                        ..
+                    } => w.run(RegulatingAtRest {
+                        hand,
+                        segment,
+                        retract_at_s: *retract_at_s,
+                        gain_m_per_ns: *gain_m_per_ns,
+                        max_speed_m_per_s: *max_speed_m_per_s,
+                    }),
+                }
+            }
+        })
+    }
+}
+
+impl Operator {
+    /// The numbers of a hand operator.
+    fn hand_numbers(&self) -> Option<HandNumbers> {
+        match self {
+            Operator::Hand(h) => Some(HandNumbers {
+                stiffness_n_per_m: h.stiffness_n_per_m,
+                damping_ns_per_m: h.damping_ns_per_m,
+                cubic_n_per_m3: h.cubic_n_per_m3,
+            }),
+            Operator::Force(_) => None,
+        }
+    }
+}
+
 impl Hand {
     /// `F_h = k_h d + b_h (ẋ_i − ẋ) + k₃ d³`, `d = x_i − x`: the hand's force on the device, N.
     #[inline]
@@ -349,6 +585,93 @@ mod tests {
             }
         }
         last.1
+    }
+
+    /// Runs an [`AtRest`] beside [`Operator::input`] while it serves, comparing to the bit.
+    struct Beside<'a> {
+        operator: &'a Operator,
+        state: OperatorState,
+        t0_s: f64,
+        h_s: f64,
+        indicator_n: f64,
+        x_m: f64,
+    }
+
+    impl WithAtRest for Beside<'_> {
+        type Output = usize;
+
+        fn run<A: AtRest>(self, at_rest: A) -> usize {
+            let (mut general, mut fast) = (self.state, self.state);
+            let mut t = self.t0_s;
+            let mut served = 0;
+            while served < 400 && at_rest.serves(t, self.h_s) {
+                let want = self
+                    .operator
+                    .input(&mut general, t, self.h_s, self.indicator_n, self.x_m, 0.0);
+                let got = at_rest.input(&mut fast, t, self.h_s, self.indicator_n, self.x_m);
+                assert_eq!(format!("{want:?} {general:?}"), format!("{got:?} {fast:?}"), "t = {t}");
+                t += self.h_s;
+                served += 1;
+            }
+            served
+        }
+    }
+
+    /// Every operator's [`AtRest`] gives [`Operator::input`]'s inputs and state, to the bit,
+    /// for every sample it serves, after any earlier sample placed the cursor.
+    #[test]
+    fn at_rest_equals_input_where_it_serves() {
+        let profile = Profile::new(vec![(0.0, 0.0), (0.5, 0.0), (3.0, 10.0), (15.0, 10.0), (17.0, -1.0)]);
+        let hand = |intent| {
+            Operator::Hand(Hand {
+                mass_kg: 0.1,
+                damping_ns_per_m: 2.0,
+                stiffness_n_per_m: 400.0,
+                cubic_n_per_m3: 3e5,
+                intent,
+            })
+        };
+        let operators = [
+            Operator::Force(profile.clone()),
+            hand(Intent::Trajectory(Profile::new(vec![
+                (0.0, -0.01),
+                (2.0, 0.004),
+                (9.0, -0.002),
+            ]))),
+            hand(Intent::ForceRegulation {
+                target_n: profile.clone(),
+                gain_m_per_ns: 0.01,
+                max_speed_m_per_s: 0.05,
+                start_m: -0.005,
+                retract_at_s: 16.0,
+                retract_to_m: -0.01,
+            }),
+        ];
+        let mut served = [0usize; 3];
+        for (which, operator) in operators.iter().enumerate() {
+            let mut state = operator.initial_state();
+            let h = 0.002;
+            let mut t = 0.0;
+            for n in 0..9500 {
+                // A moving sample places the cursor; then, every 7th, a stretch at rest.
+                let x = 0.001 * (n as f64 * 0.01).sin();
+                operator.input(&mut state, t, h, 3.0 + x * 1000.0, x, 0.01);
+                t += h;
+                if n % 7 == 0 {
+                    let beside = Beside {
+                        operator,
+                        state,
+                        t0_s: t,
+                        h_s: h,
+                        indicator_n: 9.5,
+                        x_m: x,
+                    };
+                    served[which] += operator.at_rest(&state.cursor, t, beside).unwrap_or(0);
+                }
+            }
+        }
+        // Each kind served most of its stretches (not only the checks' refusals).
+        assert!(served.iter().all(|&n| n > 100_000), "{served:?}");
     }
 
     #[test]

@@ -217,6 +217,8 @@ pub struct EventCounts {
 pub struct ExactPropagator {
     plant: Plant,
     nominal: LinearMap,
+    /// `f_c(1 − 10⁻¹²)` for a normal `f_c`, else −1 (see `stick_holds`).
+    sure_stick_n: f64,
     /// Event counters.
     pub events: EventCounts,
 }
@@ -227,6 +229,11 @@ impl ExactPropagator {
         Self {
             plant,
             nominal: LinearMap::new(&plant, nominal_h_s),
+            sure_stick_n: if plant.coulomb_n >= f64::MIN_POSITIVE {
+                plant.coulomb_n * (1.0 - 1e-12)
+            } else {
+                -1.0
+            },
             events: EventCounts::default(),
         }
     }
@@ -313,12 +320,21 @@ impl ExactPropagator {
     /// At rest at `x`: friction holds the device for the whole interval when the net force
     /// stays within ±f_c (the general path's stick check, same arithmetic). For an
     /// ordinary slope and interval (see [`ExactPropagator::step`]).
+    ///
+    /// The breakaway time is a division; most samples at rest are far from breaking away,
+    /// and for them a product decides instead: with `s = f₁h`, `|n₀ + s| ≤ f_c(1 − 10⁻¹²)`
+    /// leaves `f_c ∓ n₀ ≥ |s| + 10⁻¹²f_c` on the side the force moves to, so the breakaway
+    /// time, rounding included (errors of a few 10⁻¹⁶ f_c), is ≥ h (∞ for `f₁ = 0`). For a
+    /// normal `f_c` only (below, `f_c(1 − 10⁻¹²)` rounds to `f_c`).
     #[inline(always)]
     fn stick_holds(&self, x_m: f64, forcing: Forcing, h: f64) -> bool {
         let p = &self.plant;
         let fc = p.coulomb_n;
         let n0 = forcing.f0_n - p.spring_n_per_m * x_m;
         if n0.abs() <= fc {
+            if (n0 + forcing.f1_n_per_s * h).abs() <= self.sure_stick_n {
+                return true;
+            }
             let t_break = breakaway_s(n0, forcing.f1_n_per_s, fc);
             t_break.is_nan() || t_break >= h
         } else {

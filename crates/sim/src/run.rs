@@ -7,7 +7,7 @@
 //! one seeded generator, so a run is deterministic for a given seed.
 
 use crate::metrics::{Metrics, MetricsAccumulator, VerdictConfig};
-use crate::operator::{Operator, OperatorState};
+use crate::operator::{AtRest, Operator, OperatorState, WithAtRest};
 use crate::plant::{ExactPropagator, NonlinearForcing, Plant, Rk4, State};
 use crate::repeat::Repeats;
 use crate::rng::Rng;
@@ -285,6 +285,134 @@ struct RestEnd {
     moved_to: Option<State>,
 }
 
+/// A stretch of samples at rest with the controller's cycle known (see [`rest_run`]):
+/// the samples of the general loop with everything that repeats taken as it repeats.
+struct Stretch<'a> {
+    propagator: &'a mut ExactPropagator,
+    acc: &'a mut MetricsAccumulator,
+    op_state: &'a mut OperatorState,
+    rest: &'a Rest,
+    s: State,
+    t_s: f64,
+    max_samples: u64,
+    in_window: bool,
+    /// The cycle's outputs, period and the phase of its next step.
+    outputs: [f64; 2],
+    period: u8,
+    phase: usize,
+    force_limit_n: f64,
+    h_s: f64,
+}
+
+/// How a [`Stretch`] ended.
+struct StretchEnd {
+    /// Samples run, the one the device moved off in included.
+    samples: u64,
+    t_s: f64,
+    command_n: f64,
+    applied_n: f64,
+    /// The state after the interval in which the device moved off and the operator's force then.
+    moved: Option<(State, f64)>,
+}
+
+impl WithAtRest for Stretch<'_> {
+    type Output = StretchEnd;
+
+    /// Two passes. The first is the loop's chain, sample by sample: the operator, the
+    /// friction check and the operator's work (its force enters nothing else at rest).
+    /// The second adds the samples to the other metrics, whose numbers at rest are those
+    /// of the cycle's phase alone, in a loop of their own.
+    #[inline(always)]
+    fn run<A: AtRest>(self, at_rest: A) -> StretchEnd {
+        let Stretch {
+            propagator,
+            acc,
+            op_state,
+            rest,
+            s,
+            mut t_s,
+            max_samples,
+            in_window,
+            outputs,
+            period,
+            mut phase,
+            force_limit_n,
+            h_s: h,
+        } = self;
+        let x = s.position_m;
+        let first_phase = phase;
+        // The amplifier on each output, and whether it counted.
+        let held = outputs.map(|c| {
+            let mut n = 0;
+            (saturate(c, force_limit_n, &mut n), n)
+        });
+        let mut sums = acc.rest_sums();
+        let mut op = *op_state;
+        let (mut samples, mut sticks) = (0u64, 0u64);
+        let (mut command, mut applied) = (0.0, 0.0);
+        let mut moved = None;
+        while samples < max_samples && acc.in_window(t_s) == in_window && at_rest.serves(t_s, h) {
+            samples += 1;
+            let i = phase;
+            if period == 2 {
+                phase ^= 1;
+            }
+            (command, applied) = if i == 0 {
+                (outputs[0], held[0].0)
+            } else {
+                (outputs[1], held[1].0)
+            };
+            let input = at_rest.input(&mut op, t_s, h, rest.sample.env_force_n, x);
+            let forcing = input.forcing_against(applied);
+            if propagator.holds_at_rest(x, forcing, h) {
+                sticks += 1;
+            } else {
+                let next = propagator.step(s, forcing, h);
+                if !same_state(&next, &s) {
+                    moved = Some((next, input.device_force_n));
+                    break;
+                }
+            }
+            sums.push_operator_at_rest(input.device_force_n);
+            t_s += h;
+        }
+        let still = samples - u64::from(moved.is_some());
+        sums.push_held_at_rest(
+            x,
+            in_window,
+            rest.true_env_n,
+            [held[0].0, held[1].0],
+            first_phase,
+            period,
+            still,
+            h,
+        );
+        acc.set_rest_sums(sums);
+        // Every sample went through the amplifier, the one the device moved off in too.
+        let (firsts, seconds) = if period == 2 {
+            let n = samples.div_ceil(2);
+            (n, samples - n)
+        } else {
+            (samples, 0)
+        };
+        let (zeros, ones) = if first_phase == 0 {
+            (firsts, seconds)
+        } else {
+            (seconds, firsts)
+        };
+        acc.saturated += zeros * held[0].1 + ones * held[1].1;
+        propagator.events.sticks += sticks;
+        *op_state = op;
+        StretchEnd {
+            samples,
+            t_s,
+            command_n: command,
+            applied_n: applied,
+            moved,
+        }
+    }
+}
+
 /// Samples at rest, from state `s` at time `t_s`, until the device moves or `max_samples`
 /// ran: the general loop's sample with the sensor, environment and controller input of
 /// the last sample (`rest`), which they repeat. A function of its own so that its loop
@@ -312,44 +440,39 @@ fn rest_run<C: Controller>(l: RestLoop<'_, C>, rest: &Rest, s: State, mut t_s: f
                 .push_at_rest(t_s, x, rest.true_env_n, applied, op.device_force_n, h);
             let in_window = l.acc.in_window(t_s);
             t_s += h;
-            // Then, with the controller's cycle known, samples with every changing number
-            // in registers, while the window membership stays (the flags are set).
-            let Some((outputs, period, mut phase)) = l.repeats.cycle_for(&rest.sample) else {
+            // Then, with the controller's cycle known, a stretch of samples with every
+            // changing number in registers, while the window membership stays (the flags
+            // are set) and the operator's profile stays on its segment.
+            let Some((outputs, period, phase)) = l.repeats.cycle_for(&rest.sample) else {
                 continue;
             };
-            let mut sums = l.acc.rest_sums();
-            let mut op_state = *l.op_state;
-            let (mut skipped, mut saturated, mut sticks) = (0u64, 0u64, 0u64);
-            while samples < max_samples && l.acc.in_window(t_s) == in_window {
-                samples += 1;
-                let c = if phase == 0 { outputs[0] } else { outputs[1] };
-                if period == 2 {
-                    phase ^= 1;
-                }
-                skipped += 1;
-                command = Some(c);
-                applied = saturate(c, l.force_limit_n, &mut saturated);
-                let op = l
-                    .operator
-                    .input(&mut op_state, t_s, h, rest.sample.env_force_n, x, s.velocity_m_per_s);
-                let forcing = op.forcing_against(applied);
-                if l.propagator.holds_at_rest(x, forcing, h) {
-                    sticks += 1;
-                } else {
-                    let next = l.propagator.step(s, forcing, h);
-                    if !same_state(&next, &s) {
-                        moved = Some((next, op.device_force_n));
-                        break;
-                    }
-                }
-                sums.push(x, in_window, rest.true_env_n, applied, op.device_force_n, h);
-                t_s += h;
+            let cursor = l.op_state.cursor;
+            let stretch = Stretch {
+                propagator: &mut *l.propagator,
+                acc: &mut *l.acc,
+                op_state: &mut *l.op_state,
+                rest,
+                s,
+                t_s,
+                max_samples: max_samples - samples,
+                in_window,
+                outputs,
+                period,
+                phase,
+                force_limit_n: l.force_limit_n,
+                h_s: h,
+            };
+            let Some(end) = l.operator.at_rest(&cursor, t_s, stretch) else {
+                continue;
+            };
+            if end.samples > 0 {
+                samples += end.samples;
+                t_s = end.t_s;
+                command = Some(end.command_n);
+                applied = end.applied_n;
+                l.repeats.skipped_steps(end.samples);
+                moved = end.moved;
             }
-            l.acc.set_rest_sums(sums);
-            l.acc.saturated += saturated;
-            l.propagator.events.sticks += sticks;
-            *l.op_state = op_state;
-            l.repeats.skipped_steps(skipped);
         }
         if let Some((next, op_force)) = moved {
             // The sample in whose interval the device moved off.
