@@ -61,32 +61,50 @@ impl Forcing {
     }
 }
 
-/// `e^{Ah}` for `A = [[0, 1], [−K/M, −B/M]]`, as `[[a, b], [c, d]]`.
-///
-/// With `s = −B/(2M)` (half the trace) and `q = s² − K/M`:
-/// `e^{Ah} = e^{sh}[C·I + S·(A − sI)]`, `C = cosh(√q h)`, `S = sinh(√q h)/√q`
-/// (cos/sin when `q < 0`, a series when `|q|h²` is tiny).
-fn exp_a(p: &Plant, h: f64) -> [[f64; 2]; 2] {
-    let m = p.mass_kg;
-    let s = -p.damping_ns_per_m / (2.0 * m);
-    let det = p.spring_n_per_m / m;
-    let q = s * s - det;
-    let z = q * h * h;
-    let (c, sh) = if z.abs() < 1e-4 {
-        (
-            1.0 + z / 2.0 + z * z / 24.0 + z * z * z / 720.0,
-            h * (1.0 + z / 6.0 + z * z / 120.0 + z * z * z / 5040.0),
-        )
-    } else if q > 0.0 {
-        let mu = q.sqrt();
-        ((mu * h).cosh(), (mu * h).sinh() / mu)
-    } else {
-        let w = (-q).sqrt();
-        ((w * h).cos(), (w * h).sin() / w)
-    };
-    let e = (s * h).exp();
-    // A − sI = [[−s, 1], [−det, −B/M − s]] = [[−s, 1], [−det, s]].
-    [[e * (c - s * sh), e * sh], [-e * det * sh, e * (c + s * sh)]]
+/// What `e^{Ah}` of `A = [[0, 1], [−K/M, −B/M]]` needs of the plant alone: `s = −B/(2M)`
+/// (half the trace), `det = K/M`, `q = s² − det` and `√|q|`, computed once per plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Modes {
+    s: f64,
+    det: f64,
+    q: f64,
+    root: f64,
+}
+
+impl Modes {
+    fn new(p: &Plant) -> Self {
+        let m = p.mass_kg;
+        let s = -p.damping_ns_per_m / (2.0 * m);
+        let det = p.spring_n_per_m / m;
+        let q = s * s - det;
+        Self {
+            s,
+            det,
+            q,
+            root: if q > 0.0 { q.sqrt() } else { (-q).sqrt() },
+        }
+    }
+
+    /// `e^{Ah}`, as `[[a, b], [c, d]]`:
+    /// `e^{Ah} = e^{sh}[C·I + S·(A − sI)]`, `C = cosh(√q h)`, `S = sinh(√q h)/√q`
+    /// (cos/sin when `q < 0`, a series when `|q|h²` is tiny).
+    fn exp_a(&self, h: f64) -> [[f64; 2]; 2] {
+        let Self { s, det, q, root } = *self;
+        let z = q * h * h;
+        let (c, sh) = if z.abs() < 1e-4 {
+            (
+                1.0 + z / 2.0 + z * z / 24.0 + z * z * z / 720.0,
+                h * (1.0 + z / 6.0 + z * z / 120.0 + z * z * z / 5040.0),
+            )
+        } else if q > 0.0 {
+            ((root * h).cosh(), (root * h).sinh() / root)
+        } else {
+            ((root * h).cos(), (root * h).sin() / root)
+        };
+        let e = (s * h).exp();
+        // A − sI = [[−s, 1], [−det, −B/M − s]] = [[−s, 1], [−det, s]].
+        [[e * (c - s * sh), e * sh], [-e * det * sh, e * (c + s * sh)]]
+    }
 }
 
 /// Particular solution `(x_p(τ), v_p(τ))` of `M ẍ + B ẋ + K x = g₀ + g₁τ`.
@@ -110,14 +128,43 @@ fn particular(p: &Plant, g0: f64, g1: f64, tau: f64) -> (f64, f64) {
 
 /// Exact solution after `h` of `M ẍ + B ẋ + K x = g₀ + g₁τ` (no friction switching).
 pub fn linear_response(p: &Plant, s0: State, g0: f64, g1: f64, h: f64) -> State {
-    let (xp0, vp0) = particular(p, g0, g1, 0.0);
-    let (xph, vph) = particular(p, g0, g1, h);
-    let y0 = s0.position_m - xp0;
-    let w0 = s0.velocity_m_per_s - vp0;
-    let e = exp_a(p, h);
-    State {
-        position_m: e[0][0] * y0 + e[0][1] * w0 + xph,
-        velocity_m_per_s: e[1][0] * y0 + e[1][1] * w0 + vph,
+    Response::new(p, &Modes::new(p), s0, g0, g1).at(h)
+}
+
+/// The motion from `s0` under `g₀ + g₁τ`, for evaluation at any `τ` (the general path
+/// evaluates one motion at several times): the particular solution's start taken off once.
+#[derive(Debug, Clone, Copy)]
+struct Response<'a> {
+    plant: &'a Plant,
+    modes: &'a Modes,
+    g0: f64,
+    g1: f64,
+    /// `s0` less the particular solution at 0.
+    y0: f64,
+    w0: f64,
+}
+
+impl<'a> Response<'a> {
+    fn new(plant: &'a Plant, modes: &'a Modes, s0: State, g0: f64, g1: f64) -> Self {
+        let (xp0, vp0) = particular(plant, g0, g1, 0.0);
+        Self {
+            plant,
+            modes,
+            g0,
+            g1,
+            y0: s0.position_m - xp0,
+            w0: s0.velocity_m_per_s - vp0,
+        }
+    }
+
+    /// The state at `τ = h`.
+    fn at(&self, h: f64) -> State {
+        let (xph, vph) = particular(self.plant, self.g0, self.g1, h);
+        let e = self.modes.exp_a(h);
+        State {
+            position_m: e[0][0] * self.y0 + e[0][1] * self.w0 + xph,
+            velocity_m_per_s: e[1][0] * self.y0 + e[1][1] * self.w0 + vph,
+        }
     }
 }
 
@@ -216,6 +263,7 @@ pub struct EventCounts {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ExactPropagator {
     plant: Plant,
+    modes: Modes,
     nominal: LinearMap,
     /// `f_c(1 − 10⁻¹²)` for a normal `f_c`, else −1 (see `stick_holds`).
     sure_stick_n: f64,
@@ -228,6 +276,7 @@ impl ExactPropagator {
     pub fn new(plant: Plant, nominal_h_s: f64) -> Self {
         Self {
             plant,
+            modes: Modes::new(&plant),
             nominal: LinearMap::new(&plant, nominal_h_s),
             sure_stick_n: if plant.coulomb_n >= f64::MIN_POSITIVE {
                 plant.coulomb_n * (1.0 - 1e-12)
@@ -247,8 +296,13 @@ impl ExactPropagator {
         if h == self.nominal.h {
             self.nominal.apply(s, g0, g1)
         } else {
-            linear_response(&self.plant, s, g0, g1, h)
+            self.motion(s, g0, g1).at(h)
         }
+    }
+
+    /// The motion from `s` under `g₀ + g₁τ`.
+    fn motion(&self, s: State, g0: f64, g1: f64) -> Response<'_> {
+        Response::new(&self.plant, &self.modes, s, g0, g1)
     }
 
     /// Net non-friction force at rest at `x`: `f₀ + f₁τ − K x`.
@@ -431,7 +485,7 @@ impl ExactPropagator {
             if a0 < 0.0 && a1 > 0.0 && s.velocity_m_per_s != 0.0 {
                 // Minimum of the cubic Hermite velocity is near the zero of the linear acceleration.
                 let tm = rest * a0 / (a0 - a1);
-                let sm = linear_response(&self.plant, s, g0, g1, tm);
+                let sm = self.motion(s, g0, g1).at(tm);
                 if sign * sm.velocity_m_per_s < 0.0 {
                     Some(tm)
                 } else {
@@ -448,7 +502,7 @@ impl ExactPropagator {
                 // (|net| > f_c), so sign·v > 0 just after 0 and the bracket is valid.
                 self.events.zero_crossings += 1;
                 let tz = self.find_zero(s, g0, g1, sign, hi);
-                let sz = linear_response(&self.plant, s, g0, g1, tz);
+                let sz = self.motion(s, g0, g1).at(tz);
                 (
                     State {
                         position_m: sz.position_m,
@@ -462,7 +516,8 @@ impl ExactPropagator {
 
     /// Root of `sign·v(τ)` in `(0, hi]` with `sign·v(0) > 0 ≥ sign·v(hi)` (Illinois).
     fn find_zero(&self, s: State, g0: f64, g1: f64, sign: f64, hi: f64) -> f64 {
-        let v = |t: f64| sign * linear_response(&self.plant, s, g0, g1, t).velocity_m_per_s;
+        let motion = self.motion(s, g0, g1);
+        let v = |t: f64| sign * motion.at(t).velocity_m_per_s;
         let (mut a, mut fa) = (0.0, sign * s.velocity_m_per_s);
         let (mut b, mut fb) = (hi, v(hi));
         let mut side = 0i8;
