@@ -202,6 +202,7 @@ impl Default for StateBits {
 
 impl StateBits {
     /// Empty.
+    #[inline]
     pub const fn new() -> Self {
         Self {
             words: [0; STATE_WORDS],
@@ -211,6 +212,11 @@ impl StateBits {
     }
 
     /// Appends one word (marks the value as overflowed past [`STATE_WORDS`]).
+    ///
+    /// The builder moves the whole array by value; inlined, the moves vanish and a
+    /// controller's `state_bits` is a few stores (the simulator reads it while samples
+    /// repeat).
+    #[inline]
     pub fn word(mut self, w: u64) -> Self {
         match self.words.get_mut(self.len) {
             Some(slot) => {
@@ -223,11 +229,13 @@ impl StateBits {
     }
 
     /// Appends the bits of a float.
+    #[inline]
     pub fn float(self, x: f64) -> Self {
         self.word(x.to_bits())
     }
 
     /// Appends every field of the diagnostics.
+    #[inline]
     pub fn diagnostics(self, d: &Diagnostics) -> Self {
         self.word(u64::from(d.in_contact) | ((d.active_limit as u64) << 1))
             .float(d.displayed_stiffness_n_per_m)
@@ -240,6 +248,7 @@ impl StateBits {
     }
 
     /// The state, or `None` if it did not fit.
+    #[inline]
     pub fn finish(self) -> Option<Self> {
         if self.overflow {
             None

@@ -46,11 +46,13 @@ pub(crate) struct Repeats {
     enabled: bool,
     /// The sample of the controller's last step.
     last_sample: Option<Sample>,
-    /// States after the last two steps with the repeated sample (`[n−1, n]`), their
-    /// outputs and diagnostics.
+    /// States after the last two steps with the repeated sample, their outputs and
+    /// diagnostics: step n at index `newer`, step n−1 at the other (the newest entry
+    /// overwrites the oldest, instead of both moving).
     states: [Option<StateBits>; 2],
     outputs: [f64; 2],
     diagnostics: [Diagnostics; 2],
+    newer: usize,
     /// Output of the controller's last step.
     last_output: f64,
     /// Inside a run of repeated samples (its first state is taken).
@@ -67,6 +69,7 @@ impl Repeats {
             states: [None; 2],
             outputs: [0.0; 2],
             diagnostics: [Diagnostics::default(); 2],
+            newer: 1,
             last_output: 0.0,
             in_run: false,
             cycle: None,
@@ -103,10 +106,11 @@ impl Repeats {
         if !self.in_run {
             // The state before this step came from a step with this same sample.
             self.in_run = true;
-            self.states[1] = controller.state_bits();
-            self.outputs[1] = self.last_output;
-            self.diagnostics[1] = controller.diagnostics();
-            if self.states[1].is_none() {
+            let n = self.newer;
+            self.states[n] = controller.state_bits();
+            self.outputs[n] = self.last_output;
+            self.diagnostics[n] = controller.diagnostics();
+            if self.states[n].is_none() {
                 // No state bits: step every sample from here on.
                 self.enabled = false;
                 self.last_output = controller.step(sample);
@@ -120,9 +124,10 @@ impl Repeats {
         // when the output repeats one of the last two: the converging steps before a
         // cycle skip the copy, and a cycle is still found at most three steps after it
         // begins (the states it compares must both have been read).
-        let maybe = y.to_bits() == self.outputs[1].to_bits() || y.to_bits() == self.outputs[0].to_bits();
+        let (newer, older) = (self.newer, self.newer ^ 1);
+        let maybe = y.to_bits() == self.outputs[newer].to_bits() || y.to_bits() == self.outputs[older].to_bits();
         let bits = if maybe { controller.state_bits() } else { None };
-        let cycle = if bits.is_some() && bits == self.states[1] {
+        let cycle = if bits.is_some() && bits == self.states[newer] {
             Some(Cycle {
                 period: 1,
                 outputs: [y, y],
@@ -130,21 +135,23 @@ impl Repeats {
                 phase: 0,
                 skips: 0,
             })
-        } else if bits.is_some() && bits == self.states[0] {
+        } else if bits.is_some() && bits == self.states[older] {
             // S(n) = S(n−2): the next step returns y(n−1), then y(n), and so on.
             Some(Cycle {
                 period: 2,
-                outputs: [self.outputs[1], y],
-                diagnostics: [self.diagnostics[1], d],
+                outputs: [self.outputs[newer], y],
+                diagnostics: [self.diagnostics[newer], d],
                 phase: 0,
                 skips: 0,
             })
         } else {
             None
         };
-        self.states = [self.states[1], bits];
-        self.outputs = [self.outputs[1], y];
-        self.diagnostics = [self.diagnostics[1], d];
+        // This step's entry replaces the oldest and becomes the newer.
+        self.states[older] = bits;
+        self.outputs[older] = y;
+        self.diagnostics[older] = d;
+        self.newer = older;
         self.cycle = cycle;
         self.last_output = y;
         y
