@@ -249,6 +249,27 @@ fn ordinary(forcing: Forcing, h: f64) -> bool {
     forcing.f1_n_per_s.abs() < f64::INFINITY && h > 0.0
 }
 
+/// The plant's numbers of [`ExactPropagator::dip_excluded`]'s jerk bound over a nominal
+/// interval: `ω = √(K/M)` (1 without a spring) and the growth `e^{Λh}`, `Λ = max(ω,
+/// K/(Mω) + B/M)`, rounded up.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct DipBound {
+    omega: f64,
+    growth: f64,
+}
+
+impl DipBound {
+    fn new(p: &Plant, h: f64) -> Self {
+        let (m, b, k) = (p.mass_kg, p.damping_ns_per_m, p.spring_n_per_m);
+        let omega = if k > 0.0 { (k / m).sqrt() } else { 1.0 };
+        let lambda = omega.max(k / (m * omega) + b / m);
+        Self {
+            omega,
+            growth: (lambda * h).exp() * (1.0 + 1e-9),
+        }
+    }
+}
+
 /// Counters of what the propagator did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct EventCounts {
@@ -264,6 +285,7 @@ pub struct EventCounts {
 pub struct ExactPropagator {
     plant: Plant,
     modes: Modes,
+    dip: DipBound,
     nominal: LinearMap,
     /// `f_c(1 − 10⁻¹²)` for a normal `f_c`, else −1 (see `stick_holds`).
     sure_stick_n: f64,
@@ -277,6 +299,7 @@ impl ExactPropagator {
         Self {
             plant,
             modes: Modes::new(&plant),
+            dip: DipBound::new(&plant, nominal_h_s),
             nominal: LinearMap::new(&plant, nominal_h_s),
             sure_stick_n: if plant.coulomb_n >= f64::MIN_POSITIVE {
                 plant.coulomb_n * (1.0 - 1e-12)
@@ -357,7 +380,7 @@ impl ExactPropagator {
                     - p.damping_ns_per_m * end.velocity_m_per_s
                     - p.spring_n_per_m * end.position_m;
                 let accelerating_at_end = sign * net1 > 0.0;
-                if !accelerating_at_end {
+                if !accelerating_at_end || self.dip_excluded(s0, forcing, end, sign) {
                     return end;
                 }
             }
@@ -369,6 +392,58 @@ impl ExactPropagator {
             };
         }
         self.step_general(s0, forcing, h)
+    }
+
+    /// The general path's dip test without its closed form at `t_m`, where a bound decides.
+    ///
+    /// The test (`moving`) evaluates `u = sign·v` at `t_m = h·a₀/(a₀ − a₁)` and finds a zero
+    /// crossing only if the computed `u(t_m)` is negative; a nominal interval that
+    /// decelerates at the start and accelerates at the end reaches it about 770 times in
+    /// the paper run, with 7 crossings, and the closed form costs `sin`, `cos` and `exp`.
+    /// Here, with `|u''| ≤ J` on the interval, Taylor's theorem from either end gives
+    /// `u(t_m) ≥ max(u₀ + a₀t_m − ½Jt_m², u₁ − a₁(h − t_m) − ½J(h − t_m)²)`; when that is
+    /// above a margin for the rounding of the closed form (10⁻¹² of the magnitudes it
+    /// adds, some 10⁴ times its error), the computed `u(t_m)` is positive as well and the
+    /// general path would return `end`: true. False leaves the decision to the general path.
+    ///
+    /// `J`: differentiating the motion, `M·a' = g₁ − B·a − K·v`, so `|u''| ≤ (|g₁| + B|a| +
+    /// K|v|)/M`; in `z = (ωv, a)` the motion is `z' = [[0, ω], [−K/(Mω), −B/M]]z + (0, g₁/M)`,
+    /// whose ∞-norm is at most `Λ`, so `‖z(τ)‖ ≤ e^{Λτ}(‖z(0)‖ + τ|g₁|/M)` (Grönwall).
+    #[inline(never)]
+    fn dip_excluded(&self, s0: State, forcing: Forcing, end: State, sign: f64) -> bool {
+        let p = &self.plant;
+        let h = self.nominal.h;
+        let f = forcing.shifted(0.0);
+        // `moving`'s numbers, computed as it computes them.
+        let a0 = sign * self.accel(f, s0, 0.0, sign);
+        let a1 = sign * self.accel(f, end, h, sign);
+        if !(a0 < 0.0 && a1 > 0.0) {
+            return false;
+        }
+        let tm = h * a0 / (a0 - a1);
+        let g0 = f.f0_n - sign * p.coulomb_n;
+        let g1 = f.f1_n_per_s;
+        let (u0, u1) = (sign * s0.velocity_m_per_s, sign * end.velocity_m_per_s);
+        let d = &self.dip;
+        let (m, b, k) = (p.mass_kg, p.damping_ns_per_m, p.spring_n_per_m);
+        let z = d.growth * ((d.omega * s0.velocity_m_per_s.abs()).max(a0.abs()) + h * g1.abs() / m);
+        let jerk = (g1.abs() + b * z + k * z / d.omega) / m;
+        let t1 = tm.clamp(0.0, h);
+        let t2 = h - t1;
+        let low = (u0 + a0 * t1 - 0.5 * jerk * t1 * t1).max(u1 - a1 * t2 - 0.5 * jerk * t2 * t2);
+        // The closed form adds e₁₀·y₀ + e₁₁·w₀ + v_p(t_m), |e₁₀| ≤ G²·(K/M)·h, |e₁₁| ≤
+        // G²(1 + |s|h) (G the growth bound): its rounding is far below 10⁻¹² of these.
+        let (xp0, vp0) = particular(p, g0, g1, 0.0);
+        let (_, vpm) = particular(p, g0, g1, tm);
+        let g2 = d.growth * d.growth;
+        let magnitudes = g2 * self.modes.det * h * (s0.position_m.abs() + xp0.abs())
+            + g2 * (1.0 + self.modes.s.abs() * h) * (s0.velocity_m_per_s.abs() + vp0.abs())
+            + vpm.abs()
+            + u0
+            + u1
+            + (a0.abs() + a1) * h
+            + jerk * h * h;
+        low > 1e-12 * magnitudes
     }
 
     /// At rest at `x`: friction holds the device for the whole interval when the net force
@@ -716,6 +791,75 @@ mod tests {
             );
         }
         a
+    }
+
+    /// Where the dip bound decides (`dip_excluded`), the velocity keeps its sign over the
+    /// whole interval (checked on a fine grid of the closed form) and `step` equals the
+    /// general path to the bit; near-crossings (minima of either sign within a hair of
+    /// zero) are left to the general path. For plants with and without a spring and damping.
+    #[test]
+    fn dip_bound_holds_and_changes_nothing() {
+        let plants = [
+            (0.385, 2.739, 400.0, 0.243),
+            (0.285, 0.739, 0.0, 0.243),
+            (0.3, 0.0, 50.0, 0.1),
+            (0.3, 0.0, 0.0, 0.5),
+            (2.0, 40.0, 5000.0, 1.0),
+        ];
+        let mut z = 0x2545_F491_4F6C_DD1Du64;
+        let mut unit = || {
+            z ^= z << 13;
+            z ^= z >> 7;
+            z ^= z << 17;
+            (z >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let h = 0.002;
+        let (mut excluded, mut left) = (0, 0);
+        for &(m, b, k, fc) in &plants {
+            let plant = Plant {
+                mass_kg: m,
+                damping_ns_per_m: b,
+                spring_n_per_m: k,
+                coulomb_n: fc,
+            };
+            let mut fast = ExactPropagator::new(plant, h);
+            let mut general = fast;
+            for _ in 0..40_000 {
+                // Moving forward and decelerating at the start (net force below −f_c by up
+                // to 2 f_c), with a slope that turns it around within the interval: the
+                // minimum of v lands on either side of zero, often within a hair of it.
+                let sign = if unit() < 0.5 { 1.0 } else { -1.0 };
+                let x = 0.02 * (unit() - 0.5);
+                let decel = (0.2 + 2.0 * unit()) * fc / m;
+                let v = sign * decel * h * unit() * 0.6;
+                let f0 = k * x + b * v + sign * fc - sign * decel * m;
+                let f1 = sign * (decel * m / h) * (0.5 + 3.0 * unit());
+                let s0 = State {
+                    position_m: x,
+                    velocity_m_per_s: v,
+                };
+                let f = Forcing {
+                    f0_n: f0,
+                    f1_n_per_s: f1,
+                };
+                let end = fast.nominal.apply(s0, f0 - sign * fc, f1);
+                if fast.dip_excluded(s0, f, end, sign) {
+                    excluded += 1;
+                    let motion = fast.motion(s0, f0 - sign * fc, f1);
+                    for i in 0..=400 {
+                        let u = sign * motion.at(h * f64::from(i) / 400.0).velocity_m_per_s;
+                        assert!(
+                            u > 0.0,
+                            "plant {m} {b} {k} {fc}: s0 {s0:?}, f {f:?}, u({i}/400 h) = {u:e}"
+                        );
+                    }
+                } else {
+                    left += 1;
+                }
+                same_step(&mut fast, &mut general, s0, f, h);
+            }
+        }
+        assert!(excluded > 10_000 && left > 10_000, "excluded {excluded}, left {left}");
     }
 
     /// The fast paths of `step` (moving without an event, stuck for the whole interval)
