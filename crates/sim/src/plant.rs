@@ -249,23 +249,52 @@ fn ordinary(forcing: Forcing, h: f64) -> bool {
     forcing.f1_n_per_s.abs() < f64::INFINITY && h > 0.0
 }
 
-/// The plant's numbers of [`ExactPropagator::dip_excluded`]'s jerk bound over a nominal
-/// interval: `ω = √(K/M)` (1 without a spring) and the growth `e^{Λh}`, `Λ = max(ω,
-/// K/(Mω) + B/M)`, rounded up.
+/// The plant's numbers of [`ExactPropagator::dip_excluded`]'s bounds over a nominal
+/// interval: `ω = √(K/M)` (1 without a spring), the growth `e^{Λh}`, `Λ = max(ω,
+/// K/(Mω) + B/M)`, and reciprocals, all with a factor `up` of 1 + 10⁻⁹ on the products
+/// that must not round low.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct DipBound {
     omega: f64,
+    inv_omega: f64,
     growth: f64,
+    inv_mass: f64,
+    inv_damping: f64,
+    inv_spring: f64,
+    up: f64,
 }
 
 impl DipBound {
     fn new(p: &Plant, h: f64) -> Self {
         let (m, b, k) = (p.mass_kg, p.damping_ns_per_m, p.spring_n_per_m);
+        let up = 1.0 + 1e-9;
         let omega = if k > 0.0 { (k / m).sqrt() } else { 1.0 };
         let lambda = omega.max(k / (m * omega) + b / m);
         Self {
             omega,
-            growth: (lambda * h).exp() * (1.0 + 1e-9),
+            inv_omega: up / omega,
+            growth: (lambda * h).exp() * up,
+            inv_mass: up / m,
+            inv_damping: up / b,
+            inv_spring: up / k,
+            up,
+        }
+    }
+
+    /// Upper bounds of `|x_p(0)|` and of `|v_p(τ)|` on `[0, h]` for the particular
+    /// solution of `particular`.
+    #[inline(always)]
+    fn particular_bound(&self, p: &Plant, g0: f64, g1: f64, h: f64) -> (f64, f64) {
+        let (m, b, k) = (p.mass_kg, p.damping_ns_per_m, p.spring_n_per_m);
+        if k > 0.0 {
+            let p1 = g1.abs() * self.inv_spring;
+            ((g0.abs() + b * p1) * self.inv_spring * self.up, p1)
+        } else if b > 0.0 {
+            let q1 = g1.abs() * self.inv_damping;
+            let q0 = (g0.abs() + m * q1) * self.inv_damping * self.up;
+            (0.0, (q0 + q1 * h) * self.up)
+        } else {
+            (0.0, (g0.abs() * h + g1.abs() * h * h) * self.inv_mass)
         }
     }
 }
@@ -380,7 +409,7 @@ impl ExactPropagator {
                     - p.damping_ns_per_m * end.velocity_m_per_s
                     - p.spring_n_per_m * end.position_m;
                 let accelerating_at_end = sign * net1 > 0.0;
-                if !accelerating_at_end || self.dip_excluded(s0, forcing, end, sign) {
+                if !accelerating_at_end || self.dip_excluded(s0, forcing, end, sign, (net0, net1)) {
                     return end;
                 }
             }
@@ -394,56 +423,62 @@ impl ExactPropagator {
         self.step_general(s0, forcing, h)
     }
 
-    /// The general path's dip test without its closed form at `t_m`, where a bound decides.
+    /// The general path's dip test without its closed form, where a bound decides.
     ///
-    /// The test (`moving`) evaluates `u = sign·v` at `t_m = h·a₀/(a₀ − a₁)` and finds a zero
-    /// crossing only if the computed `u(t_m)` is negative; a nominal interval that
-    /// decelerates at the start and accelerates at the end reaches it about 770 times in
-    /// the paper run, with 7 crossings, and the closed form costs `sin`, `cos` and `exp`.
-    /// Here, with `|u''| ≤ J` on the interval, Taylor's theorem from either end gives
-    /// `u(t_m) ≥ max(u₀ + a₀t_m − ½Jt_m², u₁ − a₁(h − t_m) − ½J(h − t_m)²)`; when that is
-    /// above a margin for the rounding of the closed form (10⁻¹² of the magnitudes it
-    /// adds, some 10⁴ times its error), the computed `u(t_m)` is positive as well and the
-    /// general path would return `end`: true. False leaves the decision to the general path.
+    /// The test (`moving`) evaluates `u = sign·v` at a time `t_m` inside the interval and
+    /// finds a zero crossing only if the computed `u(t_m)` is negative; a nominal interval
+    /// that decelerates at the start (`a₀ = sign·net₀/M < 0`) and accelerates at the end
+    /// (`a₁ > 0`) reaches it about 770 times in the paper run, with 7 crossings, and the
+    /// closed form costs `sin`, `cos` and `exp` on the loop's chain. Here, with `|u''| ≤ J`
+    /// on the interval, Taylor's theorem from either end bounds `u(τ)` below by
+    /// `P₀(τ) = u₀ + a₀τ − ½Jτ²` (falling) and by `P₁(τ) = u₁ − a₁(h − τ) − ½J(h − τ)²`
+    /// (rising), so `max(P₀(t_hi), P₁(t_lo))` bounds `u` on `[t_lo, t_hi] ∋ t_m`.
+    /// When that is above a margin for the rounding of the closed form (10⁻¹² of the
+    /// magnitudes it adds, some 10⁴ times its error), the computed `u(t_m)` is positive
+    /// as well and the general path would return `end`: true. False leaves the decision
+    /// to the general path. Reciprocals stand in for divisions: everything here is a bound.
     ///
     /// `J`: differentiating the motion, `M·a' = g₁ − B·a − K·v`, so `|u''| ≤ (|g₁| + B|a| +
     /// K|v|)/M`; in `z = (ωv, a)` the motion is `z' = [[0, ω], [−K/(Mω), −B/M]]z + (0, g₁/M)`,
     /// whose ∞-norm is at most `Λ`, so `‖z(τ)‖ ≤ e^{Λτ}(‖z(0)‖ + τ|g₁|/M)` (Grönwall).
-    #[inline(never)]
-    fn dip_excluded(&self, s0: State, forcing: Forcing, end: State, sign: f64) -> bool {
+    #[inline(always)]
+    fn dip_excluded(&self, s0: State, forcing: Forcing, end: State, sign: f64, nets: (f64, f64)) -> bool {
         let p = &self.plant;
-        let h = self.nominal.h;
-        let f = forcing.shifted(0.0);
-        // `moving`'s numbers, computed as it computes them.
-        let a0 = sign * self.accel(f, s0, 0.0, sign);
-        let a1 = sign * self.accel(f, end, h, sign);
-        if !(a0 < 0.0 && a1 > 0.0) {
-            return false;
-        }
-        let tm = h * a0 / (a0 - a1);
-        let g0 = f.f0_n - sign * p.coulomb_n;
-        let g1 = f.f1_n_per_s;
-        let (u0, u1) = (sign * s0.velocity_m_per_s, sign * end.velocity_m_per_s);
         let d = &self.dip;
-        let (m, b, k) = (p.mass_kg, p.damping_ns_per_m, p.spring_n_per_m);
-        let z = d.growth * ((d.omega * s0.velocity_m_per_s.abs()).max(a0.abs()) + h * g1.abs() / m);
-        let jerk = (g1.abs() + b * z + k * z / d.omega) / m;
-        let t1 = tm.clamp(0.0, h);
-        let t2 = h - t1;
-        let low = (u0 + a0 * t1 - 0.5 * jerk * t1 * t1).max(u1 - a1 * t2 - 0.5 * jerk * t2 * t2);
-        // The closed form adds e₁₀·y₀ + e₁₁·w₀ + v_p(t_m), |e₁₀| ≤ G²·(K/M)·h, |e₁₁| ≤
-        // G²(1 + |s|h) (G the growth bound): its rounding is far below 10⁻¹² of these.
-        let (xp0, vp0) = particular(p, g0, g1, 0.0);
-        let (_, vpm) = particular(p, g0, g1, tm);
+        let h = self.nominal.h;
+        let g0 = forcing.f0_n - sign * p.coulomb_n;
+        let g1 = forcing.f1_n_per_s;
+        let (a0, a1) = (sign * nets.0 * d.inv_mass, sign * nets.1 * d.inv_mass);
+        let (u0, u1) = (sign * s0.velocity_m_per_s, sign * end.velocity_m_per_s);
+        let (b, k) = (p.damping_ns_per_m, p.spring_n_per_m);
+        let z = d.growth * ((d.omega * s0.velocity_m_per_s.abs()).max(a0.abs()) + h * g1.abs() * d.inv_mass);
+        let jerk = (g1.abs() + b * z + k * z * d.inv_omega) * d.inv_mass * d.up;
+        // `moving` takes t_m = h·a₀/(a₀ − a₁) (M cancels), rounded a few times: within
+        // [t_lo, t_hi], where P₀ is least at t_hi and P₁ at t_lo.
+        let tm = h * nets.0 / (nets.0 - nets.1);
+        let (t_lo, t_hi) = ((tm * (1.0 - 1e-12)).max(0.0), (tm * (1.0 + 1e-12)).min(h));
+        let r_hi = h - t_lo;
+        let low = (u0 + a0 * t_hi - 0.5 * jerk * t_hi * t_hi).max(u1 - a1 * r_hi - 0.5 * jerk * r_hi * r_hi);
+        // The closed form adds e₁₀·y₀ + e₁₁·w₀ + v_p(t_m) with |e₁₀| ≤ G²·(K/M)·h and
+        // |e₁₁| ≤ G²(1 + |s|h) (G the growth bound), y₀ = x₀ − x_p(0), w₀ = v₀ − v_p(0).
+        let (xp, vp) = d.particular_bound(p, g0, g1, h);
         let g2 = d.growth * d.growth;
-        let magnitudes = g2 * self.modes.det * h * (s0.position_m.abs() + xp0.abs())
-            + g2 * (1.0 + self.modes.s.abs() * h) * (s0.velocity_m_per_s.abs() + vp0.abs())
-            + vpm.abs()
+        let magnitudes = g2 * self.modes.det * h * (s0.position_m.abs() + xp)
+            + g2 * (1.0 + self.modes.s.abs() * h) * (s0.velocity_m_per_s.abs() + vp)
+            + vp
             + u0
             + u1
-            + (a0.abs() + a1) * h
-            + jerk * h * h;
-        low > 1e-12 * magnitudes
+            + (a0.abs() + a1.abs()) * h
+            + jerk * h * h
+            // The rounding of net₀ and net₁ (sums of these terms) in a₀ and a₁.
+            + (forcing.f0_n.abs()
+                + g1.abs() * h
+                + p.coulomb_n
+                + b * (s0.velocity_m_per_s.abs() + end.velocity_m_per_s.abs())
+                + k * (s0.position_m.abs() + end.position_m.abs()))
+                * h
+                * d.inv_mass;
+        a0 < 0.0 && a1 > 0.0 && low > 1e-12 * magnitudes
     }
 
     /// At rest at `x`: friction holds the device for the whole interval when the net force
@@ -843,7 +878,8 @@ mod tests {
                     f1_n_per_s: f1,
                 };
                 let end = fast.nominal.apply(s0, f0 - sign * fc, f1);
-                if fast.dip_excluded(s0, f, end, sign) {
+                let net = |st: State, t: f64| f0 + f1 * t - sign * fc - b * st.velocity_m_per_s - k * st.position_m;
+                if fast.dip_excluded(s0, f, end, sign, (net(s0, 0.0), net(end, h))) {
                     excluded += 1;
                     let motion = fast.motion(s0, f0 - sign * fc, f1);
                     for i in 0..=400 {
