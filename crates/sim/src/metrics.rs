@@ -425,6 +425,12 @@ impl MetricsAccumulator {
         true
     }
 
+    /// The stability window's start and end, s.
+    #[inline]
+    pub(crate) fn window(&self) -> (f64, f64) {
+        (self.cfg.window_start_s, self.cfg.window_end_s)
+    }
+
     /// True when `t_s` is inside the stability window (where `push` does the window's work).
     #[inline]
     pub(crate) fn in_window(&self, t_s: f64) -> bool {

@@ -332,8 +332,32 @@ impl Operator {
 pub(crate) trait AtRest: Copy {
     /// True when the sample at `t0_s` lies in the stretch.
     fn serves(&self, t0_s: f64, h_s: f64) -> bool;
+    /// The later samples it serves, after a first one that [`AtRest::serves`] accepted:
+    /// with times increasing, the lower ends of `serves` hold from then on and its upper
+    /// ends are one bound of each kind on `t` or on `t + h` ([`Span`]).
+    fn span(&self) -> Span;
     /// [`Operator::input`] at `t0_s` (in the stretch) with `v = +0`.
     fn input(&self, state: &mut OperatorState, t0_s: f64, h_s: f64, indicator_n: f64, x_m: f64) -> OperatorInput;
+}
+
+/// The samples an [`AtRest`] serves after its first: those with `τ ≤ last_s` and
+/// `τ < before_s`, for `τ` the sample's time `t`, or `t + h` with `on_next`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Span {
+    pub(crate) on_next: bool,
+    pub(crate) last_s: f64,
+    pub(crate) before_s: f64,
+}
+
+impl Segment {
+    /// The upper ends of [`Segment::serves`] as a [`Span`].
+    fn span(&self, on_next: bool) -> Span {
+        Span {
+            on_next,
+            last_s: self.t_hi_s,
+            before_s: self.t_end_s,
+        }
+    }
 }
 
 /// [`AtRest`] for a force source on one segment.
@@ -347,6 +371,11 @@ impl AtRest for ForceAtRest {
     fn serves(&self, t0_s: f64, h_s: f64) -> bool {
         // Both reads, at t and t + h, on the segment.
         self.segment.serves(t0_s) && self.segment.serves(t0_s + h_s)
+    }
+
+    fn span(&self) -> Span {
+        // t ≤ t + h: the upper ends for t + h cover t's.
+        self.segment.span(true)
     }
 
     #[inline(always)]
@@ -415,6 +444,10 @@ impl AtRest for TrajectoryAtRest {
         self.segment.serves(t0_s + h_s)
     }
 
+    fn span(&self) -> Span {
+        self.segment.span(true)
+    }
+
     #[inline(always)]
     fn input(&self, state: &mut OperatorState, t0_s: f64, h_s: f64, _: f64, x_m: f64) -> OperatorInput {
         let x0 = state.intent_m;
@@ -439,6 +472,12 @@ impl AtRest for RegulatingAtRest {
         self.segment.serves(t0_s) && t0_s < self.retract_at_s
     }
 
+    fn span(&self) -> Span {
+        let mut span = self.segment.span(false);
+        span.before_s = span.before_s.min(self.retract_at_s);
+        span
+    }
+
     #[inline(always)]
     fn input(&self, state: &mut OperatorState, t0_s: f64, h_s: f64, indicator_n: f64, x_m: f64) -> OperatorInput {
         let x0 = state.intent_m;
@@ -461,6 +500,14 @@ impl AtRest for RetractingAtRest {
     #[inline(always)]
     fn serves(&self, t0_s: f64, _: f64) -> bool {
         t0_s >= self.retract_at_s
+    }
+
+    fn span(&self) -> Span {
+        Span {
+            on_next: false,
+            last_s: f64::INFINITY,
+            before_s: f64::INFINITY,
+        }
     }
 
     #[inline(always)]
@@ -604,7 +651,14 @@ mod tests {
             let (mut general, mut fast) = (self.state, self.state);
             let mut t = self.t0_s;
             let mut served = 0;
+            let span = at_rest.span();
+            let within = |t: f64| {
+                let tau = if span.on_next { t + self.h_s } else { t };
+                tau <= span.last_s && tau < span.before_s
+            };
             while served < 400 && at_rest.serves(t, self.h_s) {
+                // After the first sample, the span says what `serves` says.
+                assert!(served == 0 || within(t), "t = {t}");
                 let want = self
                     .operator
                     .input(&mut general, t, self.h_s, self.indicator_n, self.x_m, 0.0);
@@ -613,6 +667,7 @@ mod tests {
                 t += self.h_s;
                 served += 1;
             }
+            assert!(served == 0 || served == 400 || !within(t), "t = {t}");
             served
         }
     }

@@ -351,7 +351,31 @@ impl WithAtRest for Stretch<'_> {
         let (mut samples, mut sticks) = (0u64, 0u64);
         let (mut command, mut applied) = (0.0, 0.0);
         let mut moved = None;
-        while samples < max_samples && acc.in_window(t_s) == in_window && at_rest.serves(t_s, h) {
+        // The stretch's samples as bounds on time: the window's membership stays (times
+        // increase, so one end is passed already) and the operator's span holds.
+        let (w_start, w_end) = acc.window();
+        let ok = acc.in_window(t_s) == in_window && at_rest.serves(t_s, h);
+        let (mut last_s, mut before_s) = if in_window {
+            (w_end, f64::INFINITY)
+        } else if t_s < w_start {
+            (f64::INFINITY, w_start)
+        } else {
+            (f64::INFINITY, f64::INFINITY)
+        };
+        let span = at_rest.span();
+        let (mut next_last_s, mut next_before_s) = (f64::INFINITY, f64::INFINITY);
+        if span.on_next {
+            (next_last_s, next_before_s) = (span.last_s, span.before_s);
+        } else {
+            (last_s, before_s) = (last_s.min(span.last_s), before_s.min(span.before_s));
+        }
+        let max_samples = if ok { max_samples } else { 0 };
+        while samples < max_samples
+            && t_s <= last_s
+            && t_s < before_s
+            && t_s + h <= next_last_s
+            && t_s + h < next_before_s
+        {
             samples += 1;
             let i = phase;
             if period == 2 {
