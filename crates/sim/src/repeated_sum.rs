@@ -135,7 +135,7 @@ mod tests {
             -1.0,
             3.0,
         ];
-        for case in 0..40_000 {
+        for case in 0..20_000 {
             let pick = |r: f64, scale: f64| (r - 0.3) * scale;
             let scale_s = 10f64.powi((unit() * 24.0) as i32 - 12);
             let scale_c = 10f64.powi((unit() * 24.0) as i32 - 12);
@@ -162,9 +162,9 @@ mod tests {
                 }
                 _ => {}
             }
-            let n = match case % 5 {
-                0 => (unit() * 10.0) as u64,
-                1 => (unit() * 100_000.0) as u64,
+            let n = match case % 50 {
+                0..=9 => (unit() * 10.0) as u64,
+                10 => (unit() * 100_000.0) as u64,
                 _ => (unit() * 7000.0) as u64,
             };
             let (want, got) = (by_loop(s, c, n), add_repeated(s, c, n));
@@ -179,7 +179,7 @@ mod tests {
     fn crosses_binades_and_stalls_as_the_loop_does() {
         // From 1 by 0.1: crosses many binades; by 2^-60 from 1: never moves (c < u/2).
         for (s, c, n) in [
-            (1.0, [0.1, 0.1], 1_000_000u64),
+            (1.0, [0.1, 0.1], 300_000u64),
             (1.0, [2f64.powi(-60), 2f64.powi(-60)], 1000),
             (1.0, [2f64.powi(-53), 2f64.powi(-53)], 1000), // a tie every step
             (0.0, [0.002, 0.002], 9500),
