@@ -316,7 +316,7 @@ pub struct ExactPropagator {
     modes: Modes,
     dip: DipBound,
     nominal: LinearMap,
-    /// `f_c(1 − 10⁻¹²)` for a normal `f_c`, else −1 (see `stick_holds`).
+    /// `f_c(1 − 10⁻¹²)` for a normal, finite `f_c`, else −1 (see `stick_holds`).
     sure_stick_n: f64,
     /// Event counters.
     pub events: EventCounts,
@@ -330,7 +330,7 @@ impl ExactPropagator {
             modes: Modes::new(&plant),
             dip: DipBound::new(&plant, nominal_h_s),
             nominal: LinearMap::new(&plant, nominal_h_s),
-            sure_stick_n: if plant.coulomb_n >= f64::MIN_POSITIVE {
+            sure_stick_n: if (f64::MIN_POSITIVE..f64::INFINITY).contains(&plant.coulomb_n) {
                 plant.coulomb_n * (1.0 - 1e-12)
             } else {
                 -1.0
@@ -509,8 +509,15 @@ impl ExactPropagator {
     /// True when [`ExactPropagator::step`] from rest at `x_m` (velocity `+0`) returns
     /// the same state, by its stuck case; then the caller counts the stick
     /// ([`EventCounts::sticks`]) itself. False sends the caller to `step`.
+    ///
+    /// `stick_holds`'s product test comes first: passing it makes `n₀ + f₁h` finite, so
+    /// `f₁` is finite too, and with `h > 0` the slope and interval are ordinary.
     #[inline(always)]
     pub(crate) fn holds_at_rest(&self, x_m: f64, forcing: Forcing, h: f64) -> bool {
+        let n0 = forcing.f0_n - self.plant.spring_n_per_m * x_m;
+        if h > 0.0 && n0.abs() <= self.plant.coulomb_n && (n0 + forcing.f1_n_per_s * h).abs() <= self.sure_stick_n {
+            return true;
+        }
         ordinary(forcing, h) && self.stick_holds(x_m, forcing, h)
     }
 
@@ -954,20 +961,26 @@ mod tests {
             -0.2,
             3.0,
         ];
-        for &x in &special {
-            for &v in &special {
-                for &f0 in &special {
-                    for &f1 in &special {
-                        for &hi in &[h, 0.0, -h, f64::NAN, 0.5 * h] {
-                            let s = State {
-                                position_m: x,
-                                velocity_m_per_s: v,
-                            };
-                            let f = Forcing {
-                                f0_n: f0,
-                                f1_n_per_s: f1,
-                            };
-                            same_step(&mut fast, &mut general, s, f, hi);
+        // Also for a Coulomb force past validation (infinite, subnormal, zero), where the
+        // product tests must stand aside.
+        for fc in [plant.coulomb_n, f64::INFINITY, 5e-324, 0.0] {
+            let mut fast = ExactPropagator::new(Plant { coulomb_n: fc, ..plant }, h);
+            let mut general = fast;
+            for &x in &special {
+                for &v in &special {
+                    for &f0 in &special {
+                        for &f1 in &special {
+                            for &hi in &[h, 0.0, -h, f64::NAN, 0.5 * h] {
+                                let s = State {
+                                    position_m: x,
+                                    velocity_m_per_s: v,
+                                };
+                                let f = Forcing {
+                                    f0_n: f0,
+                                    f1_n_per_s: f1,
+                                };
+                                same_step(&mut fast, &mut general, s, f, hi);
+                            }
                         }
                     }
                 }
