@@ -227,6 +227,21 @@ pub struct OperatorInput {
 }
 
 impl OperatorInput {
+    /// A force source's input from its values `f₀` at the interval's start and `f₁` at
+    /// its end: the interpolation's slope, and `f₀` on the device.
+    #[inline(always)]
+    fn from_force(f0: f64, f1: f64, h_s: f64) -> Self {
+        Self {
+            forcing: Forcing {
+                f0_n: f0,
+                f1_n_per_s: (f1 - f0) / h_s,
+            },
+            intent_m: 0.0,
+            intent_rate_m_per_s: 0.0,
+            device_force_n: f0,
+        }
+    }
+
     /// The plant's affine forcing over the interval with the held force `F_r` against
     /// the operator's: `f₀ − F_r`, `f₁`.
     #[inline(always)]
@@ -278,15 +293,7 @@ impl Operator {
             Operator::Force(p) => {
                 let f0 = p.at_cursor(t0_s, &mut state.cursor);
                 let f1 = p.at_cursor(t0_s + h_s, &mut state.cursor);
-                OperatorInput {
-                    forcing: Forcing {
-                        f0_n: f0,
-                        f1_n_per_s: (f1 - f0) / h_s,
-                    },
-                    intent_m: 0.0,
-                    intent_rate_m_per_s: 0.0,
-                    device_force_n: f0,
-                }
+                OperatorInput::from_force(f0, f1, h_s)
             }
             Operator::Hand(hand) => {
                 let x0 = state.intent_m;
@@ -309,18 +316,7 @@ impl Operator {
                         v.clamp(-max_speed_m_per_s, *max_speed_m_per_s)
                     }
                 };
-                state.intent_m = x0 + rate * h_s;
-                state.intent_rate_m_per_s = rate;
-                let k = hand.stiffness_n_per_m;
-                OperatorInput {
-                    forcing: Forcing {
-                        f0_n: k * x0 + hand.damping_ns_per_m * rate,
-                        f1_n_per_s: k * rate,
-                    },
-                    intent_m: x0,
-                    intent_rate_m_per_s: rate,
-                    device_force_n: hand.force(x0, rate, x_m, v_m_per_s),
-                }
+                HandNumbers::of(hand).input(state, x0, rate, h_s, x_m, v_m_per_s)
             }
         }
     }
@@ -380,17 +376,7 @@ impl AtRest for ForceAtRest {
 
     #[inline(always)]
     fn input(&self, _: &mut OperatorState, t0_s: f64, h_s: f64, _: f64, _: f64) -> OperatorInput {
-        let f0 = self.segment.value(t0_s);
-        let f1 = self.segment.value(t0_s + h_s);
-        OperatorInput {
-            forcing: Forcing {
-                f0_n: f0,
-                f1_n_per_s: (f1 - f0) / h_s,
-            },
-            intent_m: 0.0,
-            intent_rate_m_per_s: 0.0,
-            device_force_n: f0,
-        }
+        OperatorInput::from_force(self.segment.value(t0_s), self.segment.value(t0_s + h_s), h_s)
     }
 }
 
@@ -403,6 +389,15 @@ struct HandNumbers {
 }
 
 impl HandNumbers {
+    #[inline(always)]
+    fn of(h: &Hand) -> Self {
+        Self {
+            stiffness_n_per_m: h.stiffness_n_per_m,
+            damping_ns_per_m: h.damping_ns_per_m,
+            cubic_n_per_m3: h.cubic_n_per_m3,
+        }
+    }
+
     /// [`Operator::input`]'s hand part from the intent `x0` and its rate.
     #[inline(always)]
     fn input(
@@ -425,7 +420,7 @@ impl HandNumbers {
             },
             intent_m: x0,
             intent_rate_m_per_s: rate,
-            // `Hand::force`.
+            // `Hand::force`, with the hand's numbers copied here.
             device_force_n: k * d + self.damping_ns_per_m * (rate - v_m_per_s) + self.cubic_n_per_m3 * d * d * d,
         }
     }
@@ -584,11 +579,7 @@ impl Operator {
     /// The numbers of a hand operator.
     fn hand_numbers(&self) -> Option<HandNumbers> {
         match self {
-            Operator::Hand(h) => Some(HandNumbers {
-                stiffness_n_per_m: h.stiffness_n_per_m,
-                damping_ns_per_m: h.damping_ns_per_m,
-                cubic_n_per_m3: h.cubic_n_per_m3,
-            }),
+            Operator::Hand(h) => Some(HandNumbers::of(h)),
             Operator::Force(_) => None,
         }
     }
