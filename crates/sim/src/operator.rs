@@ -398,6 +398,15 @@ impl HandNumbers {
         }
     }
 
+    /// [`Hand::force`].
+    #[inline(always)]
+    fn force(&self, intent_m: f64, intent_rate_m_per_s: f64, x_m: f64, v_m_per_s: f64) -> f64 {
+        let d = intent_m - x_m;
+        self.stiffness_n_per_m * d
+            + self.damping_ns_per_m * (intent_rate_m_per_s - v_m_per_s)
+            + self.cubic_n_per_m3 * d * d * d
+    }
+
     /// [`Operator::input`]'s hand part from the intent `x0` and its rate.
     #[inline(always)]
     fn input(
@@ -412,7 +421,6 @@ impl HandNumbers {
         state.intent_m = x0 + rate * h_s;
         state.intent_rate_m_per_s = rate;
         let k = self.stiffness_n_per_m;
-        let d = x0 - x_m;
         OperatorInput {
             forcing: Forcing {
                 f0_n: k * x0 + self.damping_ns_per_m * rate,
@@ -420,8 +428,7 @@ impl HandNumbers {
             },
             intent_m: x0,
             intent_rate_m_per_s: rate,
-            // `Hand::force`, with the hand's numbers copied here.
-            device_force_n: k * d + self.damping_ns_per_m * (rate - v_m_per_s) + self.cubic_n_per_m3 * d * d * d,
+            device_force_n: self.force(x0, rate, x_m, v_m_per_s),
         }
     }
 }
@@ -589,10 +596,7 @@ impl Hand {
     /// `F_h = k_h d + b_h (ẋ_i − ẋ) + k₃ d³`, `d = x_i − x`: the hand's force on the device, N.
     #[inline]
     pub fn force(&self, intent_m: f64, intent_rate_m_per_s: f64, x_m: f64, v_m_per_s: f64) -> f64 {
-        let d = intent_m - x_m;
-        self.stiffness_n_per_m * d
-            + self.damping_ns_per_m * (intent_rate_m_per_s - v_m_per_s)
-            + self.cubic_n_per_m3 * d * d * d
+        HandNumbers::of(self).force(intent_m, intent_rate_m_per_s, x_m, v_m_per_s)
     }
 }
 
