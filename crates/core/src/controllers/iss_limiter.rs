@@ -240,12 +240,13 @@ impl Controller for IssController {
             RateReference::Rendered => self.previous_rendered_n_per_m,
         };
         let (max_k, limit) = self.config.max_stiffness(previous);
+        // k_c = min(k_dis, max k) clamped at 0. Here k_dis > 0 (F_e > 0, x > 0), so the
+        // clamp acts on the limit alone, which does not wait for this sample's k_dis.
         let (k_c, active) = if k_dis >= max_k {
-            (max_k, limit)
+            (max_k.max(0.0), limit)
         } else {
             (k_dis, ActiveLimit::None)
         };
-        let k_c = k_c.max(0.0);
         let f_c = k_c * x;
         let mut comp_state = self.compensator_state;
         let force = match &self.config.compensator {
