@@ -62,15 +62,16 @@ impl SamplingPeriod {
     /// The paper's period, 2 ms (500 Hz).
     pub const PAPER: SamplingPeriod = SamplingPeriod(0.002);
 
-    /// Validated period: finite, `0 < T < 2 s`.
+    /// Validated period: finite, `0 < T < 2 s`, and normal (a subnormal `T` has `1/T = ∞`,
+    /// which every velocity estimate and every analysis divides by).
     pub fn new(period_s: f64) -> Result<Self, ParamError> {
-        if period_s.is_finite() && period_s > 0.0 && period_s < 2.0 {
+        if (f64::MIN_POSITIVE..2.0).contains(&period_s) {
             Ok(Self(period_s))
         } else {
             Err(ParamError::new(
                 "period_s",
                 period_s,
-                "a finite period with 0 < T < 2 s",
+                "a finite period with 0 < T < 2 s whose inverse is finite (T >= 2.3e-308 s)",
             ))
         }
     }
@@ -106,9 +107,13 @@ mod tests {
 
     #[test]
     fn period_range() {
-        for bad in [0.0, -0.001, 2.0, 3.0, f64::NAN, f64::INFINITY] {
+        for bad in [0.0, -0.001, 2.0, 3.0, f64::NAN, f64::INFINITY, 5e-324, 1e-310] {
             assert_eq!(SamplingPeriod::new(bad).unwrap_err().field, "period_s", "{bad}");
         }
+        assert_eq!(
+            SamplingPeriod::new(f64::MIN_POSITIVE).unwrap().seconds(),
+            f64::MIN_POSITIVE
+        );
         assert_eq!(SamplingPeriod::from_rate_hz(500.0).unwrap().seconds(), 0.002);
         assert!(SamplingPeriod::from_rate_hz(0.0).is_err());
     }

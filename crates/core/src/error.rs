@@ -24,8 +24,26 @@ impl fmt::Display for ParamError {
         write!(
             f,
             "invalid {}: got {}, expected {}",
-            self.field, self.value, self.expected
+            self.field,
+            ShortFloat(self.value),
+            self.expected
         )
+    }
+}
+
+/// A float for a message: as `{}` prints it for magnitudes in `[10⁻⁴, 10¹⁶)` (and 0,
+/// ±∞, NaN), in exponent form otherwise (`{}` writes 5e-324 with 323 zeros).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShortFloat(pub f64);
+
+impl fmt::Display for ShortFloat {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let m = self.0.abs();
+        if m == 0.0 || !m.is_finite() || (1e-4..1e16).contains(&m) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
     }
 }
 
@@ -55,5 +73,24 @@ pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64, ParamError>
         Ok(value)
     } else {
         Err(ParamError::new(field, value, "a finite value"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::format;
+
+    #[test]
+    fn values_read_short() {
+        assert_eq!(format!("{}", ShortFloat(5e-324)), "5e-324");
+        assert_eq!(format!("{}", ShortFloat(-1.5e20)), "-1.5e20");
+        assert_eq!(format!("{}", ShortFloat(0.002)), "0.002");
+        assert_eq!(format!("{}", ShortFloat(0.0)), "0");
+        assert_eq!(format!("{}", ShortFloat(f64::NAN)), "NaN");
+        assert_eq!(format!("{}", ShortFloat(f64::NEG_INFINITY)), "-inf");
+        let e = ParamError::new("period_s", 1e-310, "x");
+        assert_eq!(format!("{e}"), "invalid period_s: got 1e-310, expected x");
     }
 }

@@ -7,6 +7,7 @@ use crate::operator::{Hand, Intent, Operator, Profile};
 use crate::plant::State;
 use crate::run::{Integrator, LoopConfig, Setup, MAX_DELAY_SAMPLES};
 use haptic_iss_core::controllers::{ControllerKind, ControllerSpec, RateReference};
+use haptic_iss_core::error::ShortFloat;
 use haptic_iss_core::SamplingPeriod;
 use haptic_iss_core::{AnyEnvironment, Compensator, DeviceParams, HuntCrossley, LinearWall, RateBoundaryForm};
 use serde::{Deserialize, Serialize};
@@ -429,15 +430,10 @@ impl Scenario {
             ),
         };
         let l = &self.loop_;
-        let period = SamplingPeriod::new(l.period_s).map_err(|e| bad("loop.period_s", e.value, e.expected))?;
-        if period.seconds() < f64::MIN_POSITIVE {
-            // Subnormal: 1/T overflows and every velocity estimate is NaN.
-            return Err(bad(
-                "loop.period_s",
-                format!("{:e}", l.period_s),
-                "a period whose inverse is finite (T >= 2.3e-308 s)",
-            ));
-        }
+        // (`SamplingPeriod` rejects a subnormal T too: 1/T would overflow and every velocity
+        // estimate would be NaN.)
+        let period =
+            SamplingPeriod::new(l.period_s).map_err(|e| bad("loop.period_s", ShortFloat(e.value), e.expected))?;
         let jitter = non_negative("loop.jitter_fraction", l.jitter_fraction)?;
         if jitter >= 1.0 {
             return Err(bad("loop.jitter_fraction", jitter, "a fraction of T in [0, 1)"));
