@@ -227,10 +227,11 @@ pub(crate) fn check_simulable(p: &ModelParams) -> Result<(), IdentifyError> {
     Ok(())
 }
 
-/// SplitMix64 (Steele, Lea & Flood 2014): a tiny, well-mixed, reproducible generator.
+/// Gaussian draws from the toolkit's one bit generator (`haptic_iss_core::rng::SplitMix64`,
+/// Steele, Lea & Flood 2014): reproducible for a seed.
 #[derive(Debug, Clone)]
 pub struct SplitMix64 {
-    state: u64,
+    bits: haptic_iss_core::rng::SplitMix64,
     spare: Option<f64>,
 }
 
@@ -238,23 +239,19 @@ impl SplitMix64 {
     /// A generator from `seed`.
     pub fn new(seed: u64) -> Self {
         Self {
-            state: seed,
+            bits: haptic_iss_core::rng::SplitMix64::new(seed),
             spare: None,
         }
     }
 
     /// Next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.bits.next_u64()
     }
 
     /// Uniform in `(0, 1]` (53 random bits).
     pub fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 1.0) * (1.0 / (1u64 << 53) as f64)
+        self.bits.uniform_open_closed()
     }
 
     /// Standard normal by the Box–Muller transform.

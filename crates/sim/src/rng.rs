@@ -1,30 +1,30 @@
-//! A small deterministic generator (SplitMix64) with uniform and Gaussian draws,
-//! so runs are reproducible for a seed without a dependency.
+//! The simulator's draws: uniform and Gaussian, from the toolkit's one bit generator
+//! (`haptic_iss_core::rng::SplitMix64`), so runs are reproducible for a seed.
 
-/// SplitMix64 (Steele, Lea & Flood 2014).
+use haptic_iss_core::rng::SplitMix64;
+
+/// Uniform and Gaussian draws from SplitMix64.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Rng {
-    state: u64,
+    bits: SplitMix64,
 }
 
 impl Rng {
     /// A generator from a seed.
     pub fn new(seed: u64) -> Self {
-        Self { state: seed }
+        Self {
+            bits: SplitMix64::new(seed),
+        }
     }
 
     /// Next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.bits.next_u64()
     }
 
     /// Uniform in [0, 1).
     pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+        self.bits.uniform_closed_open()
     }
 
     /// Standard normal (Box–Muller).
