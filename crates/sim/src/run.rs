@@ -321,7 +321,7 @@ impl WithAtRest for Stretch<'_> {
     /// Two passes. The first is the loop's chain, sample by sample: the operator, the
     /// friction check and the operator's work (its force enters nothing else at rest).
     /// The second adds the samples to the other metrics, whose numbers at rest are those
-    /// of the cycle's phase alone, in a loop of their own.
+    /// of the cycle's phase alone, in closed form (`push_held_at_rest`).
     #[inline(always)]
     fn run<A: AtRest>(self, at_rest: A) -> StretchEnd {
         let Stretch {
