@@ -316,7 +316,8 @@ pub struct ExactPropagator {
     modes: Modes,
     dip: DipBound,
     nominal: LinearMap,
-    /// `f_c(1 − 10⁻¹²)` for a normal, finite `f_c`, else −1 (see `stick_holds`).
+    /// `f_c(1 − 10⁻¹²)` for a finite `f_c ≥ 10⁻²⁰⁰`, else −1 (see `stick_holds`: the
+    /// margin `10⁻¹²f_c` then stays far above the absolute rounding of subnormal numbers).
     sure_stick_n: f64,
     /// Event counters.
     pub events: EventCounts,
@@ -330,7 +331,7 @@ impl ExactPropagator {
             modes: Modes::new(&plant),
             dip: DipBound::new(&plant, nominal_h_s),
             nominal: LinearMap::new(&plant, nominal_h_s),
-            sure_stick_n: if (f64::MIN_POSITIVE..f64::INFINITY).contains(&plant.coulomb_n) {
+            sure_stick_n: if (1e-200..f64::INFINITY).contains(&plant.coulomb_n) {
                 plant.coulomb_n * (1.0 - 1e-12)
             } else {
                 -1.0
@@ -478,7 +479,10 @@ impl ExactPropagator {
                 + k * (s0.position_m.abs() + end.position_m.abs()))
                 * h
                 * d.inv_mass;
-        a0 < 0.0 && a1 > 0.0 && low > 1e-12 * magnitudes
+        // The floor of 10⁻²⁹⁰ stands for the absolute rounding of subnormal numbers (down to
+        // 2⁻¹⁰⁷⁵ an operation), which a relative margin misses: velocities and forces that
+        // small are left to the general path.
+        a0 < 0.0 && a1 > 0.0 && low > 1e-12 * magnitudes + 1e-290
     }
 
     /// At rest at `x`: friction holds the device for the whole interval when the net force
@@ -488,8 +492,8 @@ impl ExactPropagator {
     /// The breakaway time is a division; most samples at rest are far from breaking away,
     /// and for them a product decides instead: with `s = f₁h`, `|n₀ + s| ≤ f_c(1 − 10⁻¹²)`
     /// leaves `f_c ∓ n₀ ≥ |s| + 10⁻¹²f_c` on the side the force moves to, so the breakaway
-    /// time, rounding included (errors of a few 10⁻¹⁶ f_c), is ≥ h (∞ for `f₁ = 0`). For a
-    /// normal `f_c` only (below, `f_c(1 − 10⁻¹²)` rounds to `f_c`).
+    /// time, rounding included (errors of a few 10⁻¹⁶ f_c), is ≥ h (∞ for `f₁ = 0`). For
+    /// `f_c ≥ 10⁻²⁰⁰` only (near the subnormals rounding is absolute, not relative).
     #[inline(always)]
     fn stick_holds(&self, x_m: f64, forcing: Forcing, h: f64) -> bool {
         let p = &self.plant;
@@ -903,6 +907,39 @@ mod tests {
             }
         }
         assert!(excluded > 10_000 && left > 10_000, "excluded {excluded}, left {left}");
+        // Subnormal velocities and forces (a review's counterexample: a frictionless device
+        // at 3·2⁻¹⁰⁷⁴ m/s under −1068·2⁻¹⁰⁷⁴ N rising to 248·2⁻¹⁰⁷⁴ N over the interval,
+        // where a relative margin underflowed and the bound skipped a real crossing).
+        for &(m, b, k, fc) in &[
+            (0.285, 0.739, 0.0, 0.0),
+            (0.385, 2.739, 400.0, 0.243),
+            (0.3, 0.0, 0.0, 0.0),
+        ] {
+            let plant = Plant {
+                mass_kg: m,
+                damping_ns_per_m: b,
+                spring_n_per_m: k,
+                coulomb_n: fc,
+            };
+            let mut fast = ExactPropagator::new(plant, h);
+            let mut general = fast;
+            for v_units in [1u64, 2, 3, 5, 17, 1000, 1 << 40] {
+                for (f0_units, f1_units) in [(1068u64, 248u64), (1, 1), (5000, 100), (1 << 30, 1 << 20)] {
+                    for sign in [1.0, -1.0] {
+                        let s0 = State {
+                            position_m: -0.005,
+                            velocity_m_per_s: sign * f64::from_bits(v_units),
+                        };
+                        let f0 = -sign * f64::from_bits(f0_units);
+                        let f = Forcing {
+                            f0_n: f0,
+                            f1_n_per_s: (sign * f64::from_bits(f1_units) - f0) / h,
+                        };
+                        same_step(&mut fast, &mut general, s0, f, h);
+                    }
+                }
+            }
+        }
     }
 
     /// The fast paths of `step` (moving without an event, stuck for the whole interval)
