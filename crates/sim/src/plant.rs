@@ -255,6 +255,9 @@ fn ordinary(forcing: Forcing, h: f64) -> bool {
 /// that must not round low.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct DipBound {
+    /// The bounds hold for `B ≥ 0`, `K ≥ 0` only (Grönwall with the signed damping): a
+    /// negative damping override or spring leaves every dip to the general path.
+    usable: bool,
     omega: f64,
     inv_omega: f64,
     growth: f64,
@@ -271,6 +274,7 @@ impl DipBound {
         let omega = if k > 0.0 { (k / m).sqrt() } else { 1.0 };
         let lambda = omega.max(k / (m * omega) + b / m);
         Self {
+            usable: b >= 0.0 && k >= 0.0,
             omega,
             inv_omega: up / omega,
             growth: (lambda * h).exp() * up,
@@ -482,7 +486,7 @@ impl ExactPropagator {
         // The floor of 10⁻²⁹⁰ stands for the absolute rounding of subnormal numbers (down to
         // 2⁻¹⁰⁷⁵ an operation), which a relative margin misses: velocities and forces that
         // small are left to the general path.
-        a0 < 0.0 && a1 > 0.0 && low > 1e-12 * magnitudes + 1e-290
+        d.usable && a0 < 0.0 && a1 > 0.0 && low > 1e-12 * magnitudes + 1e-290
     }
 
     /// At rest at `x`: friction holds the device for the whole interval when the net force
@@ -1030,5 +1034,34 @@ mod tests {
             "{:?}",
             fast.events
         );
+    }
+}
+
+#[cfg(test)]
+mod negative_damping {
+    use super::*;
+
+    /// A damping override below zero (unvalidated) leaves every dip to the general path: the
+    /// bound's Grönwall step needs `B ≥ 0` (a review found B = −300 N·s/m, h|B|/M ≈ 2, where it
+    /// did not hold).
+    #[test]
+    fn dips_go_to_the_general_path() {
+        let plant = Plant {
+            mass_kg: 0.285,
+            damping_ns_per_m: -300.0,
+            spring_n_per_m: 0.0,
+            coulomb_n: 0.243,
+        };
+        let p = ExactPropagator::new(plant, 0.002);
+        let s0 = State {
+            position_m: 0.001,
+            velocity_m_per_s: 0.01,
+        };
+        let f = Forcing {
+            f0_n: -1.0,
+            f1_n_per_s: 2000.0,
+        };
+        let end = p.nominal.apply(s0, f.f0_n - plant.coulomb_n, f.f1_n_per_s);
+        assert!(!p.dip_excluded(s0, f, end, 1.0, (-1.0, 1.0)));
     }
 }
