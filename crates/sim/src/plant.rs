@@ -866,14 +866,7 @@ mod tests {
         let h = 0.002;
         let (mut excluded, mut left) = (0, 0);
         for &(m, b, k, fc) in &plants {
-            let plant = Plant {
-                mass_kg: m,
-                damping_ns_per_m: b,
-                spring_n_per_m: k,
-                coulomb_n: fc,
-            };
-            let mut fast = ExactPropagator::new(plant, h);
-            let mut general = fast;
+            let (mut fast, mut general) = pair(m, b, k, fc, h);
             for _ in 0..40_000 {
                 // Moving forward and decelerating at the start (net force below −f_c by up
                 // to 2 f_c), with a slope that turns it around within the interval: the
@@ -919,14 +912,7 @@ mod tests {
             (0.385, 2.739, 400.0, 0.243),
             (0.3, 0.0, 0.0, 0.0),
         ] {
-            let plant = Plant {
-                mass_kg: m,
-                damping_ns_per_m: b,
-                spring_n_per_m: k,
-                coulomb_n: fc,
-            };
-            let mut fast = ExactPropagator::new(plant, h);
-            let mut general = fast;
+            let (mut fast, mut general) = pair(m, b, k, fc, h);
             for v_units in [1u64, 2, 3, 5, 17, 1000, 1 << 40] {
                 for (f0_units, f1_units) in [(1068u64, 248u64), (1, 1), (5000, 100), (1 << 30, 1 << 20)] {
                     for sign in [1.0, -1.0] {
@@ -944,6 +930,20 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Two propagators of one plant (mass, damping, spring, Coulomb force), for `same_step`.
+    fn pair(m: f64, b: f64, k: f64, fc: f64, h: f64) -> (ExactPropagator, ExactPropagator) {
+        let p = ExactPropagator::new(
+            Plant {
+                mass_kg: m,
+                damping_ns_per_m: b,
+                spring_n_per_m: k,
+                coulomb_n: fc,
+            },
+            h,
+        );
+        (p, p)
     }
 
     /// The fast paths of `step` (moving without an event, stuck for the whole interval)
