@@ -23,6 +23,67 @@ pub trait Environment {
     fn force_and_partials(&self, penetration_m: f64, velocity_m_per_s: f64) -> (f64, f64, f64) {
         (self.force_n(penetration_m, velocity_m_per_s), f64::NAN, f64::NAN)
     }
+
+    /// Whether the force is cheaper and smoother in the root of the penetration,
+    /// `w = √x`, than in `x`, so that a solver should take its steps in `w` with
+    /// [`proxy_force_at_root`](Self::proxy_force_at_root). Hunt–Crossley
+    /// with `n = 1.5` is `w³(k_e + b_e ẋ)`: a polynomial in `w`, where in `x` every
+    /// evaluation takes a square root. The provided implementation says no.
+    #[inline]
+    fn smooth_in_root(&self) -> bool {
+        false
+    }
+
+    /// The force on a proxy at penetration `x = w²` (`w ≥ 0`, in √m) that was at
+    /// `previous_m` one period `T` before, so that it moves at `ẋ = (w² − x₋)/T`:
+    /// `G(w) = F(w², (w² − x₋)/T)` and its derivatives in `w` ([`RootForce`]),
+    ///
+    /// ```text
+    /// dG/dw = 2w·(∂F/∂x + (∂F/∂ẋ)/T)
+    /// ```
+    ///
+    /// (NaN where [`force_and_partials`](Self::force_and_partials) gives no slope),
+    /// and, where the override knows them, the derivatives of order 2 to 5 (a solver
+    /// then takes higher-order steps). `G` equals [`force_n`](Self::force_n) there up to
+    /// rounding: an override may evaluate it in another order. The provided
+    /// implementation squares `w`, calls `force_and_partials` and knows no
+    /// curvature.
+    #[inline]
+    fn proxy_force_at_root(&self, root: f64, previous_m: f64, inv_period_per_s: f64) -> RootForce {
+        proxy_force_from_partials(self, root, previous_m, inv_period_per_s)
+    }
+}
+
+/// [`Environment::proxy_force_at_root`] from [`Environment::force_and_partials`].
+#[inline]
+fn proxy_force_from_partials<E: Environment + ?Sized>(
+    environment: &E,
+    root: f64,
+    previous_m: f64,
+    inv_period_per_s: f64,
+) -> RootForce {
+    let x = root * root;
+    let (f, df_dx, df_dv) = environment.force_and_partials(x, (x - previous_m) * inv_period_per_s);
+    RootForce {
+        force_n: f,
+        slope: 2.0 * root * (df_dx + df_dv * inv_period_per_s),
+        higher: [f64::NAN; 4],
+    }
+}
+
+/// `G(w)` and its derivatives in `w`, from [`Environment::proxy_force_at_root`].
+/// The curvatures are promised only where `G` is smooth on all of `w ≥ 0` (no
+/// clamp at `F = 0` within reach of a step), since a solver extrapolates with them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RootForce {
+    /// `G`, N.
+    pub force_n: f64,
+    /// `dG/dw` (NaN: unknown).
+    pub slope: f64,
+    /// `[d²G/dw², d³G/dw³, d⁴G/dw⁴, d⁵G/dw⁵]`: NaN where unknown, or where `G` may
+    /// have a kink within reach. A solver takes higher-order steps only when all four
+    /// are finite (for a polynomial of degree five they describe `G` completely).
+    pub higher: [f64; 4],
 }
 
 /// A linear spring–damper wall `F = k·x + b·ẋ` for `x > 0`, clamped at `F ≥ 0`.
@@ -150,6 +211,56 @@ impl Environment for HuntCrossley {
             (0.0, 0.0, 0.0)
         }
     }
+
+    /// For the paper's `n = 1.5` only.
+    #[inline]
+    fn smooth_in_root(&self) -> bool {
+        self.exponent == 1.5
+    }
+
+    /// For `n = 1.5`, `G = w³·(k_e + b_e ẋ) = c₀w³ + c₁w⁵` with `c₁ = b_e/T` and
+    /// `c₀ = k_e − c₁x₋`: no square root, and the coefficients do not wait for `w`.
+    ///
+    /// ```text
+    /// dG/dw = w²·(3g + 2c₁w²),  d²G/dw² = w·(6g + 14c₁w²),  d³G/dw³ = 6g + 54c₁w²,
+    /// g = c₀ + c₁w²
+    /// ```
+    ///
+    /// The curvatures are NaN where `c₀ < 0`: the force then clamps at 0 below
+    /// `w = √(−c₀/c₁)`. Other exponents take the provided path.
+    #[inline]
+    fn proxy_force_at_root(&self, root: f64, previous_m: f64, inv_period_per_s: f64) -> RootForce {
+        if self.exponent != 1.5 {
+            return proxy_force_from_partials(self, root, previous_m, inv_period_per_s);
+        }
+        let c1 = self.damping * inv_period_per_s;
+        let c0 = self.stiffness - c1 * previous_m;
+        // With `c₀ ≥ 0` no `w ≥ 0` has `G` clamped: a polynomial everywhere.
+        let smooth = if c0 >= 0.0 { 1.0 } else { f64::NAN };
+        if root > 0.0 {
+            let w2 = root * root;
+            let rate_term = c1 * w2;
+            let g = c0 + rate_term;
+            let f = (w2 * root * g).max(0.0);
+            if f > 0.0 {
+                return RootForce {
+                    force_n: f,
+                    slope: w2 * (3.0 * g + 2.0 * rate_term),
+                    higher: [
+                        smooth * root * (6.0 * g + 14.0 * rate_term),
+                        smooth * (6.0 * g + 54.0 * rate_term),
+                        smooth * 120.0 * c1 * root,
+                        smooth * 120.0 * c1,
+                    ],
+                };
+            }
+        }
+        RootForce {
+            force_n: 0.0,
+            slope: 0.0,
+            higher: [0.0, 6.0 * c0, 0.0, 120.0 * c1].map(|d| smooth * d),
+        }
+    }
 }
 
 impl<E: Environment + ?Sized> Environment for &E {
@@ -160,12 +271,22 @@ impl<E: Environment + ?Sized> Environment for &E {
     fn force_and_partials(&self, penetration_m: f64, velocity_m_per_s: f64) -> (f64, f64, f64) {
         (**self).force_and_partials(penetration_m, velocity_m_per_s)
     }
+
+    fn smooth_in_root(&self) -> bool {
+        (**self).smooth_in_root()
+    }
+
+    fn proxy_force_at_root(&self, root: f64, previous_m: f64, inv_period_per_s: f64) -> RootForce {
+        (**self).proxy_force_at_root(root, previous_m, inv_period_per_s)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+    extern crate std;
+    use std::format;
 
     #[test]
     fn hunt_crossley_by_hand() {
@@ -212,6 +333,97 @@ mod tests {
         assert!(f == 0.01 && fx.is_nan() && fv.is_nan());
     }
 
+    /// `(k, b, n)` of a Hunt–Crossley contact, `(k, b, 1)` of a linear wall.
+    fn env_parameters(env: &AnyEnvironment) -> (f64, f64, f64) {
+        match env {
+            AnyEnvironment::HuntCrossley(h) => h.parameters(),
+            AnyEnvironment::Linear(w) => (w.stiffness_n_per_m(), w.damping_ns_per_m(), 1.0),
+        }
+    }
+
+    #[test]
+    fn proxy_force_at_root_is_the_force_at_the_square_with_its_derivatives() {
+        /// `force_n` only: the provided methods know no slope.
+        struct ForceOnly;
+        impl Environment for ForceOnly {
+            fn force_n(&self, penetration_m: f64, _: f64) -> f64 {
+                penetration_m.max(0.0)
+            }
+        }
+        let envs = [
+            AnyEnvironment::HuntCrossley(HuntCrossley::PAPER),
+            AnyEnvironment::HuntCrossley(HuntCrossley::new(3000.0, 20.0, 1.5).unwrap()),
+            AnyEnvironment::HuntCrossley(HuntCrossley::new(2e5, 0.0, 1.5).unwrap()),
+            AnyEnvironment::HuntCrossley(HuntCrossley::new(3000.0, 20.0, 1.3).unwrap()),
+            AnyEnvironment::Linear(LinearWall::new(5000.0, 20.0).unwrap()),
+        ];
+        let mut checked = [0u32; 3];
+        for env in envs {
+            let root_form = matches!(env, AnyEnvironment::HuntCrossley(_)) && env_parameters(&env).2 == 1.5;
+            assert_eq!(env.smooth_in_root(), root_form, "{env:?}");
+            for w in [0.0, 1e-4, 0.01, 0.07, 0.126, 0.3] {
+                for previous in [0.0, 1e-3, 0.0159, 0.05] {
+                    for inv_t in [500.0, 1000.0, 1e4] {
+                        let case = format!("{env:?}, w = {w}, x₋ = {previous}, 1/T = {inv_t}");
+                        let at = |w: f64| env.proxy_force_at_root(w, previous, inv_t);
+                        let g = at(w);
+                        let x = w * w;
+                        let rate = (x - previous) * inv_t;
+                        let f = env.force_n(x, rate);
+                        if root_form {
+                            // The same force up to rounding, which is relative to the terms
+                            // of `k_e + b_e ẋ` (they cancel where the proxy pulls out fast).
+                            let (k, b, _) = env_parameters(&env);
+                            let terms = x * w * (k + (b * rate).abs());
+                            assert!(
+                                (g.force_n - f).abs() <= 1e-14 * f + 8.0 * f64::EPSILON * terms,
+                                "{case}"
+                            );
+                        } else {
+                            // The provided path: `force_and_partials` at the square, exactly.
+                            assert_eq!(g.force_n.to_bits(), f.to_bits(), "{case}");
+                            assert!(g.higher.iter().all(|d| d.is_nan()), "{case}");
+                        }
+                        // `c₀ = k_e − b_e x₋/T < 0` clamps the force below some `w`: no
+                        // curvature is promised there.
+                        if root_form {
+                            let (k, b, _) = env_parameters(&env);
+                            let clamps = k - b * inv_t * previous < 0.0;
+                            assert!(g.higher.iter().all(|d| d.is_nan() == clamps), "{case}");
+                        }
+                        if f <= 0.0 || w == 0.0 {
+                            assert_eq!(g.slope, 0.0, "{case}");
+                            continue;
+                        }
+                        // Central differences of the force and of each derivative.
+                        let h = 1e-5 * w;
+                        let fd = |q: fn(&RootForce) -> f64| (q(&at(w + h)) - q(&at(w - h))) / (2.0 * h);
+                        assert_relative_eq!(g.slope, fd(|g| g.force_n), max_relative = 1e-7);
+                        checked[0] += 1;
+                        // A difference of `q` is good to the rounding of `q` over `h`.
+                        let close = |exact: f64, q: fn(&RootForce) -> f64| {
+                            (exact - fd(q)).abs() <= 1e-7 * exact.abs() + 1e-12 * q(&g).abs() / h
+                        };
+                        if g.higher[0].is_finite() {
+                            assert!(close(g.higher[0], |g| g.slope), "{case}");
+                            assert!(close(g.higher[1], |g| g.higher[0]), "{case}");
+                            assert!(close(g.higher[2], |g| g.higher[1]), "{case}");
+                            assert!(close(g.higher[3], |g| g.higher[2]), "{case}");
+                            checked[1] += 1;
+                        } else {
+                            checked[2] += 1;
+                        }
+                    }
+                }
+            }
+        }
+        // Slopes on every environment, curvatures in the root form, and the cases without.
+        assert!(checked[0] > 200 && checked[1] > 100 && checked[2] > 50, "{checked:?}");
+        let g = ForceOnly.proxy_force_at_root(0.1, 0.0, 500.0);
+        assert!(!ForceOnly.smooth_in_root());
+        assert!(g.force_n == 0.1 * 0.1 && g.slope.is_nan() && g.higher.iter().all(|d| d.is_nan()));
+    }
+
     #[test]
     fn linear_wall_never_pulls() {
         let w = LinearWall::new(1000.0, 10.0).unwrap();
@@ -246,6 +458,22 @@ impl Environment for AnyEnvironment {
         match self {
             AnyEnvironment::Linear(w) => w.force_and_partials(penetration_m, velocity_m_per_s),
             AnyEnvironment::HuntCrossley(h) => h.force_and_partials(penetration_m, velocity_m_per_s),
+        }
+    }
+
+    #[inline]
+    fn smooth_in_root(&self) -> bool {
+        match self {
+            AnyEnvironment::Linear(w) => w.smooth_in_root(),
+            AnyEnvironment::HuntCrossley(h) => h.smooth_in_root(),
+        }
+    }
+
+    #[inline]
+    fn proxy_force_at_root(&self, root: f64, previous_m: f64, inv_period_per_s: f64) -> RootForce {
+        match self {
+            AnyEnvironment::Linear(w) => w.proxy_force_at_root(root, previous_m, inv_period_per_s),
+            AnyEnvironment::HuntCrossley(h) => h.proxy_force_at_root(root, previous_m, inv_period_per_s),
         }
     }
 }
