@@ -18,9 +18,10 @@ use crate::controller::{
     check_force_limit, finish_step, hold_on_nonfinite, ActiveLimit, Controller, Diagnostics, Sample,
 };
 use crate::device::{DeviceParams, SamplingPeriod};
-use crate::environment::Environment;
+use crate::environment::{Environment, RootForce};
 use crate::error::{non_negative, positive, ParamError};
 use crate::iss::virtual_coupling_limit;
+use crate::math::sqrt;
 
 /// Fraction of the passivity bound used by [`VirtualCouplingConfig::passive_default`].
 pub const DEFAULT_BOUND_FRACTION: f64 = 0.995;
@@ -83,14 +84,20 @@ pub struct VirtualCoupling<E> {
     /// The proxy of the step before, `p(n−2)`: with `proxy_m` it extrapolates the
     /// starting point of the next solve.
     proxy_before_m: f64,
+    /// `√p(n−1)` and `√p(n−2)` as the solve in the root found them (see
+    /// [`Environment::smooth_in_root`]): the next guess in the root is extrapolated
+    /// from these, with no square root between one step's proxy and the next solve.
+    proxy_root: f64,
+    proxy_root_before: f64,
     /// `1/T`, so that the proxy solve multiplies instead of dividing.
     inv_period_per_s: f64,
     diag: Diagnostics,
 }
 
-/// Bound on the residual evaluations of one proxy solve. Warm-started Newton
-/// needs two or three; the bisection fallback halves the bracket at least every
-/// second evaluation, which from `[0, x]` reaches the tolerance within ≈ 110.
+/// Bound on the residual evaluations of one proxy solve. A warm-started solve needs
+/// one or two in the root, two or three in the penetration; the bisection fallback
+/// halves the bracket at least every second evaluation, which from `[0, x]` reaches
+/// the tolerance within ≈ 110.
 const PROXY_ITERATIONS: usize = 128;
 
 /// Relative tolerance of the proxy, `1e-15·x`. The former Illinois iteration
@@ -99,16 +106,18 @@ const PROXY_ITERATIONS: usize = 128;
 /// 8e-10 relative; this one is right to ≈ 1e-13 there too (tests below).
 const PROXY_TOLERANCE: f64 = 1e-15;
 
-/// A Newton iterate is accepted without evaluating it when the error predicted
-/// from the last two steps is below `PROXY_TOLERANCE·x/PREDICTED_MARGIN` …
+/// An iterate is accepted without evaluating it when its predicted error (the first
+/// term the reverted step leaves out, or from the last two Newton steps where the
+/// derivatives are unknown) moves the proxy by less than
+/// `PROXY_TOLERANCE·x/PREDICTED_MARGIN` …
 const PREDICTED_MARGIN: f64 = 10.0;
 
 /// … and the residual it predicts is below this fraction of the environment force,
 /// so the force is right to ≈ 1e-13 relative also where the proxy is shallow.
 const PREDICTED_FORCE_FRACTION: f64 = 1e-13;
 
-/// … and the last step was at most this fraction of the one before (the iteration
-/// is in its quadratic regime, where the prediction holds).
+/// … and the step is in the regime where the prediction holds: `|a₂·s| ≤` this
+/// (reverted step), or the last step at most this fraction of the one before (Newton).
 const PREDICTED_RATIO: f64 = 1e-3;
 
 impl<E: Environment> VirtualCoupling<E> {
@@ -119,6 +128,8 @@ impl<E: Environment> VirtualCoupling<E> {
             environment,
             proxy_m: 0.0,
             proxy_before_m: 0.0,
+            proxy_root: 0.0,
+            proxy_root_before: 0.0,
             inv_period_per_s: 1.0 / config.period_s,
             diag: Diagnostics::default(),
         }
@@ -134,108 +145,318 @@ impl<E: Environment> VirtualCoupling<E> {
         self.proxy_m
     }
 
-    /// Residual `r(p)` of the proxy balance at proxy penetration `p`, its slope
-    /// `dr/dp` (NaN when the environment gives no partials) and the environment
-    /// force, with `ẋ_p = (p − p(n−1))/T`:
+    /// Residual `r` of the proxy balance at proxy penetration `p = p(w)` for the
+    /// unknown `w` of `U`, its derivatives in `w` (NaN where the environment gives
+    /// none) and the environment force, with `ẋ_p = (p − p(n−1))/T` and
+    /// `G(w) = F_env(p(w), ẋ_p(w))`:
     ///
     /// ```text
-    /// r(p)  = k_vc (x − p) + b_vc (v − ẋ_p) − F_env(p, ẋ_p)
-    /// r'(p) = −k_vc − b_vc/T − ∂F_env/∂x − (∂F_env/∂ẋ)/T
+    /// r(w)   = k_vc (x − p) + b_vc (v − ẋ_p) − G(w)
+    /// r'(w)  = −(k_vc + b_vc/T)·p'(w) − G'(w)
+    /// r''(w) = −(k_vc + b_vc/T)·p''(w) − G''(w),   r'''(w) = −G'''(w)
     /// ```
     #[inline]
-    fn residual(&self, x: f64, v: f64, p: f64) -> (f64, f64, f64) {
+    fn residual<U: Unknown>(&self, x: f64, v: f64, w: f64) -> Balance {
         let c = &self.config;
         let inv_t = self.inv_period_per_s;
+        let p = U::penetration(w);
         let vp = (p - self.proxy_m) * inv_t;
-        let (f, df_dx, df_dv) = self.environment.force_and_partials(p, vp);
-        let r = c.stiffness_n_per_m * (x - p) + c.damping_ns_per_m * (v - vp) - f;
-        let dr = -(c.stiffness_n_per_m + c.damping_ns_per_m * inv_t) - (df_dx + df_dv * inv_t);
-        (r, dr, f)
+        let g = U::proxy_force(&self.environment, w, vp, self.proxy_m, inv_t);
+        let spring = c.stiffness_n_per_m + c.damping_ns_per_m * inv_t;
+        let r = if U::IS_ROOT {
+            // The coupling force is `C₀ − (k_vc + b_vc/T)·w²`, with `C₀` its value at
+            // the surface: the only term that waits for `x` is ready at once.
+            self.coupling_at_surface(x, v) - spring * p - g.force_n
+        } else {
+            c.stiffness_n_per_m * (x - p) + c.damping_ns_per_m * (v - vp) - g.force_n
+        };
+        let dr = -spring * U::slope(w) - g.slope;
+        let [g2, g3, g4, g5] = g.higher;
+        Balance {
+            r,
+            dr,
+            higher: [-spring * U::CURVATURE - g2, -g3, -g4, -g5],
+            f: g.force_n,
+        }
     }
 
     /// Places the proxy in `[0, x]`: the root of the balance `r(p) = 0` (`r` falls
     /// with `p` for a wall whose force grows with penetration and rate).
     ///
     /// Returns `0` when `r(0) ≤ 0` (the coupling cannot push the proxy in) and `x`
-    /// when `r(x) ≥ 0` (the environment cannot hold it back). Otherwise Newton steps
-    /// start from the proxy extrapolated from the last two steps (clamped into
-    /// `[0, x]`) and are kept inside a shrinking bracket `[lo, hi]` with
+    /// when `r(x) ≥ 0` (the environment cannot hold it back). Otherwise it solves for
+    /// `w = √p` where the environment is smooth in the root
+    /// ([`Environment::smooth_in_root`], Hunt–Crossley with `n = 1.5`: `r` is then a
+    /// polynomial in `w` and a step takes no square root) and for `p` itself
+    /// elsewhere (a linear wall's `r` is linear in `p`), with
+    /// [`bracketed_newton`](Self::bracketed_newton).
+    ///
+    /// Returns the proxy, the unknown it was solved for (`√p` or `p`) and the
+    /// coupling force there (before the clamp at 0).
+    fn solve_proxy(&self, x: f64, v: f64) -> (f64, f64, f64) {
+        let r_lo = self.residual::<Penetration>(x, v, 0.0).r;
+        if r_lo <= 0.0 {
+            // The coupling cannot push the proxy in.
+            return (0.0, 0.0, self.coupling_at_surface(x, v));
+        }
+        // The proxy extrapolated from the last two steps (clamped into `[0, x]`).
+        if self.environment.smooth_in_root() {
+            let w = (2.0 * self.proxy_root - self.proxy_root_before).max(0.0);
+            // The clamp in a branch: a `min` with `√x` would put a square root on the
+            // loop's dependency chain.
+            let w = if w * w < x { w } else { clamped_root(x) };
+            // At `w = 0` the balance is flat in `w` (no Newton step): start a proxy that
+            // was at the surface where the coupling alone would put it, at or beyond
+            // the root (the environment's force only lowers `r`).
+            let w = if w > 0.0 { w } else { self.coupling_root(r_lo, x) };
+            let (p, w) = self.bracketed_newton::<Root>(x, v, r_lo, w, sqrt(x));
+            // The coupling force as the balance had it, from `w` (one multiplication
+            // and a subtraction after the solve, where `k_vc (x − p) + b_vc (v − ẋ_p)`
+            // takes five).
+            let c = &self.config;
+            let spring = c.stiffness_n_per_m + c.damping_ns_per_m * self.inv_period_per_s;
+            (p, w, self.coupling_at_surface(x, v) - spring * (w * w))
+        } else {
+            let guess = (2.0 * self.proxy_m - self.proxy_before_m).max(0.0);
+            let (p, w) = self.bracketed_newton::<Penetration>(x, v, r_lo, guess.min(x), x);
+            let c = &self.config;
+            let vp = (p - self.proxy_m) * self.inv_period_per_s;
+            (p, w, c.stiffness_n_per_m * (x - p) + c.damping_ns_per_m * (v - vp))
+        }
+    }
+
+    /// The coupling force with the proxy at the surface, `k_vc·x + b_vc (v + p(n−1)/T)`.
+    #[inline]
+    fn coupling_at_surface(&self, x: f64, v: f64) -> f64 {
+        let c = &self.config;
+        c.stiffness_n_per_m * x + c.damping_ns_per_m * (v + self.proxy_m * self.inv_period_per_s)
+    }
+
+    /// `√p` of the root of the coupling's own balance, `r(0) − (k_vc + b_vc/T)·p = 0`,
+    /// clamped to `√x`.
+    #[cold]
+    #[inline(never)]
+    fn coupling_root(&self, r_lo: f64, x: f64) -> f64 {
+        let c = &self.config;
+        let spring = c.stiffness_n_per_m + c.damping_ns_per_m * self.inv_period_per_s;
+        sqrt((r_lo / spring).min(x))
+    }
+
+    /// The root of `r(w)` on `[0, w_hi]` (`p(w_hi) = x`), given `r(0) = r_lo > 0`,
+    /// as a penetration in `[0, x]` and the `w` it came from.
+    ///
+    /// Steps start from `w` and are kept inside a shrinking bracket `[lo, hi]` with
     /// `r(lo) > 0 > r(hi)`; a step that leaves the bracket, or that is more than half
     /// the step before it, is replaced by bisection (an environment without partials
-    /// gets secant slopes). It stops when a step is below `PROXY_TOLERANCE·x`,
-    /// or when the error predicted from the last two Newton steps is far below that
-    /// and below `PREDICTED_FORCE_FRACTION` of the force (so it usually needs two
-    /// evaluations in contact, where the former Illinois iteration needed a dozen).
-    fn solve_proxy(&self, x: f64, v: f64) -> f64 {
-        let (r_lo, _, _) = self.residual(x, v, 0.0);
-        if r_lo <= 0.0 {
-            return 0.0; // coupling cannot push the proxy in
-        }
+    /// gets secant slopes). It stops when a Newton step `s = −r/r'` moves `p` by at
+    /// most `PROXY_TOLERANCE·x`, or when the next iterate's predicted error is far
+    /// below that and below `PREDICTED_FORCE_FRACTION` of the force:
+    ///
+    /// - Where the balance's derivatives to the fifth are known and smooth (the root
+    ///   of a Hunt–Crossley `n = 1.5` contact, whose `r(w)` is a polynomial of degree
+    ///   five; [`RootForce`]), the step reverts the Taylor series of `r` at `w`
+    ///   through `s⁴` ([`reverted_step`]; through `s²` it is Chebyshev's method), and
+    ///   its error is the first term left out, `A₅s⁵`. From a warm start one
+    ///   evaluation usually ends the solve, two where the guess is off by more than
+    ///   ≈ 10⁻³.
+    /// - Elsewhere it is Newton's, with the error `|s|·(s/s₋)²` predicted from the
+    ///   last two steps: two or three evaluations (the former Illinois iteration
+    ///   needed a dozen).
+    #[inline]
+    fn bracketed_newton<U: Unknown>(&self, x: f64, v: f64, r_lo: f64, mut w: f64, w_hi: f64) -> (f64, f64) {
         let tol = PROXY_TOLERANCE * x;
-        let (mut lo, mut hi) = (0.0, x);
-        // `r(hi) < 0` known; until then `hi = x` is only the end of the interval.
+        // `p(w)` rounded may pass `x` by an ulp where `w_hi = √x` was rounded up.
+        let done = |w: f64| (U::penetration(w).min(x), w);
+        let (mut lo, mut hi) = (0.0, w_hi);
+        // `r(hi) < 0` known; until then `hi = w_hi` is only the end of the interval.
         let mut hi_known = false;
-        let guess = 2.0 * self.proxy_m - self.proxy_before_m;
-        let mut p = guess.max(0.0).min(x);
-        let mut last_step = x;
+        let mut last_step = w_hi;
         let mut last_was_newton = false;
-        // The point evaluated before `p`, for a secant slope when `E` gives none.
-        let (mut p_before, mut r_before) = (0.0, r_lo);
+        // The point evaluated before `w`, for a secant slope when `E` gives none.
+        let (mut w_before, mut r_before) = (0.0, r_lo);
         for _ in 0..PROXY_ITERATIONS {
-            let (r, mut dr, f) = self.residual(x, v, p);
+            let Balance { r, mut dr, higher, f } = self.residual::<U>(x, v, w);
             let has_slope = !dr.is_nan();
             if !has_slope {
-                dr = (r - r_before) / (p - p_before);
-                (p_before, r_before) = (p, r);
+                dr = (r - r_before) / (w - w_before);
+                (w_before, r_before) = (w, r);
             }
             if r > 0.0 {
-                if p >= x {
-                    return x; // the environment cannot hold the proxy back
+                if w >= w_hi {
+                    return (x, w_hi); // the environment cannot hold the proxy back
                 }
-                lo = p;
+                lo = w;
             } else if r == 0.0 {
-                return p;
+                return done(w);
             } else {
                 // r < 0, or NaN (hostile input): shrink from above, as the former
                 // Illinois iteration did, so that the loop still ends.
-                hi = p;
+                hi = w;
                 hi_known = true;
             }
-            let newton = p - r / dr;
-            let step = newton - p;
-            if step.abs() <= tol {
-                return newton.max(lo).min(hi);
+            let newton = w - r / dr;
+            let step = newton - w;
+            if U::change(w, step) <= tol {
+                return done(newton.max(lo).min(hi));
             }
-            let inside = newton > lo && newton < hi;
-            // Quadratic convergence (Newton, not secant): the error after this step
-            // ≈ |step|·(step/last_step)².
-            let ratio = step / last_step;
-            let predicted = step.abs() * ratio * ratio;
-            if has_slope
-                && last_was_newton
-                && inside
-                && ratio.abs() <= PREDICTED_RATIO
-                && PREDICTED_MARGIN * predicted <= tol
-                && (dr * predicted).abs() <= PREDICTED_FORCE_FRACTION * f
-            {
-                return newton;
+            let curved = has_slope && higher.iter().all(|d| d.is_finite());
+            let (candidate, accept) = if curved {
+                let (correction, predicted, a2) = reverted_step(step, dr, higher);
+                let candidate = newton + correction;
+                let inside = candidate > lo && candidate < hi;
+                let accept = inside
+                    && (a2 * step).abs() <= PREDICTED_RATIO
+                    && PREDICTED_MARGIN * U::change(candidate, predicted) <= tol
+                    && (dr * predicted).abs() <= PREDICTED_FORCE_FRACTION * f;
+                (candidate, accept)
+            } else {
+                // Quadratic convergence (Newton, not secant): the error after this step
+                // ≈ |step|·(step/last_step)².
+                let ratio = step / last_step;
+                let predicted = step.abs() * ratio * ratio;
+                let inside = newton > lo && newton < hi;
+                let accept = has_slope
+                    && last_was_newton
+                    && inside
+                    && ratio.abs() <= PREDICTED_RATIO
+                    && PREDICTED_MARGIN * U::change(newton, predicted) <= tol
+                    && (dr * predicted).abs() <= PREDICTED_FORCE_FRACTION * f;
+                (newton, accept)
+            };
+            if accept {
+                return done(candidate);
             }
+            let step = candidate - w;
+            let inside = candidate > lo && candidate < hi;
             last_was_newton = inside && 2.0 * step.abs() <= last_step.abs();
             let next = if last_was_newton {
-                newton
-            } else if !hi_known && newton >= hi {
-                x // overshoot past an unchecked end: is the root at x?
+                candidate
+            } else if !hi_known && candidate >= hi {
+                w_hi // overshoot past an unchecked end: is the root at x?
             } else {
                 0.5 * (lo + hi)
             };
-            let step = next - p;
-            if step.abs() <= tol {
-                return next;
+            let step = next - w;
+            if U::change(w, step) <= tol {
+                return done(next);
             }
             last_step = step;
-            p = next;
+            w = next;
         }
-        p
+        done(w)
+    }
+}
+
+/// The root of the balance's Taylor polynomial at `w`, by series reversion
+/// (Abramowitz & Stegun 1964, 3.6.25): with Newton's step `t = −r/r'` and
+/// `aₖ = r⁽ᵏ⁾/(k!·r')`, the root is at `w + t + A₂t² + A₃t³ + A₄t⁴ + A₅t⁵ + …`,
+///
+/// ```text
+/// A₂ = −a₂,  A₃ = 2a₂² − a₃,  A₄ = 5a₂(a₃ − a₂²) − a₄,
+/// A₅ = 14a₂⁴ − 21a₂²a₃ + 6a₂a₄ + 3a₃² − a₅.
+/// ```
+///
+/// Through `A₃` this is Chebyshev's method. Returns the correction to Newton's
+/// iterate through `t⁴`, `|A₅t⁵|` (the first term left out: the step's error to
+/// leading order) and `a₂` (`|a₂t| ≪ 1` is the regime where that estimate holds).
+#[inline]
+fn reverted_step(t: f64, dr: f64, [d2, d3, d4, d5]: [f64; 4]) -> (f64, f64, f64) {
+    let inv = 1.0 / dr;
+    let a2 = 0.5 * d2 * inv;
+    let a3 = d3 * inv * (1.0 / 6.0);
+    let a4 = d4 * inv * (1.0 / 24.0);
+    let a5 = d5 * inv * (1.0 / 120.0);
+    let c3 = 2.0 * a2 * a2 - a3;
+    let c4 = 5.0 * a2 * (a3 - a2 * a2) - a4;
+    let c5 = 14.0 * a2 * a2 * a2 * a2 - 21.0 * a2 * a2 * a3 + 6.0 * a2 * a4 + 3.0 * a3 * a3 - a5;
+    let t2 = t * t;
+    (t2 * ((c3 * t - a2) + c4 * t2), (c5 * t2 * t2 * t).abs(), a2)
+}
+
+/// `√x` for a guess clamped to `x`, out of line so that the compiler branches to it.
+#[cold]
+#[inline(never)]
+fn clamped_root(x: f64) -> f64 {
+    sqrt(x)
+}
+
+/// The unknown a proxy solve steps in: the penetration `p` itself or its root.
+trait Unknown {
+    /// The penetration `p(w)`.
+    fn penetration(w: f64) -> f64;
+    /// `dp/dw`.
+    fn slope(w: f64) -> f64;
+    /// `d²p/dw²`, a constant.
+    const CURVATURE: f64;
+    /// Whether `w = √p`.
+    const IS_ROOT: bool;
+    /// `|p(w + dw) − p(w)|`: how far a step `dw` moves the proxy.
+    fn change(w: f64, dw: f64) -> f64;
+    /// The environment force on the proxy at `p(w)`, moving at `vp = (p(w) − p₋)/T`,
+    /// and its total derivative in `w` (through `p` and `vp`).
+    fn proxy_force<E: Environment>(environment: &E, w: f64, vp: f64, previous_m: f64, inv_t: f64) -> RootForce;
+}
+
+/// The balance `r(w)` and its derivatives in `w` (NaN where unknown), and the
+/// environment force.
+struct Balance {
+    r: f64,
+    dr: f64,
+    /// `[r⁽²⁾, r⁽³⁾, r⁽⁴⁾, r⁽⁵⁾]`, derivatives in `w`.
+    higher: [f64; 4],
+    f: f64,
+}
+
+/// `w = p`.
+struct Penetration;
+
+impl Unknown for Penetration {
+    const CURVATURE: f64 = 0.0;
+    const IS_ROOT: bool = false;
+    #[inline]
+    fn penetration(w: f64) -> f64 {
+        w
+    }
+    #[inline]
+    fn slope(_: f64) -> f64 {
+        1.0
+    }
+    #[inline]
+    fn change(_: f64, dw: f64) -> f64 {
+        dw.abs()
+    }
+    #[inline]
+    fn proxy_force<E: Environment>(environment: &E, w: f64, vp: f64, _: f64, inv_t: f64) -> RootForce {
+        let (f, df_dx, df_dv) = environment.force_and_partials(w, vp);
+        RootForce {
+            force_n: f,
+            slope: df_dx + df_dv * inv_t,
+            higher: [f64::NAN; 4],
+        }
+    }
+}
+
+/// `w = √p`.
+struct Root;
+
+impl Unknown for Root {
+    const CURVATURE: f64 = 2.0;
+    const IS_ROOT: bool = true;
+    #[inline]
+    fn penetration(w: f64) -> f64 {
+        w * w
+    }
+    #[inline]
+    fn slope(w: f64) -> f64 {
+        2.0 * w
+    }
+    #[inline]
+    fn change(w: f64, dw: f64) -> f64 {
+        (dw * (2.0 * w + dw)).abs()
+    }
+    #[inline]
+    fn proxy_force<E: Environment>(environment: &E, w: f64, _: f64, previous_m: f64, inv_t: f64) -> RootForce {
+        environment.proxy_force_at_root(w, previous_m, inv_t)
     }
 }
 
@@ -248,13 +469,11 @@ impl<E: Environment> Controller for VirtualCoupling<E> {
         let v = sample.velocity_m_per_s;
         let previous_force = self.diag.force_n;
         let c = self.config;
-        let (proxy, force, in_contact) = if x > 0.0 {
-            let p = self.solve_proxy(x, v);
-            let vp = (p - self.proxy_m) / c.period_s;
-            let f = c.stiffness_n_per_m * (x - p) + c.damping_ns_per_m * (v - vp);
-            (p, f.max(0.0), p > 0.0)
+        let (proxy, root, force, in_contact) = if x > 0.0 {
+            let (p, w, f) = self.solve_proxy(x, v);
+            (p, w, f.max(0.0), p > 0.0)
         } else {
-            (x.min(0.0), 0.0, false)
+            (x.min(0.0), 0.0, 0.0, false)
         };
         self.diag.in_contact = in_contact;
         let k = if in_contact && x > 0.0 { force / x } else { 0.0 };
@@ -279,6 +498,8 @@ impl<E: Environment> Controller for VirtualCoupling<E> {
         if self.diag.active_limit != ActiveLimit::NonFinite {
             self.proxy_before_m = self.proxy_m;
             self.proxy_m = proxy.max(0.0);
+            self.proxy_root_before = self.proxy_root;
+            self.proxy_root = root.max(0.0);
         }
         out
     }
@@ -286,6 +507,8 @@ impl<E: Environment> Controller for VirtualCoupling<E> {
     fn reset(&mut self) {
         self.proxy_m = 0.0;
         self.proxy_before_m = 0.0;
+        self.proxy_root = 0.0;
+        self.proxy_root_before = 0.0;
         self.diag = Diagnostics::default();
     }
 
@@ -301,6 +524,8 @@ impl<E: Environment> Controller for VirtualCoupling<E> {
         crate::controller::StateBits::new()
             .float(self.proxy_m)
             .float(self.proxy_before_m)
+            .float(self.proxy_root)
+            .float(self.proxy_root_before)
             .diagnostics(&self.diag)
             .finish()
     }
@@ -339,10 +564,20 @@ mod tests {
     }
 
     /// Sets the proxy history and solves once (the controller's state before a step).
-    fn solve_from<E: Environment>(vc: &mut VirtualCoupling<E>, p_prev: f64, p_before: f64, x: f64, v: f64) -> f64 {
+    /// Returns the proxy and the coupling force the step would command (before its clamp).
+    fn solve_from<E: Environment>(
+        vc: &mut VirtualCoupling<E>,
+        p_prev: f64,
+        p_before: f64,
+        x: f64,
+        v: f64,
+    ) -> (f64, f64) {
         vc.proxy_m = p_prev;
         vc.proxy_before_m = p_before;
-        vc.solve_proxy(x, v)
+        vc.proxy_root = p_prev.sqrt();
+        vc.proxy_root_before = p_before.sqrt();
+        let (p, _, f) = vc.solve_proxy(x, v);
+        (p, f)
     }
 
     /// The coupling force the step commands (before the clamp at 0) with the proxy at `p`.
@@ -442,6 +677,39 @@ mod tests {
         }
     }
 
+    /// An environment solved in the root without curvatures: Newton steps there.
+    struct RootWithoutCurvature<E>(E);
+
+    impl<E: Environment> Environment for RootWithoutCurvature<E> {
+        fn force_n(&self, penetration_m: f64, velocity_m_per_s: f64) -> f64 {
+            self.0.force_n(penetration_m, velocity_m_per_s)
+        }
+        fn force_and_partials(&self, penetration_m: f64, velocity_m_per_s: f64) -> (f64, f64, f64) {
+            self.0.force_and_partials(penetration_m, velocity_m_per_s)
+        }
+        fn smooth_in_root(&self) -> bool {
+            self.0.smooth_in_root()
+        }
+        fn proxy_force_at_root(&self, root: f64, previous_m: f64, inv_period_per_s: f64) -> RootForce {
+            RootForce {
+                higher: [f64::NAN; 4],
+                ..self.0.proxy_force_at_root(root, previous_m, inv_period_per_s)
+            }
+        }
+    }
+
+    /// An environment solved in the root without any derivative: secant steps there.
+    struct RootWithoutPartials<E>(E);
+
+    impl<E: Environment> Environment for RootWithoutPartials<E> {
+        fn force_n(&self, penetration_m: f64, velocity_m_per_s: f64) -> f64 {
+            self.0.force_n(penetration_m, velocity_m_per_s)
+        }
+        fn smooth_in_root(&self) -> bool {
+            self.0.smooth_in_root()
+        }
+    }
+
     /// Counts the environment evaluations of the solve.
     struct Counting<'a, E>(E, &'a core::cell::Cell<u32>);
 
@@ -453,12 +721,21 @@ mod tests {
             self.1.set(self.1.get() + 1);
             self.0.force_and_partials(penetration_m, velocity_m_per_s)
         }
+        fn smooth_in_root(&self) -> bool {
+            self.0.smooth_in_root()
+        }
+        fn proxy_force_at_root(&self, root: f64, previous_m: f64, inv_period_per_s: f64) -> RootForce {
+            self.1.set(self.1.get() + 1);
+            self.0.proxy_force_at_root(root, previous_m, inv_period_per_s)
+        }
     }
 
     /// Stats of one comparison sweep: cases, worst errors found.
     #[derive(Default, Debug)]
     struct Sweep {
         cases: u32,
+        /// Cases solved in the root (and there also without curvatures and without slopes).
+        in_root: u32,
         at_zero: u32,
         at_x: u32,
         /// Largest force error as a fraction of what the check allows.
@@ -472,25 +749,47 @@ mod tests {
         worst_proxy_vs_former: f64,
     }
 
-    /// Checks one solve against the bisection root `p_ref`: proxy within the tolerance
-    /// `PROXY_TOLERANCE·x`, force within 1e-12 relative plus a floor (what that
+    /// How far a solve may put the proxy from the bisection root: the tolerance
+    /// `PROXY_TOLERANCE·x`; plus the rounding of the balance's terms (of size `terms`,
+    /// a few ulps), over its smallest slope `k_vc + b_vc/T`, within which two
+    /// evaluations of the balance in another order may disagree about its sign (the
+    /// solve in the root evaluates the Hunt–Crossley force as `w³(c₀ + c₁w²)`, the
+    /// reference as `x·√x·(k_e + b_e ẋ)`); plus a couple of the smallest steps
+    /// between doubles.
+    fn proxy_tolerance(c: &VirtualCouplingConfig, x: f64, terms: f64) -> f64 {
+        PROXY_TOLERANCE * x + rounding_floor(c, terms) + 1e-323
+    }
+
+    /// The rounding part of [`proxy_tolerance`].
+    fn rounding_floor(c: &VirtualCouplingConfig, terms: f64) -> f64 {
+        4.0 * f64::EPSILON * terms / (c.stiffness_n_per_m + c.damping_ns_per_m / c.period_s)
+    }
+
+    /// Checks one solve, its proxy `p` and force `f`, against the bisection root `p_ref`:
+    /// proxy within the tolerance `PROXY_TOLERANCE·x`, force within 1e-12 relative plus a floor (what that
     /// tolerance allows, and the rounding of the terms that cancel in the force).
     /// Returns the force error, the floor and the size of those terms.
-    fn check_case(c: &VirtualCouplingConfig, p_prev: f64, x: f64, v: f64, p: f64, p_ref: f64, case: &str) -> [f64; 3] {
+    fn check_case(
+        c: &VirtualCouplingConfig,
+        p_prev: f64,
+        x: f64,
+        v: f64,
+        (p, f): (f64, f64),
+        p_ref: f64,
+        case: &str,
+    ) -> [f64; 3] {
         assert!((0.0..=x).contains(&p), "proxy {p:e} outside [0, x], {case}");
-        // The tolerance, or a couple of the smallest steps between doubles.
-        let tol = PROXY_TOLERANCE * x + 1e-323;
+        let vp = (p_ref - p_prev) / c.period_s;
+        // The terms of the balance, also as the solve in the root writes the coupling
+        // force, `k_vc·x + b_vc (v + p(n−1)/T) − (k_vc + b_vc/T)·p`.
+        let terms = c.stiffness_n_per_m * x + c.damping_ns_per_m * (v.abs() + vp.abs() + (p_prev + p_ref) / c.period_s);
         let dp = (p - p_ref).abs();
+        let tol = proxy_tolerance(c, x, terms);
         assert!(
             dp <= tol,
             "proxy {p:e} vs bisection {p_ref:e} ({dp:e} > {tol:e}), {case}"
         );
-        let (f, f_ref) = (
-            coupling_force(c, p_prev, x, v, p),
-            coupling_force(c, p_prev, x, v, p_ref),
-        );
-        let vp = (p_ref - p_prev) / c.period_s;
-        let terms = c.stiffness_n_per_m * x + c.damping_ns_per_m * (v.abs() + vp.abs());
+        let f_ref = coupling_force(c, p_prev, x, v, p_ref);
         let from_tolerance = (c.stiffness_n_per_m + c.damping_ns_per_m / c.period_s) * PROXY_TOLERANCE * x;
         let floor = from_tolerance + 4.0 * f64::EPSILON * terms;
         let df = (f - f_ref).abs();
@@ -508,6 +807,8 @@ mod tests {
         let reference_env = NoPartials(&env);
         let mut newton = VirtualCoupling::new(c, &env);
         let mut secant = VirtualCoupling::new(c, NoPartials(&env));
+        let mut root_newton = VirtualCoupling::new(c, RootWithoutCurvature(&env));
+        let mut root_secant = VirtualCoupling::new(c, RootWithoutPartials(&env));
         for &x in xs {
             for &v in vs {
                 for p_prev in [0.0, 1e-9 * x, 0.3 * x, 0.9 * x, x, 3.0 * x, 1e-7, 0.01] {
@@ -517,9 +818,18 @@ mod tests {
                         let case = format!("x = {x:e}, v = {v:e}, p(n-1) = {p_prev:e}, p(n-2) = {p_before:e}, {c:?}");
                         let p_secant = solve_from(&mut secant, p_prev, p_before, x, v);
                         check_case(&c, p_prev, x, v, p_secant, p_ref, &format!("secant, {case}"));
-                        let p = solve_from(&mut newton, p_prev, p_before, x, v);
-                        let [df, floor, terms] = check_case(&c, p_prev, x, v, p, p_ref, &format!("newton, {case}"));
-                        let tol_old = 1e-15 * (1.0 + x);
+                        if env.smooth_in_root() {
+                            let p = solve_from(&mut root_newton, p_prev, p_before, x, v);
+                            check_case(&c, p_prev, x, v, p, p_ref, &format!("root, Newton, {case}"));
+                            let p = solve_from(&mut root_secant, p_prev, p_before, x, v);
+                            check_case(&c, p_prev, x, v, p, p_ref, &format!("root, secant, {case}"));
+                            sweep.in_root += 1;
+                        }
+                        let solved = solve_from(&mut newton, p_prev, p_before, x, v);
+                        let [df, floor, terms] =
+                            check_case(&c, p_prev, x, v, solved, p_ref, &format!("newton, {case}"));
+                        let p = solved.0;
+                        let tol_old = 1e-15 * (1.0 + x) + rounding_floor(&c, terms);
                         let d_old = (p - p_old).abs();
                         assert!(d_old <= tol_old, "proxy {p:e} vs former {p_old:e}, {case}");
 
@@ -559,13 +869,18 @@ mod tests {
             sweep(c, HuntCrossley::PAPER, &xs, &vs, &mut s);
             sweep(c, HuntCrossley::new(3000.0, 20.0, 1.3).unwrap(), &xs, &vs, &mut s);
             sweep(c, HuntCrossley::new(2e5, 0.0, 1.3).unwrap(), &xs, &vs, &mut s);
+            // In the root (n = 1.5): with the rate term, without it, and with
+            // `k_e < b_e p(n−1)/T` at p(n−1) = 1 cm, where the force clamps below some `w`.
+            sweep(c, HuntCrossley::new(3000.0, 20.0, 1.5).unwrap(), &xs, &vs, &mut s);
+            sweep(c, HuntCrossley::new(2e5, 0.0, 1.5).unwrap(), &xs, &vs, &mut s);
+            sweep(c, HuntCrossley::new(50.0, 100.0, 1.5).unwrap(), &xs, &vs, &mut s);
             sweep(c, LinearWall::new(630.0, 0.0).unwrap(), &xs, &vs, &mut s);
             sweep(c, LinearWall::new(5000.0, 20.0).unwrap(), &xs, &vs, &mut s);
         }
         std::println!("{s:?}");
         // The grid reaches both ends of [0, x] (root at 0: the damper pulls out; at x:
-        // the environment cannot hold the proxy back).
-        assert!(s.at_zero > 100 && s.at_x > 100, "{s:?}");
+        // the environment cannot hold the proxy back), and four environments in the root.
+        assert!(s.at_zero > 100 && s.at_x > 100 && s.in_root == 4 * s.cases / 8, "{s:?}");
     }
 
     #[test]
@@ -582,7 +897,7 @@ mod tests {
             for &x in &big {
                 for v in [-f64::MAX, -1e300, -1.0, 0.0, 1.0, 1e300, f64::MAX] {
                     for &p_prev in &[0.0, 5e-324, 1e-300, 0.01, 1e300, f64::MAX] {
-                        let p = solve_from(&mut vc, p_prev, p_prev, x, v);
+                        let (p, _) = solve_from(&mut vc, p_prev, p_prev, x, v);
                         let case = format!("x = {x:e}, v = {v:e}, p(n-1) = {p_prev:e}, {env:?}");
                         // Where the balance itself is finite, the bisection root is the answer.
                         let r = |p| reference_residual(&c, &env, p_prev, x, v, p);
@@ -602,16 +917,73 @@ mod tests {
         }
     }
 
+    /// Random balances in the root (Hunt–Crossley n = 1.5, with and without rate terms,
+    /// periods, couplings and depths over decades), each solved from a guess whose
+    /// error is drawn from 1e-13 to 10 % of the root: the solve agrees with bisection
+    /// whichever step (reverted after one evaluation, after two, bisection) ends it.
     #[test]
-    fn press_needs_two_or_three_newton_evaluations_per_step() {
-        // A press like the benches' (raised cosine to 15.9 mm, 8 Hz tremor, release).
+    fn root_solve_matches_bisection_on_random_balances() {
+        let mut rng = crate::rng::SplitMix64::new(0x00c0_ffee);
+        let mut u = || rng.uniform_closed_open();
+        let mut draws = [0.0; 16];
+        let (mut cases, mut after_one, mut after_two) = (0u32, 0u32, 0u32);
+        let calls = core::cell::Cell::new(0u32);
+        for _ in 0..20_000 {
+            draws.iter_mut().for_each(|d| *d = u());
+            let log_uniform = |d: f64, lo: f64, hi: f64| lo * (hi / lo).powf(d);
+            let period = SamplingPeriod::new(log_uniform(draws[0], 1e-4, 1e-2)).unwrap();
+            let b_vc = if draws[1] < 0.5 {
+                0.0
+            } else {
+                log_uniform(draws[2], 1e-3, 10.0)
+            };
+            let c = VirtualCouplingConfig::new(log_uniform(draws[3], 10.0, 1e5), b_vc, period).unwrap();
+            let b_e = if draws[4] < 0.3 {
+                0.0
+            } else {
+                log_uniform(draws[5], 1e-2, 1e4)
+            };
+            let env = HuntCrossley::new(log_uniform(draws[6], 10.0, 1e6), b_e, 1.5).unwrap();
+            let x = log_uniform(draws[7], 1e-9, 0.3);
+            let v = (2.0 * draws[8] - 1.0) * log_uniform(draws[9], 1e-6, 10.0);
+            let p_prev = if draws[10] < 0.1 { 0.0 } else { 1.5 * x * draws[11] };
+            let p_ref = bisection_root(&c, &env, p_prev, x, v);
+            // The guess in the root, `2√p(n−1) − √p(n−2)`, off the root by the drawn error.
+            let error = log_uniform(draws[12], 1e-13, 0.1) * if draws[13] < 0.5 { -1.0 } else { 1.0 };
+            let guess = p_ref.sqrt() * (1.0 + error);
+            let mut vc = VirtualCoupling::new(c, Counting(env, &calls));
+            vc.proxy_m = p_prev;
+            vc.proxy_root = p_prev.sqrt();
+            vc.proxy_root_before = 2.0 * vc.proxy_root - guess;
+            calls.set(0);
+            let (p, _, f) = vc.solve_proxy(x, v);
+            let case = format!("x = {x:e}, v = {v:e}, p(n-1) = {p_prev:e}, guess {guess:e}, {c:?}, {env:?}");
+            check_case(&c, p_prev, x, v, (p, f), p_ref, &case);
+            if p_ref > 0.0 && p_ref < x {
+                cases += 1;
+                // One evaluation at p = 0, then the rounds in the root.
+                after_one += u32::from(calls.get() == 2);
+                after_two += u32::from(calls.get() == 3);
+            }
+        }
+        std::println!("{cases} interior roots: {after_one} solved after one evaluation, {after_two} after two");
+        // Both ends of a solve are exercised: the guess was good enough for one step, or not.
+        assert!(
+            cases > 10_000 && after_one > cases / 5 && after_two > cases / 5,
+            "{cases} {after_one} {after_two}"
+        );
+    }
+
+    /// A press like the benches' (raised cosine to 15.9 mm, 8 Hz tremor, release) into
+    /// `env`: every step's force against the bisection root, and the environment
+    /// evaluations per contact step (mean, most).
+    fn press<E: Environment + Copy>(env: E) -> (f64, u32) {
         let calls = core::cell::Cell::new(0u32);
         let cfg = VirtualCouplingConfig::passive_default(DeviceParams::OMEGA7, SamplingPeriod::PAPER, 0.0).unwrap();
-        let mut vc = VirtualCoupling::new(cfg, Counting(HuntCrossley::PAPER, &calls));
-        let mut reference = VirtualCoupling::new(cfg, HuntCrossley::PAPER);
+        let mut vc = VirtualCoupling::new(cfg, Counting(env, &calls));
+        let mut reference = VirtualCoupling::new(cfg, env);
         let depth = 0.0159;
-        let (mut x_before, mut contact_steps, mut evaluations, mut worst, mut three) =
-            (-0.002f64, 0u32, 0u32, 0u32, 0u32);
+        let (mut x_before, mut contact_steps, mut evaluations, mut worst) = (-0.002f64, 0u32, 0u32, 0u32);
         let (mut worst_relative, mut worst_former_relative) = (0.0f64, 0.0f64);
         for n in 0..800 {
             let t = n as f64 * 0.002;
@@ -629,7 +1001,7 @@ mod tests {
             let v = (x - x_before) / 0.002;
             x_before = x;
             let p_prev = reference.proxy_m();
-            let p_ref = bisection_root(&cfg, &HuntCrossley::PAPER, p_prev, x.max(0.0), v);
+            let p_ref = bisection_root(&cfg, &env, p_prev, x.max(0.0), v);
             calls.set(0);
             let sample = Sample::new(x, 0.0).with_velocity(v);
             let f = vc.step(&sample);
@@ -638,25 +1010,35 @@ mod tests {
                 contact_steps += 1;
                 evaluations += calls.get();
                 worst = worst.max(calls.get());
-                three += u32::from(calls.get() == 3);
                 let f_ref = coupling_force(&cfg, p_prev, x, v, p_ref).max(0.0);
                 assert!(
                     (f - f_ref).abs() <= 1e-12 * f_ref + 1e-14 * cfg.stiffness_n_per_m * x,
                     "step {n}: {f} vs {f_ref}"
                 );
-                let p_old = former_illinois(&cfg, &HuntCrossley::PAPER, p_prev, x, v);
+                let p_old = former_illinois(&cfg, &env, p_prev, x, v);
                 let f_old = coupling_force(&cfg, p_prev, x, v, p_old).max(0.0);
                 worst_relative = worst_relative.max((f - f_ref).abs() / f_ref);
                 worst_former_relative = worst_former_relative.max((f_old - f_ref).abs() / f_ref);
             }
         }
-        // One evaluation at p = 0 (cheap: no contact there) and two Newton evaluations.
         let mean = f64::from(evaluations) / f64::from(contact_steps);
         std::println!(
-            "{contact_steps} contact steps, {mean:.3} evaluations on average, 3 in {three}, at most {worst}; \
+            "{contact_steps} contact steps, {mean:.3} evaluations on average, at most {worst}; \
              force vs bisection: worst relative {worst_relative:.2e} (former Illinois {worst_former_relative:.2e})"
         );
-        assert!(contact_steps > 600 && mean <= 3.2 && worst <= 8, "{mean} {worst}");
+        assert!(contact_steps > 600);
+        (mean, worst)
+    }
+
+    #[test]
+    fn press_needs_one_evaluation_in_the_root_or_two_newton_steps_per_step() {
+        // Each count has one evaluation at p = 0 (cheap: no contact there). In the root
+        // (the paper's n = 1.5) the reverted step ends most solves after one more ...
+        let (mean, worst) = press(HuntCrossley::PAPER);
+        assert!(mean <= 2.2 && worst <= 4, "root: {mean} {worst}");
+        // ... and Newton in the penetration (n = 1.3) after two or three.
+        let (mean, worst) = press(HuntCrossley::new(5000.0, 100.0, 1.3).unwrap());
+        assert!(mean <= 3.2 && worst <= 8, "penetration: {mean} {worst}");
     }
 
     #[test]
