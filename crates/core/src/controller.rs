@@ -216,7 +216,7 @@ impl StateBits {
     /// The builder moves the whole array by value; inlined, the moves vanish and a
     /// controller's `state_bits` is a few stores (the simulator reads it while samples
     /// repeat).
-    #[inline]
+    #[inline(always)]
     pub fn word(mut self, w: u64) -> Self {
         match self.words.get_mut(self.len) {
             Some(slot) => {
@@ -229,13 +229,17 @@ impl StateBits {
     }
 
     /// Appends the bits of a float.
-    #[inline]
+    #[inline(always)]
     pub fn float(self, x: f64) -> Self {
         self.word(x.to_bits())
     }
 
     /// Appends every field of the diagnostics.
-    #[inline]
+    ///
+    /// Always inlined: its eight pushes made the inliner's cost model call it out of
+    /// line from some controllers (with a 200-byte move in and out) once VC's
+    /// `state_bits` grew by two words.
+    #[inline(always)]
     pub fn diagnostics(self, d: &Diagnostics) -> Self {
         self.word(u64::from(d.in_contact) | ((d.active_limit as u64) << 1))
             .float(d.displayed_stiffness_n_per_m)
