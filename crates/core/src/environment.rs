@@ -388,9 +388,22 @@ mod tests {
                         // curvature is promised there.
                         if root_form {
                             let (k, b, _) = env_parameters(&env);
-                            let clamps = k - b * inv_t * previous < 0.0;
-                            assert!(g.higher.iter().all(|d| d.is_nan() == clamps), "{case}");
+                            let c1 = b * inv_t;
+                            let c0 = k - c1 * previous;
+                            assert!(g.higher.iter().all(|d| d.is_nan() == (c0 < 0.0)), "{case}");
+                            if w == 0.0 && c0 >= 0.0 {
+                                // `c₀w³ + c₁w⁵` at 0.
+                                let expected = [0.0, 6.0 * c0, 0.0, 120.0 * c1];
+                                assert_eq!((g.force_n, g.slope, g.higher), (0.0, 0.0, expected), "{case}");
+                            }
                         }
+                        // Through a reference, as a solver generic over `&E` sees it.
+                        let reference: &AnyEnvironment = &env;
+                        let by_reference =
+                            <&AnyEnvironment as Environment>::proxy_force_at_root(&reference, w, previous, inv_t);
+                        assert_eq!(format!("{by_reference:?}"), format!("{g:?}"), "{case}");
+                        let smooth = <&AnyEnvironment as Environment>::smooth_in_root(&reference);
+                        assert_eq!(smooth, root_form, "{case}");
                         if f <= 0.0 || w == 0.0 {
                             assert_eq!(g.slope, 0.0, "{case}");
                             continue;

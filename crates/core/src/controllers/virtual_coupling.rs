@@ -177,6 +177,7 @@ impl<E: Environment> VirtualCoupling<E> {
             dr,
             higher: [-spring * U::CURVATURE - g2, -g3, -g4, -g5],
             f: g.force_n,
+            df: g.slope,
         }
     }
 
@@ -257,8 +258,8 @@ impl<E: Environment> VirtualCoupling<E> {
     ///   five; [`RootForce`]), the step reverts the Taylor series of `r` at `w`
     ///   through `s⁴` ([`reverted_step`]; through `s²` it is Chebyshev's method), and
     ///   its error is the first term left out, `A₅s⁵`. From a warm start one
-    ///   evaluation usually ends the solve, two where the guess is off by more than
-    ///   ≈ 10⁻³.
+    ///   evaluation usually ends the solve, two where the guess of `w` is off by more
+    ///   than ≈ 5·10⁻⁴ (relative).
     /// - Elsewhere it is Newton's, with the error `|s|·(s/s₋)²` predicted from the
     ///   last two steps: two or three evaluations (the former Illinois iteration
     ///   needed a dozen).
@@ -275,7 +276,13 @@ impl<E: Environment> VirtualCoupling<E> {
         // The point evaluated before `w`, for a secant slope when `E` gives none.
         let (mut w_before, mut r_before) = (0.0, r_lo);
         for _ in 0..PROXY_ITERATIONS {
-            let Balance { r, mut dr, higher, f } = self.residual::<U>(x, v, w);
+            let Balance {
+                r,
+                mut dr,
+                higher,
+                f,
+                df,
+            } = self.residual::<U>(x, v, w);
             let has_slope = !dr.is_nan();
             if !has_slope {
                 dr = (r - r_before) / (w - w_before);
@@ -300,11 +307,16 @@ impl<E: Environment> VirtualCoupling<E> {
                 return done(newton.max(lo).min(hi));
             }
             let curved = has_slope && higher.iter().all(|d| d.is_finite());
+            // A prediction holds only where the step keeps the force clear of its clamp
+            // at 0: beyond it the balance loses the force's slope, which no estimate
+            // from this side sees (a review found a proxy 290 tolerances off there).
+            let smooth_ahead = f > 2.0 * (df * step).abs();
             let (candidate, accept) = if curved {
                 let (correction, predicted, a2) = reverted_step(step, dr, higher);
                 let candidate = newton + correction;
                 let inside = candidate > lo && candidate < hi;
                 let accept = inside
+                    && smooth_ahead
                     && (a2 * step).abs() <= PREDICTED_RATIO
                     && PREDICTED_MARGIN * U::change(candidate, predicted) <= tol
                     && (dr * predicted).abs() <= PREDICTED_FORCE_FRACTION * f;
@@ -318,6 +330,7 @@ impl<E: Environment> VirtualCoupling<E> {
                 let accept = has_slope
                     && last_was_newton
                     && inside
+                    && smooth_ahead
                     && ratio.abs() <= PREDICTED_RATIO
                     && PREDICTED_MARGIN * U::change(newton, predicted) <= tol
                     && (dr * predicted).abs() <= PREDICTED_FORCE_FRACTION * f;
@@ -405,6 +418,8 @@ struct Balance {
     /// `[r⁽²⁾, r⁽³⁾, r⁽⁴⁾, r⁽⁵⁾]`, derivatives in `w`.
     higher: [f64; 4],
     f: f64,
+    /// `dG/dw`, the environment force's slope.
+    df: f64,
 }
 
 /// `w = p`.
@@ -823,7 +838,8 @@ mod tests {
                             check_case(&c, p_prev, x, v, p, p_ref, &format!("root, Newton, {case}"));
                             let p = solve_from(&mut root_secant, p_prev, p_before, x, v);
                             check_case(&c, p_prev, x, v, p, p_ref, &format!("root, secant, {case}"));
-                            sweep.in_root += 1;
+                            // As the solver sees it, through `&E`.
+                            sweep.in_root += u32::from(newton.environment.smooth_in_root());
                         }
                         let solved = solve_from(&mut newton, p_prev, p_before, x, v);
                         let [df, floor, terms] =
@@ -1028,6 +1044,115 @@ mod tests {
         );
         assert!(contact_steps > 600);
         (mean, worst)
+    }
+
+    /// The solve in `p` (an environment that does not offer the root).
+    struct InPenetration<E>(E);
+
+    impl<E: Environment> Environment for InPenetration<E> {
+        fn force_n(&self, penetration_m: f64, velocity_m_per_s: f64) -> f64 {
+            self.0.force_n(penetration_m, velocity_m_per_s)
+        }
+        fn force_and_partials(&self, penetration_m: f64, velocity_m_per_s: f64) -> (f64, f64, f64) {
+            self.0.force_and_partials(penetration_m, velocity_m_per_s)
+        }
+    }
+
+    /// A review's counterexample: a Hunt–Crossley force that clamps at 0 (`c₀ < 0`) just
+    /// above the root, and guesses around that kink. An iterate a few ulps on the
+    /// force's side took Newton's step with the force's slope, which the clamped side
+    /// does not have, and the error predicted from the last two steps accepted a proxy
+    /// 290 times the tolerance off. Both unknowns, guesses from 1e-15 to 1e-6 about the
+    /// kink.
+    #[test]
+    fn predicted_acceptance_stays_clear_of_a_clamped_force() {
+        let c = VirtualCouplingConfig::new(200.0, 0.3, SamplingPeriod::new(1e-4).unwrap()).unwrap();
+        let env = HuntCrossley::new(100.0, 1e4, 1.5).unwrap();
+        let (p_prev, x, v) = (0.010001, 0.0105, -0.3433333333670703);
+        // The force clamps below w_k = √(−c₀/c₁) = 0.1.
+        let c1: f64 = 1e4 / 1e-4;
+        let c0 = 100.0 - c1 * p_prev;
+        let kink = (-c0 / c1).sqrt();
+        let p_ref = bisection_root(&c, &env, p_prev, x, v);
+        assert!(p_ref < kink * kink && p_ref > 0.99 * kink * kink, "{p_ref}");
+        let mut root = VirtualCoupling::new(c, env);
+        let mut penetration = VirtualCoupling::new(c, InPenetration(env));
+        let mut cases = 0;
+        for offset in [
+            -1e-6,
+            -1e-9,
+            -1e-12,
+            -1e-15,
+            0.0,
+            1e-15,
+            1e-12,
+            1e-9,
+            1e-6,
+            4.44433708e-8,
+        ] {
+            let guess = kink * (1.0 + offset);
+            let case = format!("guess √p = {guess:e}");
+            root.proxy_m = p_prev;
+            root.proxy_root = p_prev.sqrt();
+            root.proxy_root_before = 2.0 * root.proxy_root - guess;
+            let (p, _, f) = root.solve_proxy(x, v);
+            check_case(&c, p_prev, x, v, (p, f), p_ref, &format!("root, {case}"));
+            let solved = solve_from(&mut penetration, p_prev, 2.0 * p_prev - guess * guess, x, v);
+            check_case(&c, p_prev, x, v, solved, p_ref, &format!("penetration, {case}"));
+            cases += 1;
+        }
+        assert_eq!(cases, 10);
+    }
+
+    /// Random balances whose Hunt–Crossley force clamps (`c₀ < 0`) just below the
+    /// proxy's reach, with guesses from 1e-16 to 1e-3 about the kink, in both unknowns
+    /// (400 000 once: worst 0.35 of the tolerance). The tolerance adds the rounding of
+    /// the environment's own terms, `x√x(k_e + b_e|ẋ_p|)`: they cancel near the kink, so
+    /// there the root itself is only known to that.
+    #[test]
+    fn clamped_forces_near_the_kink_match_bisection() {
+        let mut rng = crate::rng::SplitMix64::new(99);
+        let mut u = || rng.uniform_closed_open();
+        let log_uniform = |d: f64, lo: f64, hi: f64| lo * (hi / lo).powf(d);
+        let mut worst = 0.0f64;
+        for _ in 0..5_000 {
+            let d: [f64; 12] = core::array::from_fn(|_| u());
+            let t = log_uniform(d[0], 1e-4, 1e-2);
+            let b_vc = if d[1] < 0.5 { 0.0 } else { log_uniform(d[2], 1e-3, 10.0) };
+            let c = VirtualCouplingConfig::new(log_uniform(d[3], 10.0, 1e5), b_vc, SamplingPeriod::new(t).unwrap())
+                .unwrap();
+            let (k_e, b_e) = (log_uniform(d[4], 10.0, 1e5), log_uniform(d[5], 1.0, 1e5));
+            let env = HuntCrossley::new(k_e, b_e, 1.5).unwrap();
+            // `c₀ = k_e − c₁p(n−1) < 0`; the force clamps below `w_k = √(−c₀/c₁)`.
+            let c1 = b_e / t;
+            let p_prev = (k_e / c1) * (1.0 + log_uniform(d[6], 1e-6, 10.0));
+            let kink = ((c1 * p_prev - k_e) / c1).sqrt();
+            let x = kink * kink * (1.0 + log_uniform(d[7], 1e-9, 1.0));
+            let v = (2.0 * d[8] - 1.0) * log_uniform(d[9], 1e-6, 10.0);
+            let p_ref = bisection_root(&c, &env, p_prev, x, v);
+            let guess = kink * (1.0 + log_uniform(d[10], 1e-16, 1e-3) * if d[11] < 0.5 { -1.0 } else { 1.0 });
+            let vp = (p_ref - p_prev) / t;
+            let env_terms = p_ref * p_ref.sqrt() * (k_e + b_e * vp.abs());
+            let terms = c.stiffness_n_per_m * x + c.damping_ns_per_m * (v.abs() + vp.abs() + (p_prev + p_ref) / t);
+            let tol = proxy_tolerance(&c, x, terms + 8.0 * env_terms);
+            let case = format!("{c:?}, {env:?}, p(n-1) = {p_prev:e}, x = {x:e}, v = {v:e}, guess √p = {guess:e}");
+            let mut root = VirtualCoupling::new(c, env);
+            root.proxy_m = p_prev;
+            root.proxy_root = p_prev.sqrt();
+            root.proxy_root_before = 2.0 * root.proxy_root - guess;
+            let in_root = root.solve_proxy(x, v).0;
+            let mut penetration = VirtualCoupling::new(c, InPenetration(env));
+            let in_penetration = solve_from(&mut penetration, p_prev, 2.0 * p_prev - guess * guess, x, v).0;
+            for (p, unknown) in [(in_root, "root"), (in_penetration, "penetration")] {
+                let error = (p - p_ref).abs();
+                assert!(
+                    error <= tol,
+                    "{unknown}: {p:e} vs bisection {p_ref:e} ({error:e} > {tol:e}), {case}"
+                );
+                worst = worst.max(error / tol);
+            }
+        }
+        std::println!("worst proxy error near a clamp: {worst:.3} of the tolerance");
     }
 
     #[test]
