@@ -157,19 +157,12 @@ impl<E: Environment> VirtualCoupling<E> {
     /// ```
     #[inline]
     fn residual<U: Unknown>(&self, x: f64, v: f64, w: f64) -> Balance {
-        let c = &self.config;
         let inv_t = self.inv_period_per_s;
         let p = U::penetration(w);
         let vp = (p - self.proxy_m) * inv_t;
         let g = U::proxy_force(&self.environment, w, vp, self.proxy_m, inv_t);
-        let spring = c.stiffness_n_per_m + c.damping_ns_per_m * inv_t;
-        let r = if U::IS_ROOT {
-            // The coupling force is `C₀ − (k_vc + b_vc/T)·w²`, with `C₀` its value at
-            // the surface: the only term that waits for `x` is ready at once.
-            self.coupling_at_surface(x, v) - spring * p - g.force_n
-        } else {
-            c.stiffness_n_per_m * (x - p) + c.damping_ns_per_m * (v - vp) - g.force_n
-        };
+        let spring = self.spring();
+        let r = self.coupling::<U>(x, v, w) - g.force_n;
         let dr = -spring * U::slope(w) - g.slope;
         let [g2, g3, g4, g5] = g.higher;
         Balance {
@@ -211,19 +204,33 @@ impl<E: Environment> VirtualCoupling<E> {
             // the root (the environment's force only lowers `r`).
             let w = if w > 0.0 { w } else { self.coupling_root(r_lo, x) };
             let (p, w) = self.bracketed_newton::<Root>(x, v, r_lo, w, sqrt(x));
-            // The coupling force as the balance had it, from `w` (one multiplication
-            // and a subtraction after the solve, where `k_vc (x − p) + b_vc (v − ẋ_p)`
-            // takes five).
-            let c = &self.config;
-            let spring = c.stiffness_n_per_m + c.damping_ns_per_m * self.inv_period_per_s;
-            (p, w, self.coupling_at_surface(x, v) - spring * (w * w))
+            (p, w, self.coupling::<Root>(x, v, w))
         } else {
             let guess = (2.0 * self.proxy_m - self.proxy_before_m).max(0.0);
             let (p, w) = self.bracketed_newton::<Penetration>(x, v, r_lo, guess.min(x), x);
-            let c = &self.config;
-            let vp = (p - self.proxy_m) * self.inv_period_per_s;
-            (p, w, c.stiffness_n_per_m * (x - p) + c.damping_ns_per_m * (v - vp))
+            (p, w, self.coupling::<Penetration>(x, v, w))
         }
+    }
+
+    /// The coupling force `k_vc (x − p) + b_vc (v − ẋ_p)` with the proxy at `p(w)`. In
+    /// the root as `C₀ − (k_vc + b_vc/T)·w²`, with `C₀` its value at the surface: the
+    /// only term that waits for `x` is ready at once, and after the solve it is one
+    /// multiplication and a subtraction from `w`.
+    #[inline]
+    fn coupling<U: Unknown>(&self, x: f64, v: f64, w: f64) -> f64 {
+        let p = U::penetration(w);
+        if U::IS_ROOT {
+            self.coupling_at_surface(x, v) - self.spring() * p
+        } else {
+            let c = &self.config;
+            c.stiffness_n_per_m * (x - p) + c.damping_ns_per_m * (v - (p - self.proxy_m) * self.inv_period_per_s)
+        }
+    }
+
+    /// `k_vc + b_vc/T`: the coupling force's slope in `p`, with the proxy's rate.
+    #[inline]
+    fn spring(&self) -> f64 {
+        self.config.stiffness_n_per_m + self.config.damping_ns_per_m * self.inv_period_per_s
     }
 
     /// The coupling force with the proxy at the surface, `k_vc·x + b_vc (v + p(n−1)/T)`.
@@ -238,9 +245,7 @@ impl<E: Environment> VirtualCoupling<E> {
     #[cold]
     #[inline(never)]
     fn coupling_root(&self, r_lo: f64, x: f64) -> f64 {
-        let c = &self.config;
-        let spring = c.stiffness_n_per_m + c.damping_ns_per_m * self.inv_period_per_s;
-        sqrt((r_lo / spring).min(x))
+        sqrt((r_lo / self.spring()).min(x))
     }
 
     /// The root of `r(w)` on `[0, w_hi]` (`p(w_hi) = x`), given `r(0) = r_lo > 0`,
