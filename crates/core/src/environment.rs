@@ -323,14 +323,17 @@ mod tests {
             }
         }
         // An environment with only `force_n` gives no slope.
-        struct ForceOnly;
-        impl Environment for ForceOnly {
-            fn force_n(&self, penetration_m: f64, _: f64) -> f64 {
-                penetration_m.max(0.0)
-            }
-        }
         let (f, fx, fv) = ForceOnly.force_and_partials(0.01, 0.0);
         assert!(f == 0.01 && fx.is_nan() && fv.is_nan());
+    }
+
+    /// An environment with `force_n` only: the provided methods know no slope.
+    struct ForceOnly;
+
+    impl Environment for ForceOnly {
+        fn force_n(&self, penetration_m: f64, _: f64) -> f64 {
+            penetration_m.max(0.0)
+        }
     }
 
     /// `(k, b, n)` of a Hunt–Crossley contact, `(k, b, 1)` of a linear wall.
@@ -343,13 +346,6 @@ mod tests {
 
     #[test]
     fn proxy_force_at_root_is_the_force_at_the_square_with_its_derivatives() {
-        /// `force_n` only: the provided methods know no slope.
-        struct ForceOnly;
-        impl Environment for ForceOnly {
-            fn force_n(&self, penetration_m: f64, _: f64) -> f64 {
-                penetration_m.max(0.0)
-            }
-        }
         let envs = [
             AnyEnvironment::HuntCrossley(HuntCrossley::PAPER),
             AnyEnvironment::HuntCrossley(HuntCrossley::new(3000.0, 20.0, 1.5).unwrap()),
