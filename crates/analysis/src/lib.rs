@@ -31,6 +31,7 @@ pub mod c2d;
 pub mod compensator;
 pub mod error;
 pub mod freq;
+pub mod json;
 pub mod poly;
 pub mod sampled;
 pub mod tf;

@@ -36,3 +36,8 @@ pub use device::{DeviceParams, SamplingPeriod};
 pub use environment::{AnyEnvironment, Environment, HuntCrossley, LinearWall};
 pub use error::ParamError;
 pub use iss::{IssModel, RateBoundaryForm, StiffnessInterval};
+
+/// Version of every JSON record the toolkit writes (CLI `--json`, JSON files, Python
+/// dicts built from the same records). Each record's first key is `schema_version`;
+/// it is raised when a key is renamed, removed or changes meaning (docs/SCHEMAS.md).
+pub const SCHEMA_VERSION: u32 = 1;
