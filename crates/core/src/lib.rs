@@ -26,6 +26,7 @@ pub mod error;
 pub mod iss;
 mod math;
 pub mod multi_dof;
+pub mod registry;
 pub mod rng;
 pub mod sampled;
 pub mod weighted;

@@ -69,11 +69,6 @@ impl ControllerKind {
             ControllerKind::Tdpa => "tdpa",
         }
     }
-
-    /// Parses a short name (as [`Self::as_str`] prints it).
-    pub fn parse(name: &str) -> Option<Self> {
-        Self::ALL.iter().copied().find(|k| k.as_str() == name)
-    }
 }
 
 /// Everything needed to build any controller; fields a kind does not use are ignored.

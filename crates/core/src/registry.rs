@@ -1,0 +1,235 @@
+//! The one registry of names: controllers (with the options each accepts),
+//! compensators and rate-limit readings. The CLI, Python and the C ABI parse and list
+//! names through it, so a name means the same everywhere and every front-end refuses
+//! the same combinations.
+
+use crate::compensator::Compensator;
+use crate::controllers::{ControllerKind, RateReference};
+
+/// A controller option a front-end may set (the CLI flag is `--` + the name).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControllerOption {
+    /// `compensator`: `C(z)` in the force path.
+    Compensator,
+    /// `reference`: which previous stiffness the rate limit starts from.
+    Reference,
+    /// `boundary`: exact, linearised or printed rate boundary.
+    Boundary,
+    /// `force-limit-n`: saturation of the commanded force.
+    ForceLimit,
+    /// `vc-damping-ns-per-m`: the coupling damper `b_vc`.
+    VcDamping,
+    /// `vc-stiffness-n-per-m`: the coupling spring `k_vc`.
+    VcStiffness,
+    /// `fba-damping-scale`: FBA's β.
+    FbaDampingScale,
+    /// `tdpa-variant`: textbook or held-force observer.
+    TdpaVariant,
+    /// `delay-samples`: computation delay of the loop the controller is designed for.
+    DelaySamples,
+}
+
+impl ControllerOption {
+    /// The option's name, as the CLI flag (without `--`) and the Python keyword (with `_`).
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            ControllerOption::Compensator => "compensator",
+            ControllerOption::Reference => "reference",
+            ControllerOption::Boundary => "boundary",
+            ControllerOption::ForceLimit => "force-limit-n",
+            ControllerOption::VcDamping => "vc-damping-ns-per-m",
+            ControllerOption::VcStiffness => "vc-stiffness-n-per-m",
+            ControllerOption::FbaDampingScale => "fba-damping-scale",
+            ControllerOption::TdpaVariant => "tdpa-variant",
+            ControllerOption::DelaySamples => "delay-samples",
+        }
+    }
+}
+
+impl ControllerKind {
+    /// Other accepted spellings of [`Self::as_str`].
+    pub const fn aliases(self) -> &'static [&'static str] {
+        match self {
+            ControllerKind::PassThrough => &["pass-through", "none"],
+            ControllerKind::VirtualCoupling => &["virtual-coupling"],
+            _ => &[],
+        }
+    }
+
+    /// Parses a name or alias, ignoring ASCII case and `_` versus `-`.
+    pub fn parse(name: &str) -> Option<Self> {
+        let same = |a: &str, b: &str| {
+            a.len() == b.len()
+                && a.bytes().zip(b.bytes()).all(|(x, y)| {
+                    let n = |c: u8| if c == b'_' { b'-' } else { c.to_ascii_lowercase() };
+                    n(x) == n(y)
+                })
+        };
+        Self::ALL
+            .iter()
+            .copied()
+            .find(|k| same(k.as_str(), name) || k.aliases().iter().any(|a| same(a, name)))
+    }
+
+    /// One line saying what the controller is.
+    pub const fn summary(self) -> &'static str {
+        match self {
+            ControllerKind::PassThrough => "no control: renders the environment's force",
+            ControllerKind::VirtualCoupling => "virtual coupling, passive spring-damper to a proxy (eq 43)",
+            ControllerKind::Fba => "force-bounding approach (paper ref [9])",
+            ControllerKind::Tdpa => "time-domain passivity observer and controller (Hannaford & Ryu 2002)",
+            ControllerKind::C1 => "ISS rate limit + alpha cap (eqs 26-30)",
+            ControllerKind::C2 => "FOH-inverse compensator + ISS rate limit (eqs 31-39)",
+            ControllerKind::C3 => "C1 on the weighted certificate (docs/CERTIFICATE.md)",
+            ControllerKind::C3Compensated => "C3 with C2's compensator",
+            ControllerKind::C4 => "rendered stiffness on the sampled-loop certificate (docs/CERTIFICATE.md)",
+            ControllerKind::C4Compensated => "C4 with C2's compensator",
+        }
+    }
+
+    /// Whether a compensator `C(z)` sits in this controller's force path.
+    pub const fn uses_compensator(self) -> bool {
+        matches!(
+            self,
+            ControllerKind::C2 | ControllerKind::C3Compensated | ControllerKind::C4Compensated
+        )
+    }
+
+    /// The options this controller reads; a front-end refuses any other.
+    pub const fn options(self) -> &'static [ControllerOption] {
+        use ControllerOption as O;
+        match self {
+            ControllerKind::PassThrough => &[O::ForceLimit],
+            ControllerKind::VirtualCoupling => &[O::ForceLimit, O::VcDamping, O::VcStiffness],
+            ControllerKind::Fba => &[O::ForceLimit, O::FbaDampingScale],
+            ControllerKind::Tdpa => &[O::ForceLimit, O::TdpaVariant],
+            ControllerKind::C1 | ControllerKind::C3 => &[O::ForceLimit, O::Reference, O::Boundary, O::DelaySamples],
+            ControllerKind::C2 | ControllerKind::C3Compensated => &[
+                O::ForceLimit,
+                O::Reference,
+                O::Boundary,
+                O::Compensator,
+                O::DelaySamples,
+            ],
+            ControllerKind::C4 => &[O::ForceLimit, O::DelaySamples],
+            ControllerKind::C4Compensated => &[O::ForceLimit, O::Compensator, O::DelaySamples],
+        }
+    }
+
+    /// Whether this controller reads `option`.
+    pub fn accepts(self, option: ControllerOption) -> bool {
+        self.options().contains(&option)
+    }
+}
+
+/// Which compensator `C(z)` a loop has, by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CompensatorKind {
+    /// No compensator: `H'(0) = −T/2`.
+    #[default]
+    None,
+    /// The exact inverse of the FOH discretization of `1/(T/2·s + 1)`: `H'(0) = 0`.
+    Foh,
+    /// The paper's rounded `(z − 0.13)/(0.57z + 0.30)` (eq 35 as printed).
+    FohRounded,
+}
+
+impl CompensatorKind {
+    /// Every kind.
+    pub const ALL: [CompensatorKind; 3] = [CompensatorKind::None, CompensatorKind::Foh, CompensatorKind::FohRounded];
+
+    /// The name used on command lines, in files and in JSON.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            CompensatorKind::None => "none",
+            CompensatorKind::Foh => "foh",
+            CompensatorKind::FohRounded => "foh-rounded",
+        }
+    }
+
+    /// Parses a name (ASCII case and `_`/`-` ignored).
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.iter().copied().find(|k| {
+            let n = k.as_str();
+            n.len() == name.len()
+                && n.bytes()
+                    .zip(name.bytes())
+                    .all(|(a, b)| a == if b == b'_' { b'-' } else { b.to_ascii_lowercase() })
+        })
+    }
+
+    /// The compensator, or `None` for [`CompensatorKind::None`].
+    pub fn compensator(self) -> Option<Compensator> {
+        match self {
+            CompensatorKind::None => None,
+            CompensatorKind::Foh => Some(Compensator::exact_foh_inverse()),
+            CompensatorKind::FohRounded => Some(Compensator::paper_rounded()),
+        }
+    }
+
+    /// `H'(0)` of the loop with this compensator and `delay_samples` samples of
+    /// computation delay, s: `−T/2 − D·T` without a compensator, the compensator's own
+    /// `H'(0) − D·T` with one (a delay of `D` samples adds `−D·T` to the slope at 0).
+    pub fn hprime_s(self, period_s: f64, delay_samples: usize) -> f64 {
+        let base = match self.compensator() {
+            Some(c) => c.hprime_s(period_s),
+            None => -0.5 * period_s,
+        };
+        base - delay_samples as f64 * period_s
+    }
+}
+
+impl RateReference {
+    /// Every reading.
+    pub const ALL: [RateReference; 2] = [RateReference::Measured, RateReference::Rendered];
+
+    /// The name used on command lines, in files and in JSON.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            RateReference::Measured => "measured",
+            RateReference::Rendered => "rendered",
+        }
+    }
+
+    /// Parses a name (ASCII case ignored).
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL
+            .iter()
+            .copied()
+            .find(|r| r.as_str().eq_ignore_ascii_case(name))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_name_and_alias_parses_back_to_its_kind() {
+        for k in ControllerKind::ALL {
+            assert_eq!(ControllerKind::parse(k.as_str()), Some(k));
+            assert_eq!(ControllerKind::parse(&k.as_str().to_uppercase()), Some(k));
+            for a in k.aliases() {
+                assert_eq!(ControllerKind::parse(a), Some(k));
+            }
+            assert!(k.accepts(ControllerOption::ForceLimit));
+            assert_eq!(k.accepts(ControllerOption::Compensator), k.uses_compensator());
+        }
+        assert_eq!(ControllerKind::parse("c4_foh"), Some(ControllerKind::C4Compensated));
+        assert_eq!(ControllerKind::parse("c9"), None);
+        for c in CompensatorKind::ALL {
+            assert_eq!(CompensatorKind::parse(c.as_str()), Some(c));
+        }
+        assert_eq!(CompensatorKind::parse("FOH_rounded"), Some(CompensatorKind::FohRounded));
+        assert_eq!(RateReference::parse("Rendered"), Some(RateReference::Rendered));
+    }
+
+    #[test]
+    fn delay_adds_minus_d_t_to_the_slope_at_zero() {
+        let t = 0.002;
+        assert_eq!(CompensatorKind::None.hprime_s(t, 0), -0.001);
+        assert!((CompensatorKind::None.hprime_s(t, 1) + 0.003).abs() < 1e-18);
+        assert!(CompensatorKind::Foh.hprime_s(t, 0).abs() < 1e-15);
+        assert!((CompensatorKind::Foh.hprime_s(t, 2) + 0.004).abs() < 1e-15);
+    }
+}
