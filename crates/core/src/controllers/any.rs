@@ -5,8 +5,8 @@
 use crate::compensator::Compensator;
 use crate::controller::{Controller, Diagnostics, Sample};
 use crate::controllers::{
-    C4Config, Fba, FbaConfig, IssController, IssControllerConfig, PassThrough, RateReference, RateStart, Tdpa,
-    TdpaVariant, VirtualCoupling, VirtualCouplingConfig, C4, PAPER_DAMPING_SCALE,
+    c3_lambda_per_s, C4Config, Fba, FbaConfig, IssController, IssControllerConfig, PassThrough, RateReference,
+    RateStart, Tdpa, TdpaVariant, VirtualCoupling, VirtualCouplingConfig, C4, PAPER_DAMPING_SCALE,
 };
 use crate::device::{DeviceParams, SamplingPeriod};
 use crate::environment::{AnyEnvironment, HuntCrossley};
@@ -159,28 +159,40 @@ impl AnyController {
                 AnyController::PassThrough(PassThrough::new().with_force_limit(spec.force_limit_n)?)
             }
             ControllerKind::C1 => AnyController::Iss(IssController::new(
-                IssControllerConfig::c1(spec.device, spec.period)
+                IssControllerConfig::c1_delayed(spec.device, spec.period, spec.delay_samples)?
                     .with_reference(spec.reference)
                     .with_start(spec.rate_start)
                     .with_boundary_form(spec.boundary_form)
                     .with_force_limit(spec.force_limit_n)?,
             )),
             ControllerKind::C2 => AnyController::Iss(IssController::new(
-                IssControllerConfig::c2(spec.device, spec.period, spec.compensator)?
+                IssControllerConfig::c2_delayed(spec.device, spec.period, spec.compensator, spec.delay_samples)?
                     .with_reference(spec.reference)
                     .with_start(spec.rate_start)
                     .with_boundary_form(spec.boundary_form)
                     .with_force_limit(spec.force_limit_n)?,
             )),
             ControllerKind::C3 => AnyController::Iss(IssController::new(
-                IssControllerConfig::c3(spec.device, spec.period)?
-                    .with_reference(spec.reference)
-                    .with_force_limit(spec.force_limit_n)?,
+                IssControllerConfig::c3_delayed(
+                    spec.device,
+                    spec.period,
+                    None,
+                    c3_lambda_per_s(spec.device),
+                    spec.delay_samples,
+                )?
+                .with_reference(spec.reference)
+                .with_force_limit(spec.force_limit_n)?,
             )),
             ControllerKind::C3Compensated => AnyController::Iss(IssController::new(
-                IssControllerConfig::c3_compensated(spec.device, spec.period, spec.compensator)?
-                    .with_reference(spec.reference)
-                    .with_force_limit(spec.force_limit_n)?,
+                IssControllerConfig::c3_delayed(
+                    spec.device,
+                    spec.period,
+                    Some(spec.compensator),
+                    c3_lambda_per_s(spec.device),
+                    spec.delay_samples,
+                )?
+                .with_reference(spec.reference)
+                .with_force_limit(spec.force_limit_n)?,
             )),
             ControllerKind::C4 => AnyController::C4(C4::new(
                 C4Config::new(spec.device, spec.period, spec.delay_samples, spec.ladder)?

@@ -23,9 +23,11 @@
 //! certificate; without compensator it is 739.6 N/m and does not bind.
 
 use crate::compensator::Compensator;
+use crate::controllers::iss_limiter::delayed_hprime_s;
 use crate::controllers::{IssController, IssControllerConfig};
 use crate::device::{DeviceParams, SamplingPeriod};
 use crate::error::ParamError;
+use crate::sampled::SampledLoop;
 use crate::weighted::{resonant_static_limit, WeightedCertificate};
 
 /// Fraction ρ of the envelope's static limit that C3 keeps (see the module docs).
@@ -60,12 +62,28 @@ impl IssControllerConfig {
         compensator: Option<Compensator>,
         lambda_per_s: f64,
     ) -> Result<Self, ParamError> {
-        let hprime_s = match &compensator {
-            Some(c) => c.hprime_s(period.seconds()),
-            None => -0.5 * period.seconds(),
-        };
+        Self::c3_delayed(device, period, compensator, lambda_per_s, 0)
+    }
+
+    /// C3 for a loop with `delay_samples` samples of computation delay: the weighted
+    /// certificate on `H'(0) − D·T`, and, for `D > 0`, ρ times the exact static limit of
+    /// the delayed sampled loop (`crate::sampled`) in place of the resonant estimate,
+    /// which does not model delay.
+    pub fn c3_delayed(
+        device: DeviceParams,
+        period: SamplingPeriod,
+        compensator: Option<Compensator>,
+        lambda_per_s: f64,
+        delay_samples: usize,
+    ) -> Result<Self, ParamError> {
+        let hprime_s = delayed_hprime_s(compensator.as_ref(), period, delay_samples)?;
         let certificate = WeightedCertificate::new(device, period, hprime_s, lambda_per_s)?;
-        let resonant = resonant_static_limit(device, period, compensator.as_ref()).map(|k| C3_STATIC_FRACTION * k);
+        let resonant = if delay_samples == 0 {
+            resonant_static_limit(device, period, compensator.as_ref())
+        } else {
+            SampledLoop::new(device, period, compensator, delay_samples)?.static_limit_n_per_m()
+        }
+        .map(|k| C3_STATIC_FRACTION * k);
         let cap = match (certificate.static_limit(), resonant) {
             (Some(a), Some(b)) => Some(a.min(b)),
             (a, b) => a.or(b),

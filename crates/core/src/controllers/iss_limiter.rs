@@ -74,6 +74,19 @@ impl IssControllerConfig {
     /// C1 (eqs 26–30): no compensator, `H'(0) = −T/2`, cap at α.
     pub fn c1(device: DeviceParams, period: SamplingPeriod) -> Self {
         let model = IssModel::uncompensated(device, period);
+        Self::c1_on(model)
+    }
+
+    /// C1 for a loop with `delay_samples` samples of computation delay: the model's
+    /// `H'(0) = −T/2 − D·T` (a delay of `D` samples adds `−D·T` to the slope of the
+    /// sampled loop's `H` at 0), so α and `g(k)` are those of the delayed loop.
+    /// `D = 0` is [`Self::c1`].
+    pub fn c1_delayed(device: DeviceParams, period: SamplingPeriod, delay_samples: usize) -> Result<Self, ParamError> {
+        let model = IssModel::new(device, period, delayed_hprime_s(None, period, delay_samples)?)?;
+        Ok(Self::c1_on(model))
+    }
+
+    fn c1_on(model: IssModel) -> Self {
         Self {
             model,
             boundary_form: RateBoundaryForm::Exact,
@@ -88,13 +101,36 @@ impl IssControllerConfig {
     }
 
     /// C2 (eqs 31–39): compensator `C(z)` in the force path, `H'(0)` computed from
-    /// the compensator actually used (SPEC §8.3), rate limit `h(k)`, no cap.
+    /// the compensator actually used (docs/ERRATA.md: the printed coefficients do not
+    /// give `H'(0) = 0`), rate limit `h(k)`, no cap.
     pub fn c2(device: DeviceParams, period: SamplingPeriod, compensator: Compensator) -> Result<Self, ParamError> {
-        let model = IssModel::new(device, period, compensator.hprime_s(period.seconds()))?;
+        Self::c2_delayed(device, period, compensator, 0)
+    }
+
+    /// C2 for a loop with `delay_samples` samples of computation delay:
+    /// `H'(0)` is the compensator's minus `D·T`. With a delay `H'(0) < 0`, so the
+    /// model has a finite α, which then caps `k_c` as in C1 (without a cap the first-order
+    /// model would certify stiffnesses the delayed loop cannot hold).
+    pub fn c2_delayed(
+        device: DeviceParams,
+        period: SamplingPeriod,
+        compensator: Compensator,
+        delay_samples: usize,
+    ) -> Result<Self, ParamError> {
+        let model = IssModel::new(
+            device,
+            period,
+            delayed_hprime_s(Some(&compensator), period, delay_samples)?,
+        )?;
+        let static_cap_n_per_m = if delay_samples == 0 {
+            None
+        } else {
+            Some(model.alpha().unwrap_or(0.0))
+        };
         Ok(Self {
             model,
             boundary_form: RateBoundaryForm::Exact,
-            static_cap_n_per_m: None,
+            static_cap_n_per_m,
             reference: RateReference::Measured,
             start: RateStart::Zero,
             compensator: Some(compensator),
@@ -194,6 +230,29 @@ impl IssControllerConfig {
             (None, None) => (previous_n_per_m, ActiveLimit::NoBoundary),
         }
     }
+}
+
+/// `H'(0)` of the sampled loop with `compensator` (or none: `−T/2`) and
+/// `delay_samples` samples of computation delay: `H'(0) − D·T`. At most
+/// [`crate::sampled::MAX_CERTIFIED_DELAY_SAMPLES`] samples, as every certificate.
+pub(crate) fn delayed_hprime_s(
+    compensator: Option<&Compensator>,
+    period: SamplingPeriod,
+    delay_samples: usize,
+) -> Result<f64, ParamError> {
+    if delay_samples > crate::sampled::MAX_CERTIFIED_DELAY_SAMPLES {
+        return Err(ParamError::new(
+            "delay_samples",
+            delay_samples as f64,
+            "at most 4 samples of computation delay",
+        ));
+    }
+    let t = period.seconds();
+    let base = match compensator {
+        Some(c) => c.hprime_s(t),
+        None => -0.5 * t,
+    };
+    Ok(base - delay_samples as f64 * t)
 }
 
 /// C1 or C2 with its state. See the module docs for the algorithm.
