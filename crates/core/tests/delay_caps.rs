@@ -2,6 +2,7 @@
 //! model's `H'(0) = −T/2 − D·T` (or the compensator's `H'(0) − D·T`), checked against
 //! the closed form of condition III at `k̇ = 0` and against the exact static limit of
 //! the delayed sampled loop, which every cap must stay below.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::unreachable)] // tests may panic
 
 use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec, IssControllerConfig};
 use haptic_iss_core::sampled::SampledLoop;
