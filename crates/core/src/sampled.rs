@@ -379,6 +379,70 @@ impl SampledLoop {
         smallest_factor(&from.p, &congruence(&a, &to.p, self.dim), self.dim)
     }
 
+    /// RMS device velocity, m/s, that encoder quantisation drives at the frozen
+    /// stiffness `k`: the quantisation error `e(n)` of a resolution `q` taken as white
+    /// noise of variance `q²/12` (Widrow's model, good while the motion spans several
+    /// counts) entering the rendered force as `k·e(n)`. With `b = (A(k) − A(0))·e₁`
+    /// the noise's input vector and `W = Σ AʲbbᵀAᵀʲ` the stationary covariance,
+    /// `v_rms = (q/√12)·√W₂₂ / T`. `None` where `k` is not frozen-certified.
+    ///
+    /// It grows with the force noise `k·e` and without bound as `k` approaches the
+    /// static limit (`ρ(A) → 1`): the ISS gain from the measurement error, which the
+    /// certificate bounds but does not make small. A compensated loop, stable to far
+    /// higher stiffness, carries far more of it near its limit.
+    pub fn quantization_velocity_rms_m_per_s(&self, stiffness_n_per_m: f64, encoder_resolution_m: f64) -> Option<f64> {
+        if !(stiffness_n_per_m > 0.0) || !self.frozen_certified(stiffness_n_per_m) {
+            return None;
+        }
+        if !(encoder_resolution_m > 0.0) {
+            return Some(0.0);
+        }
+        let scale = self.stiffness_scale_n_per_m();
+        let a = self.matrix(stiffness_n_per_m, scale);
+        let free = self.matrix(0.0, scale);
+        let mut at = ZERO;
+        let mut bb = ZERO;
+        for i in 0..self.dim {
+            for j in 0..self.dim {
+                at[i][j] = a[j][i];
+                bb[i][j] = (a[i][0] - free[i][0]) * (a[j][0] - free[j][0]);
+            }
+        }
+        let w = lyapunov_series(&at, &bb, self.dim)?;
+        Some(encoder_resolution_m / libm::sqrt(12.0) * libm::sqrt(w[1][1].max(0.0)) / self.period_s)
+    }
+
+    /// The largest stiffness in `(0, upper]` whose [quantisation-driven velocity
+    /// ](Self::quantization_velocity_rms_m_per_s) is at most `limit_m_per_s`, to a
+    /// relative `10⁻⁶` (the response grows with `k` on the certified interval; the
+    /// search brackets from `upper` down by halving, then bisects).
+    pub fn quantization_limit_n_per_m(&self, upper_n_per_m: f64, encoder_resolution_m: f64, limit_m_per_s: f64) -> f64 {
+        let ok = |k: f64| {
+            self.quantization_velocity_rms_m_per_s(k, encoder_resolution_m)
+                .is_some_and(|v| v <= limit_m_per_s)
+        };
+        if ok(upper_n_per_m) {
+            return upper_n_per_m;
+        }
+        let (mut lo, mut hi) = (upper_n_per_m * 0.5, upper_n_per_m);
+        while !ok(lo) {
+            hi = lo;
+            lo *= 0.5;
+            if lo < 1e-9 * upper_n_per_m {
+                return 0.0;
+            }
+        }
+        while hi - lo > 1e-6 * hi {
+            let mid = 0.5 * (lo + hi);
+            if ok(mid) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+
     /// The largest frozen stiffness certified, N/m: the upper end of the interval
     /// `(0, k_max)` on which `ρ(A(k)) < 1`, bisected to a relative width of `1e-9` and
     /// lowered by `10⁻⁷` of itself for the rounding of the Lyapunov solution next to
@@ -458,6 +522,11 @@ fn congruence(a: &Mat, p: &Mat, dim: usize) -> Mat {
 /// series does not converge (`ρ(A) ≥ 1`, to the precision of 64 doublings) or `P` is
 /// not positive definite.
 fn lyapunov(a: &Mat, q: &Mat, dim: usize) -> Option<Mat> {
+    lyapunov_series(a, q, dim).filter(|p| positive_definite(p, dim))
+}
+
+/// `Σ (Aᵀ)ʲQAʲ` by doubling, for any `Q ⪰ 0`; `None` when it does not converge.
+fn lyapunov_series(a: &Mat, q: &Mat, dim: usize) -> Option<Mat> {
     let mut p = *q;
     let mut power = *a;
     for _ in 0..64 {
@@ -475,7 +544,7 @@ fn lyapunov(a: &Mat, q: &Mat, dim: usize) -> Option<Mat> {
             return None;
         }
         if add_max <= 1e-17 * p_max {
-            return if positive_definite(&p, dim) { Some(p) } else { None };
+            return Some(p);
         }
         power = mul(&power, &power, dim);
     }
@@ -641,6 +710,16 @@ pub struct LadderOptions {
     /// family has little margin (a few 10⁻³ of `V` per sample), so the covered error is
     /// small: ±2 % lowers the Omega.7's cap from 702 to 483 N/m (docs/CERTIFICATE.md).
     pub model_tolerance: f64,
+    /// Encoder resolution of the loop, m (0: not modelled). With it, the cap is also
+    /// kept where the velocity that quantisation drives at a frozen stiffness stays at
+    /// most [`quantization_velocity_rms_max_m_per_s`](Self::quantization_velocity_rms_max_m_per_s)
+    /// ([`SampledLoop::quantization_velocity_rms_m_per_s`]): near the static limit the
+    /// loop is stable but amplifies encoder noise into a sustained buzz.
+    pub encoder_resolution_m: f64,
+    /// Largest RMS velocity, m/s, that encoder quantisation may drive at the cap
+    /// (default 2.5 mm/s: its 4σ peaks stay below the 10 mm/s at which the
+    /// simulator's verdict calls a sustained oscillation unstable, docs/SIMULATOR.md).
+    pub quantization_velocity_rms_max_m_per_s: f64,
 }
 
 impl Default for LadderOptions {
@@ -653,6 +732,8 @@ impl Default for LadderOptions {
             spend_fraction: 0.5,
             budget_max: core::f64::consts::LN_2 * 2.0,
             model_tolerance: 0.0,
+            encoder_resolution_m: 0.0,
+            quantization_velocity_rms_max_m_per_s: 2.5e-3,
         }
     }
 }
@@ -764,8 +845,34 @@ impl StiffnessLadder {
         for lp in loops {
             top = top.min(lp.static_limit_n_per_m().unwrap_or(SEARCH_CAP_N_PER_M));
         }
-        let cap = (1.0 - margin) * top;
+        let resolution = options.encoder_resolution_m;
+        check(
+            "encoder_resolution_m",
+            resolution,
+            resolution >= 0.0 && resolution.is_finite(),
+            "a finite resolution >= 0 m (0: not modelled)",
+        )?;
+        let noise_max = options.quantization_velocity_rms_max_m_per_s;
+        check(
+            "quantization_velocity_rms_max_m_per_s",
+            noise_max,
+            noise_max > 0.0 && noise_max.is_finite(),
+            "a finite velocity > 0 m/s",
+        )?;
+        let mut cap = (1.0 - margin) * top;
+        if resolution > 0.0 {
+            for lp in loops {
+                cap = lp.quantization_limit_n_per_m(cap, resolution, noise_max);
+            }
+        }
         let k0 = lowest * nominal.stiffness_scale_n_per_m();
+        if resolution > 0.0 && !(k0 < cap) {
+            return Err(ParamError::new(
+                "encoder_resolution_m",
+                resolution,
+                "a resolution whose quantisation noise leaves the lowest rung below the limit (a finer encoder or a larger quantization_velocity_rms_max_m_per_s)",
+            ));
+        }
         if !(k0 < cap) {
             return Err(ParamError::new(
                 "lowest_fraction_of_scale",

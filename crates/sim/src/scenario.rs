@@ -672,6 +672,8 @@ impl ValidScenario {
         };
         spec.environment = self.setup.environment;
         spec.delay_samples = self.setup.loop_config.compute_delay_samples;
+        // C4 caps where the loop's encoder noise stays small (`LadderOptions`).
+        spec.ladder.encoder_resolution_m = self.setup.loop_config.encoder_resolution_m;
         spec.fba_damping_scale = c.fba_damping_scale;
         spec.tdpa_variant = match c.tdpa_variant {
             TdpaVariantToml::Textbook => TdpaVariant::Textbook,

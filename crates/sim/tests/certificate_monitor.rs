@@ -8,6 +8,13 @@ use haptic_iss_core::controllers::{AnyController, ControllerKind};
 use haptic_iss_core::{Controller, Diagnostics, Sample};
 use haptic_iss_sim::{certificate_loop, simulate, CertificateMonitor, MonitorReport, ValidScenario};
 
+fn spec_cap(spec: &haptic_iss_core::controllers::ControllerSpec) -> f64 {
+    match haptic_iss_core::controllers::AnyController::from_spec(spec).unwrap() {
+        haptic_iss_core::controllers::AnyController::C4(c) => c.config().ladder.cap_n_per_m(),
+        _ => panic!("not C4"),
+    }
+}
+
 fn monitored(scenario: &ValidScenario, kind: ControllerKind) -> (haptic_iss_sim::Outcome, MonitorReport) {
     let spec = scenario.controller_spec(kind).unwrap();
     let lp = certificate_loop(scenario, kind, &spec).expect("an ISS controller");
@@ -134,13 +141,12 @@ fn c4_is_stable_on_every_wall_of_the_zwidth_sweep_with_and_without_delay() {
                     .unwrap()
                     .static_limit_n_per_m()
                     .unwrap();
-                // Above about half its Z-width the compensated loop is lightly damped and the
-                // encoder's 10 µm steps (0.15 N at 15 kN/m) keep a bounded oscillation going whose
-                // envelope fit the verdict reads either way from one wall to the next: there the
-                // test asks for boundedness only (docs/CERTIFICATE.md section 10).
-                if kind == ControllerKind::C4 || k < 0.5 * zw {
-                    assert_eq!(out.metrics.verdict.as_str(), "stable", "{kind:?} D {delay} wall {k}");
-                }
+                // C4 keeps its cap where the encoder's quantisation noise stays small
+                // (`LadderOptions::encoder_resolution_m`, from the scenario), so even the
+                // compensated loop, whose 95 % of the Z-width would buzz, is quiet on every wall.
+                assert_eq!(out.metrics.verdict.as_str(), "stable", "{kind:?} D {delay} wall {k}");
+                let cap = spec_cap(&spec);
+                assert!(cap <= 0.95 * zw * (1.0 + 1e-9), "{kind:?} D {delay}: cap {cap} vs Z-width {zw}");
                 // Bounded everywhere: the penetration stays within twice the press's at the cap.
                 assert!(
                     out.metrics.max_penetration_m < 2.0 * 5.0 / k.min(0.95 * zw) + 1e-3,
