@@ -27,6 +27,14 @@ pub enum ControllerOption {
     TdpaVariant,
     /// `delay-samples`: computation delay of the loop the controller is designed for.
     DelaySamples,
+    /// `rate-start`: `k(n−1)` at contact onset (C1/C2).
+    RateStart,
+    /// `encoder-resolution-m`: the loop's encoder resolution, for C4's noise-aware cap.
+    EncoderResolution,
+    /// `model-tolerance`: the relative error of `m_d`, `b_d` C4's ladder is checked for.
+    ModelTolerance,
+    /// `cap-margin`: how far C4's cap sits below the static limit.
+    CapMargin,
 }
 
 impl ControllerOption {
@@ -42,7 +50,39 @@ impl ControllerOption {
             ControllerOption::FbaDampingScale => "fba-damping-scale",
             ControllerOption::TdpaVariant => "tdpa-variant",
             ControllerOption::DelaySamples => "delay-samples",
+            ControllerOption::RateStart => "rate-start",
+            ControllerOption::EncoderResolution => "encoder-resolution-m",
+            ControllerOption::ModelTolerance => "model-tolerance",
+            ControllerOption::CapMargin => "cap-margin",
         }
+    }
+
+    /// Every option.
+    pub const ALL: [ControllerOption; 13] = [
+        ControllerOption::Compensator,
+        ControllerOption::Reference,
+        ControllerOption::Boundary,
+        ControllerOption::ForceLimit,
+        ControllerOption::VcDamping,
+        ControllerOption::VcStiffness,
+        ControllerOption::FbaDampingScale,
+        ControllerOption::TdpaVariant,
+        ControllerOption::DelaySamples,
+        ControllerOption::RateStart,
+        ControllerOption::EncoderResolution,
+        ControllerOption::ModelTolerance,
+        ControllerOption::CapMargin,
+    ];
+
+    /// Parses an option name as a flag (`delay-samples`) or a keyword (`delay_samples`).
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.iter().copied().find(|o| {
+            let n = o.as_str();
+            n.len() == name.len()
+                && n.bytes()
+                    .zip(name.bytes())
+                    .all(|(a, b)| a == if b == b'_' { b'-' } else { b })
+        })
     }
 }
 
@@ -103,16 +143,32 @@ impl ControllerKind {
             ControllerKind::VirtualCoupling => &[O::ForceLimit, O::VcDamping, O::VcStiffness],
             ControllerKind::Fba => &[O::ForceLimit, O::FbaDampingScale],
             ControllerKind::Tdpa => &[O::ForceLimit, O::TdpaVariant],
-            ControllerKind::C1 | ControllerKind::C3 => &[O::ForceLimit, O::Reference, O::Boundary, O::DelaySamples],
-            ControllerKind::C2 | ControllerKind::C3Compensated => &[
+            ControllerKind::C1 => &[O::ForceLimit, O::Reference, O::Boundary, O::RateStart, O::DelaySamples],
+            ControllerKind::C2 => &[
                 O::ForceLimit,
                 O::Reference,
                 O::Boundary,
+                O::RateStart,
                 O::Compensator,
                 O::DelaySamples,
             ],
-            ControllerKind::C4 => &[O::ForceLimit, O::DelaySamples],
-            ControllerKind::C4Compensated => &[O::ForceLimit, O::Compensator, O::DelaySamples],
+            ControllerKind::C3 => &[O::ForceLimit, O::Reference, O::DelaySamples],
+            ControllerKind::C3Compensated => &[O::ForceLimit, O::Reference, O::Compensator, O::DelaySamples],
+            ControllerKind::C4 => &[
+                O::ForceLimit,
+                O::DelaySamples,
+                O::EncoderResolution,
+                O::ModelTolerance,
+                O::CapMargin,
+            ],
+            ControllerKind::C4Compensated => &[
+                O::ForceLimit,
+                O::Compensator,
+                O::DelaySamples,
+                O::EncoderResolution,
+                O::ModelTolerance,
+                O::CapMargin,
+            ],
         }
     }
 
@@ -216,6 +272,10 @@ mod tests {
             assert_eq!(k.accepts(ControllerOption::Compensator), k.uses_compensator());
         }
         assert_eq!(ControllerKind::parse("c4_foh"), Some(ControllerKind::C4Compensated));
+        for o in ControllerOption::ALL {
+            assert_eq!(ControllerOption::parse(o.as_str()), Some(o));
+            assert_eq!(ControllerOption::parse(&o.as_str().replace('-', "_")), Some(o));
+        }
         assert_eq!(ControllerKind::parse("c9"), None);
         for c in CompensatorKind::ALL {
             assert_eq!(CompensatorKind::parse(c.as_str()), Some(c));

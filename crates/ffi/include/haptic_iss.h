@@ -171,6 +171,14 @@ typedef struct HissControllerSpec {
   double vc_stiffness_n_per_m;
   // The environment virtual coupling's proxy lives in.
   struct HissEnvironment environment;
+  // Samples of computation delay of the loop the controller runs in (0..=4):
+  // C1's α, C2's and C3's caps use `H'(0) − D·T`, C4's ladder is built for it.
+  uint32_t delay_samples;
+  // Encoder resolution of the loop, m (0: not modelled): C4 keeps its cap where the
+  // quantisation noise stays small (docs/CERTIFICATE.md, "Encoder noise").
+  double encoder_resolution_m;
+  // Relative error of `m_d` and `b_d` C4's ladder is checked for, in [0, 0.5).
+  double model_tolerance;
 } HissControllerSpec;
 
 // One sample of the loop (1 DOF).

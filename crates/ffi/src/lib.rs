@@ -150,6 +150,14 @@ pub struct HissControllerSpec {
     pub vc_stiffness_n_per_m: f64,
     /// The environment virtual coupling's proxy lives in.
     pub environment: HissEnvironment,
+    /// Samples of computation delay of the loop the controller runs in (0..=4):
+    /// C1's α, C2's and C3's caps use `H'(0) − D·T`, C4's ladder is built for it.
+    pub delay_samples: u32,
+    /// Encoder resolution of the loop, m (0: not modelled): C4 keeps its cap where the
+    /// quantisation noise stays small (docs/CERTIFICATE.md, "Encoder noise").
+    pub encoder_resolution_m: f64,
+    /// Relative error of `m_d` and `b_d` C4's ladder is checked for, in [0, 0.5).
+    pub model_tolerance: f64,
 }
 
 /// One sample of the loop (1 DOF).
@@ -391,6 +399,9 @@ unsafe fn core_spec(spec: &HissControllerSpec) -> Result<ControllerSpec, Failure
     out.vc_damping_ns_per_m = spec.vc_damping_ns_per_m;
     out.vc_stiffness_n_per_m = (spec.vc_stiffness_n_per_m != 0.0).then_some(spec.vc_stiffness_n_per_m);
     out.environment = environment(&spec.environment)?;
+    out.delay_samples = spec.delay_samples as usize;
+    out.ladder.encoder_resolution_m = spec.encoder_resolution_m;
+    out.ladder.model_tolerance = spec.model_tolerance;
     Ok(out)
 }
 
@@ -734,6 +745,9 @@ pub unsafe extern "C" fn hiss_controller_spec_default(out: *mut HissControllerSp
                 damping: b_e,
                 exponent: n,
             },
+            delay_samples: 0,
+            encoder_resolution_m: 0.0,
+            model_tolerance: 0.0,
         };
         // SAFETY: non-null; validity is the caller's contract.
         unsafe { out.write(spec) };

@@ -370,3 +370,33 @@ fn status_names_are_static_strings() {
         env!("CARGO_PKG_VERSION")
     );
 }
+
+#[test]
+fn delay_and_ladder_options_reach_the_controller() {
+    // C1 with one sample of delay caps at α of H'(0) = −3T/2 (about 150 N/m, not 452.8).
+    let mut s = spec(c"c1");
+    s.delay_samples = 1;
+    let h = new(&s).unwrap();
+    let mut f = 0.0;
+    for _ in 0..3000 {
+        let sample = HissSample {
+            position_m: 0.002,
+            env_force_n: 4.0,
+            velocity_m_per_s: 0.0,
+        };
+        assert_eq!(unsafe { hiss_controller_step(h, &sample, &mut f) }, HissStatus::Ok);
+    }
+    let k = f / 0.002;
+    assert!((149.0..151.0).contains(&k), "{k}");
+    unsafe { hiss_controller_destroy(h) };
+    // Beyond the certified delay: refused, naming the field.
+    s.delay_samples = 5;
+    let (st, msg) = new(&s).unwrap_err();
+    assert_eq!(st, HissStatus::InvalidArgument);
+    assert!(msg.contains("delay_samples"), "{msg}");
+    // C4 with a model tolerance outside [0, 0.5): refused.
+    let mut s = spec(c"c4");
+    s.model_tolerance = 0.7;
+    let (_, msg) = new(&s).unwrap_err();
+    assert!(msg.contains("model_tolerance"), "{msg}");
+}

@@ -10,6 +10,7 @@ use haptic_iss_core::controllers::{
 };
 use haptic_iss_core::iss::virtual_coupling_limit;
 use haptic_iss_core::multi_dof::{MultiAxis as CoreMultiAxis, NormalAxis as CoreNormalAxis, UnitNormal, VectorSample};
+use haptic_iss_core::registry::ControllerOption;
 use haptic_iss_core::{
     AnyEnvironment, Compensator, Controller as _, DeviceParams, Diagnostics, HuntCrossley, IssModel, LinearWall,
     ParamError, RateBoundaryForm, Sample, SamplingPeriod,
@@ -245,9 +246,22 @@ fn controller_kinds() -> Vec<&'static str> {
     ControllerKind::ALL.iter().map(|k| k.as_str()).collect()
 }
 
+/// The keyword options `kind` reads (from the registry), as Python keywords.
+#[pyfunction]
+fn controller_options(kind: &str) -> PyResult<Vec<String>> {
+    let k = ControllerKind::parse(kind).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "kind = '{kind}' is unknown, expected one of {}",
+            controller_kinds().join(", ")
+        ))
+    })?;
+    Ok(k.options().iter().map(|o| o.as_str().replace('-', "_")).collect())
+}
+
 const SPEC_OPTIONS: &str = "mass_kg, damping_ns_per_m, coulomb_n, period_s, compensator, \
      compensator_coefficients, reference, boundary, force_limit_n, vc_damping_ns_per_m, vc_stiffness_n_per_m, \
-     rate_start, fba_damping_scale, tdpa_variant, environment, environment_params";
+     rate_start, fba_damping_scale, tdpa_variant, delay_samples, encoder_resolution_m, model_tolerance, \
+     cap_margin, environment, environment_params";
 
 /// A controller spec from a kind name and keyword options (defaults: the paper's).
 fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<ControllerSpec> {
@@ -270,6 +284,20 @@ fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Contro
     if let Some(opts) = options {
         for (key, value) in opts.iter() {
             let key: String = key.extract()?;
+            // The registry says which options each controller reads; refuse the others,
+            // as the CLI and the C ABI do.
+            let option = match key.as_str() {
+                "compensator_coefficients" => Some(ControllerOption::Compensator),
+                other => ControllerOption::parse(other),
+            };
+            if let Some(o) = option.filter(|o| !k.accepts(*o)) {
+                let takes: Vec<String> = k.options().iter().map(|o| o.as_str().replace('-', "_")).collect();
+                return Err(PyValueError::new_err(format!(
+                    "{key} is not an option of {}, which takes: {}",
+                    k.as_str(),
+                    takes.join(", ")
+                )));
+            }
             match key.as_str() {
                 "mass_kg" => m = value.extract()?,
                 "damping_ns_per_m" => b = value.extract()?,
@@ -314,6 +342,10 @@ fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Contro
                         ))
                     })?;
                 }
+                "delay_samples" => spec.delay_samples = value.extract()?,
+                "encoder_resolution_m" => spec.ladder.encoder_resolution_m = value.extract()?,
+                "model_tolerance" => spec.ladder.model_tolerance = value.extract()?,
+                "cap_margin" => spec.ladder.cap_margin = value.extract()?,
                 "environment" => env_name = value.extract()?,
                 "environment_params" => env_params = value.extract()?,
                 other => {
@@ -327,10 +359,11 @@ fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Contro
     spec.device = device(m, b, fc)?;
     match compensator(&comp_name, comp_coef)? {
         Some(c) => spec.compensator = c,
-        None if k == ControllerKind::C2 => {
-            return Err(PyValueError::new_err(
-                "compensator = 'none' is invalid for c2, expected 'foh', 'foh-rounded' or 'custom'",
-            ))
+        None if k.uses_compensator() => {
+            return Err(PyValueError::new_err(format!(
+                "compensator = 'none' is invalid for {}, expected 'foh', 'foh-rounded' or 'custom'",
+                k.as_str()
+            )))
         }
         None => {}
     }
@@ -731,6 +764,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rate_boundary, m)?)?;
     m.add_function(wrap_pyfunction!(region, m)?)?;
     m.add_function(wrap_pyfunction!(controller_kinds, m)?)?;
+    m.add_function(wrap_pyfunction!(controller_options, m)?)?;
     m.add_class::<Controller>()?;
     m.add_class::<MultiAxis>()?;
     m.add_class::<NormalAxis>()?;

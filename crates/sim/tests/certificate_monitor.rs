@@ -146,7 +146,10 @@ fn c4_is_stable_on_every_wall_of_the_zwidth_sweep_with_and_without_delay() {
                 // compensated loop, whose 95 % of the Z-width would buzz, is quiet on every wall.
                 assert_eq!(out.metrics.verdict.as_str(), "stable", "{kind:?} D {delay} wall {k}");
                 let cap = spec_cap(&spec);
-                assert!(cap <= 0.95 * zw * (1.0 + 1e-9), "{kind:?} D {delay}: cap {cap} vs Z-width {zw}");
+                assert!(
+                    cap <= 0.95 * zw * (1.0 + 1e-9),
+                    "{kind:?} D {delay}: cap {cap} vs Z-width {zw}"
+                );
                 // Bounded everywhere: the penetration stays within twice the press's at the cap.
                 assert!(
                     out.metrics.max_penetration_m < 2.0 * 5.0 / k.min(0.95 * zw) + 1e-3,

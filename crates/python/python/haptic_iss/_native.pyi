@@ -70,13 +70,20 @@ def region(
 def controller_kinds() -> List[str]:
     """Every controller kind name ('passthrough', 'vc', 'c1', 'c2', ...)."""
 
+def controller_options(kind: str) -> List[str]:
+    """The keyword options a controller reads ('delay_samples', 'compensator', ...);
+    Controller(kind, **options) refuses any other controller option."""
+
 class Controller:
     """A 1-DOF controller. Options (keywords, defaults are the paper's): mass_kg,
     damping_ns_per_m, coulomb_n, period_s, compensator ('foh' | 'foh-rounded' | 'custom'),
     compensator_coefficients, reference ('measured' | 'rendered'), boundary ('exact' |
     'linearised' | 'printed'), rate_start ('zero' | 'first-contact'), force_limit_n, vc_damping_ns_per_m, vc_stiffness_n_per_m, fba_damping_scale (FBA's beta,
-    0 < beta <= 1, default 0.5), tdpa_variant ('textbook' | 'held-force'), environment
-    ('hunt-crossley' | 'linear'), environment_params."""
+    0 < beta <= 1, default 0.5), tdpa_variant ('textbook' | 'held-force'), delay_samples
+    (computation delay of the loop, 0..=4: C1's alpha, C2's and C3's caps, C4's ladder),
+    encoder_resolution_m, model_tolerance and cap_margin (C4's ladder), environment
+    ('hunt-crossley' | 'linear'), environment_params. An option the controller does not
+    read (controller_options(kind)) raises ValueError, as on the command line."""
 
     def __init__(self, kind: str = "c2", **options: Any) -> None: ...
     def step(self, position_m: float, env_force_n: float, velocity_m_per_s: float = 0.0) -> float:
