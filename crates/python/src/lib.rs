@@ -290,7 +290,7 @@ fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Contro
                 "compensator_coefficients" => Some(ControllerOption::Compensator),
                 other => ControllerOption::parse(other),
             };
-            if let Some(o) = option.filter(|o| !k.accepts(*o)) {
+            if option.is_some_and(|o| !k.accepts(o)) {
                 let takes: Vec<String> = k.options().iter().map(|o| o.as_str().replace('-', "_")).collect();
                 return Err(PyValueError::new_err(format!(
                     "{key} is not an option of {}, which takes: {}",
