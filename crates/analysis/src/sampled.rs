@@ -28,6 +28,8 @@ pub struct SampledRatePoint {
 /// The sampled-loop certificate of one loop.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SampledCertificateReport {
+    /// Version of this record (docs/SCHEMAS.md).
+    pub schema_version: u32,
     /// Always `"sampled"`.
     pub certificate: &'static str,
     /// Samples of computation delay in the loop.
@@ -80,7 +82,7 @@ pub fn sampled_certificate(
     let rate_boundary = ks
         .iter()
         .map(|&k| {
-            let bounds = lp.rate_bounds(k, options);
+            let bounds = lp.rate_bounds_below(k, options, static_limit.unwrap_or(1e8));
             SampledRatePoint {
                 stiffness_n_per_m: k,
                 max_rate_n_per_m_s: bounds.map(|(_, up)| (up - k) / t),
@@ -89,6 +91,7 @@ pub fn sampled_certificate(
         })
         .collect();
     Ok(SampledCertificateReport {
+        schema_version: crate::json::SCHEMA_VERSION,
         certificate: "sampled",
         delay_samples,
         normalization: options.normalization.as_str(),

@@ -267,6 +267,19 @@ impl SampledLoop {
     ///
     /// [`transition_certified`]: Self::transition_certified
     pub fn rate_bounds(&self, stiffness_n_per_m: f64, options: TransitionOptions) -> Option<(f64, f64)> {
+        let top = self.static_limit_n_per_m().unwrap_or(SEARCH_CAP_N_PER_M);
+        self.rate_bounds_below(stiffness_n_per_m, options, top)
+    }
+
+    /// [`rate_bounds`](Self::rate_bounds) with the loop's static limit given (from
+    /// [`static_limit_n_per_m`](Self::static_limit_n_per_m), or `1e8` N/m when that is
+    /// `None`), so that a table of many stiffnesses searches for it once.
+    pub fn rate_bounds_below(
+        &self,
+        stiffness_n_per_m: f64,
+        options: TransitionOptions,
+        static_limit_n_per_m: f64,
+    ) -> Option<(f64, f64)> {
         let k = stiffness_n_per_m;
         if !(k > 0.0 && options.is_valid()) {
             return None;
@@ -295,7 +308,7 @@ impl SampledLoop {
             }
             good
         };
-        let top = self.static_limit_n_per_m().unwrap_or(SEARCH_CAP_N_PER_M);
+        let top = static_limit_n_per_m;
         let up = if k < top { end(top.min(4.0 * k)) } else { k };
         let down = end(k * libm::pow(2.0, -20.0));
         Some((down, up))
