@@ -188,6 +188,44 @@ pub(crate) fn finish_step(diag: &mut Diagnostics, force_n: f64, force_limit_n: f
     out
 }
 
+/// What a stiffness controller decided for one contact sample.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct StiffnessDecision {
+    pub displayed_n_per_m: f64,
+    pub rendered_n_per_m: f64,
+    pub max_n_per_m: f64,
+    pub active: ActiveLimit,
+}
+
+/// The tail of C1–C4's step: `F_c = k_c·x` (eq 30), through the compensator `C(z)`
+/// (eq 32) when there is one, saturated, with the diagnostics filled in. Returns the
+/// force and the compensator state to keep; the caller commits its own state only when
+/// the diagnostics do not say `NonFinite` (then the previous force was held).
+#[inline]
+pub(crate) fn render_stiffness(
+    diag: &mut Diagnostics,
+    decision: StiffnessDecision,
+    position_m: f64,
+    compensator: Option<&crate::Compensator>,
+    compensator_state: crate::compensator::CompensatorState,
+    force_limit_n: f64,
+) -> (f64, crate::compensator::CompensatorState) {
+    let previous_force = diag.force_n;
+    let f_c = decision.rendered_n_per_m * position_m;
+    let mut state = compensator_state;
+    let force = match compensator {
+        Some(c) => c.step(&mut state, f_c),
+        None => f_c,
+    };
+    diag.in_contact = true;
+    diag.displayed_stiffness_n_per_m = decision.displayed_n_per_m;
+    diag.rendered_stiffness_n_per_m = decision.rendered_n_per_m;
+    diag.max_stiffness_n_per_m = decision.max_n_per_m;
+    diag.active_limit = decision.active;
+    diag.uncompensated_force_n = f_c;
+    (finish_step(diag, force, force_limit_n, previous_force), state)
+}
+
 /// The safe output for a non-finite input: hold the previous force, count it.
 #[inline]
 pub(crate) fn hold_on_nonfinite(diag: &mut Diagnostics) -> f64 {

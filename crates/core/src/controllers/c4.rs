@@ -15,7 +15,8 @@
 
 use crate::compensator::{Compensator, CompensatorState};
 use crate::controller::{
-    check_force_limit, finish_step, hold_on_nonfinite, ActiveLimit, Controller, Diagnostics, Sample,
+    check_force_limit, hold_on_nonfinite, render_stiffness, ActiveLimit, Controller, Diagnostics, Sample,
+    StiffnessDecision,
 };
 use crate::device::{DeviceParams, SamplingPeriod};
 use crate::sampled::{LadderOptions, StiffnessLadder};
@@ -147,7 +148,6 @@ impl Controller for C4 {
         }
         let x = sample.position_m;
         let f_e = sample.env_force_n;
-        let previous_force = self.diag.force_n;
         if !(x > 0.0 && f_e > 0.0) {
             let count = self.diag.nonfinite_inputs;
             *self = Self::new(self.config);
@@ -163,25 +163,27 @@ impl Controller for C4 {
             (target, ladder.budget_max(), false)
         };
         let k_c = ladder.stiffness_n_per_m(rung);
-        let f_c = k_c * x;
-        let mut comp_state = self.compensator_state;
-        let force = match &self.config.compensator {
-            Some(c) => c.step(&mut comp_state, f_c),
-            None => f_c,
-        };
-        self.diag.in_contact = true;
-        self.diag.displayed_stiffness_n_per_m = k_dis;
-        self.diag.rendered_stiffness_n_per_m = k_c;
-        self.diag.max_stiffness_n_per_m = if blocked { k_c } else { ladder.cap_n_per_m() };
-        self.diag.active_limit = if blocked {
+        let active = if blocked {
             ActiveLimit::Rate
         } else if target + 1 == ladder.rungs() && k_dis > k_c {
             ActiveLimit::StaticCap
         } else {
             ActiveLimit::None
         };
-        self.diag.uncompensated_force_n = f_c;
-        let out = finish_step(&mut self.diag, force, self.config.force_limit_n, previous_force);
+        let decision = StiffnessDecision {
+            displayed_n_per_m: k_dis,
+            rendered_n_per_m: k_c,
+            max_n_per_m: if blocked { k_c } else { ladder.cap_n_per_m() },
+            active,
+        };
+        let (out, comp_state) = render_stiffness(
+            &mut self.diag,
+            decision,
+            x,
+            self.config.compensator.as_ref(),
+            self.compensator_state,
+            self.config.force_limit_n,
+        );
         if self.diag.active_limit != ActiveLimit::NonFinite {
             self.rung = rung;
             self.budget = budget;

@@ -17,7 +17,8 @@
 
 use crate::compensator::{Compensator, CompensatorState};
 use crate::controller::{
-    check_force_limit, finish_step, hold_on_nonfinite, ActiveLimit, Controller, Diagnostics, Sample,
+    check_force_limit, hold_on_nonfinite, render_stiffness, ActiveLimit, Controller, Diagnostics, Sample,
+    StiffnessDecision,
 };
 use crate::device::{DeviceParams, SamplingPeriod};
 use crate::iss::{IssModel, RateBoundaryForm};
@@ -306,7 +307,6 @@ impl Controller for IssController {
         }
         let x = sample.position_m;
         let f_e = sample.env_force_n;
-        let previous_force = self.diag.force_n;
         if !(x > 0.0 && f_e > 0.0) {
             self.leave_contact();
             let count = self.diag.nonfinite_inputs;
@@ -334,19 +334,20 @@ impl Controller for IssController {
         } else {
             (k_dis, ActiveLimit::None)
         };
-        let f_c = k_c * x;
-        let mut comp_state = self.compensator_state;
-        let force = match &self.config.compensator {
-            Some(c) => c.step(&mut comp_state, f_c),
-            None => f_c,
+        let decision = StiffnessDecision {
+            displayed_n_per_m: k_dis,
+            rendered_n_per_m: k_c,
+            max_n_per_m: max_k,
+            active,
         };
-        self.diag.in_contact = true;
-        self.diag.displayed_stiffness_n_per_m = k_dis;
-        self.diag.rendered_stiffness_n_per_m = k_c;
-        self.diag.max_stiffness_n_per_m = max_k;
-        self.diag.active_limit = active;
-        self.diag.uncompensated_force_n = f_c;
-        let out = finish_step(&mut self.diag, force, self.config.force_limit_n, previous_force);
+        let (out, comp_state) = render_stiffness(
+            &mut self.diag,
+            decision,
+            x,
+            self.config.compensator.as_ref(),
+            self.compensator_state,
+            self.config.force_limit_n,
+        );
         if self.diag.active_limit != ActiveLimit::NonFinite {
             self.previous_measured_n_per_m = k_dis;
             self.previous_rendered_n_per_m = k_c;
