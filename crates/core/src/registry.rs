@@ -6,6 +6,13 @@
 use crate::compensator::Compensator;
 use crate::controllers::{ControllerKind, RateReference};
 
+/// Whether `typed` spells the registered `name`, ignoring ASCII case and `_` for `-`
+/// (so a CLI flag value and a Python keyword spell the same thing).
+fn same_name(name: &str, typed: &str) -> bool {
+    let norm = |c: u8| if c == b'_' { b'-' } else { c.to_ascii_lowercase() };
+    name.len() == typed.len() && name.bytes().zip(typed.bytes()).all(|(a, b)| norm(a) == norm(b))
+}
+
 /// A controller option a front-end may set (the CLI flag is `--` + the name).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ControllerOption {
@@ -76,13 +83,7 @@ impl ControllerOption {
 
     /// Parses an option name as a flag (`delay-samples`) or a keyword (`delay_samples`).
     pub fn parse(name: &str) -> Option<Self> {
-        Self::ALL.iter().copied().find(|o| {
-            let n = o.as_str();
-            n.len() == name.len()
-                && n.bytes()
-                    .zip(name.bytes())
-                    .all(|(a, b)| a == if b == b'_' { b'-' } else { b })
-        })
+        Self::ALL.iter().copied().find(|o| same_name(o.as_str(), name))
     }
 }
 
@@ -98,17 +99,10 @@ impl ControllerKind {
 
     /// Parses a name or alias, ignoring ASCII case and `_` versus `-`.
     pub fn parse(name: &str) -> Option<Self> {
-        let same = |a: &str, b: &str| {
-            a.len() == b.len()
-                && a.bytes().zip(b.bytes()).all(|(x, y)| {
-                    let n = |c: u8| if c == b'_' { b'-' } else { c.to_ascii_lowercase() };
-                    n(x) == n(y)
-                })
-        };
         Self::ALL
             .iter()
             .copied()
-            .find(|k| same(k.as_str(), name) || k.aliases().iter().any(|a| same(a, name)))
+            .find(|k| same_name(k.as_str(), name) || k.aliases().iter().any(|a| same_name(a, name)))
     }
 
     /// One line saying what the controller is.
@@ -205,13 +199,7 @@ impl CompensatorKind {
 
     /// Parses a name (ASCII case and `_`/`-` ignored).
     pub fn parse(name: &str) -> Option<Self> {
-        Self::ALL.iter().copied().find(|k| {
-            let n = k.as_str();
-            n.len() == name.len()
-                && n.bytes()
-                    .zip(name.bytes())
-                    .all(|(a, b)| a == if b == b'_' { b'-' } else { b.to_ascii_lowercase() })
-        })
+        Self::ALL.iter().copied().find(|k| same_name(k.as_str(), name))
     }
 
     /// The compensator, or `None` for [`CompensatorKind::None`].
@@ -249,10 +237,7 @@ impl RateReference {
 
     /// Parses a name (ASCII case ignored).
     pub fn parse(name: &str) -> Option<Self> {
-        Self::ALL
-            .iter()
-            .copied()
-            .find(|r| r.as_str().eq_ignore_ascii_case(name))
+        Self::ALL.iter().copied().find(|r| same_name(r.as_str(), name))
     }
 }
 
