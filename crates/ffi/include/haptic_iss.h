@@ -295,6 +295,11 @@ typedef struct HissLoopStats {
   bool running;
 } HissLoopStats;
 
+// The entry point a device plugin exports as `hiss_device_plugin`: fill `*out` (every
+// callback gets `out->user`) from the NUL-terminated `args` (`--device-args`, may be
+// empty), and return 0, or a non-zero code when the device cannot be used.
+typedef int32_t (*HissDevicePluginFn)(struct HissDeviceCallbacks *out, const char *args);
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus

@@ -36,7 +36,9 @@ use haptic_iss_core::{
 };
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod plugin;
 mod runtime;
+pub use plugin::{load_device_plugin, HissDevicePluginFn, PluginDevice, HISS_DEVICE_PLUGIN_SYMBOL};
 pub use runtime::*;
 
 /// Result of every fallible call. `HISS_STATUS_OK` (0) is success.

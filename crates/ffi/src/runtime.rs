@@ -122,7 +122,7 @@ pub struct HissLoopStats {
 }
 
 /// The callbacks as a [`Device`].
-struct CDevice(HissDeviceCallbacks);
+pub(crate) struct CDevice(pub(crate) HissDeviceCallbacks);
 
 // SAFETY: the callbacks and `user` are handed to the loop thread, which alone calls
 // them; `hiss_loop_start`'s contract makes the caller accept that.
