@@ -7,14 +7,22 @@
 //!
 //! `SPIN_US` overrides the loop's spin before each deadline (`RuntimeConfig::spin_s`).
 //!
-//! Prints one Markdown row per rate: achieved rate, jitter `|Δt − T|` p50/p99/max,
-//! deadline misses (count and share of samples), watchdog trips, longest step, and the
-//! scheduling class granted; docs/RUNTIME.md quotes a run. The targets of issue 21 are
-//! p99 ≤ 100 µs and misses ≤ 0.1 %: the example says whether each run met them.
+//! Each rate runs twice: quiet, and with a second thread that hands the loop a new wall
+//! every 10 ms and a new controller every 100 ms (live parameters at 100 Hz, as a slow
+//! client re-parameterising a local servo loop would), so the two rows show whether the
+//! hand-over costs the loop its deadlines.
+//!
+//! Prints one Markdown row per run: achieved rate, jitter `|Δt − T|` p50/p99/max,
+//! deadline misses (count and share of samples), watchdog trips, longest step, the
+//! changes applied and the scheduling class granted; docs/RUNTIME.md quotes a run. The
+//! targets of issue 21 are p99 ≤ 100 µs and misses ≤ 0.1 %: the example says whether
+//! each run met them.
 
 use haptic_iss_core::controllers::ControllerKind;
+use haptic_iss_core::{AnyEnvironment, LinearWall};
 use haptic_iss_runtime::{LoopHandle, RuntimeConfig, Scheduling, SimDevice, Wall};
 use haptic_iss_sim::ValidScenario;
+use std::time::Duration;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seconds: f64 = match std::env::args().nth(1) {
@@ -31,9 +39,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => None,
     };
     let paper = ValidScenario::builtin("paper")?;
-    println!("| rate | samples | achieved rate | jitter p50 | p99 | max | deadline misses | watchdog trips | max step | scheduling | targets |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
-    for rate_hz in [1000.0, 4000.0] {
+    println!("| rate | live changes | samples | achieved rate | jitter p50 | p99 | max | deadline misses | watchdog trips | max step | changes applied | scheduling | targets |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for (rate_hz, live) in [(1000.0, false), (1000.0, true), (4000.0, false), (4000.0, true)] {
         let sc = SimDevice::retimed(&paper, rate_hz)?;
         let samples = (seconds * rate_hz).round() as u64;
         let device = SimDevice::new(&sc, samples)?;
@@ -49,7 +57,34 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if let Some(w) = handle.scheduling().warning() {
             eprintln!("{w}");
         }
+        let changer = live.then(|| {
+            let params = handle.params().clone();
+            let (c2, c1) = (spec, sc.controller_spec(ControllerKind::C1));
+            std::thread::spawn(move || {
+                let mut i = 0u64;
+                while params.is_running() {
+                    std::thread::sleep(Duration::from_millis(10));
+                    // Stiffer and softer walls in turn; every tenth change a new controller.
+                    let k = if i % 2 == 0 { 1000.0 } else { 1200.0 };
+                    if let Ok(w) = LinearWall::new(k, 0.0).map(AnyEnvironment::Linear) {
+                        if let Ok(w) = Wall::new(w, 0.0) {
+                            params.set_wall(w);
+                        }
+                    }
+                    if i % 10 == 9 {
+                        let next = if (i / 10) % 2 == 0 { c1.as_ref().ok() } else { Some(&c2) };
+                        if let Some(spec) = next {
+                            let _ = params.set_controller(spec);
+                        }
+                    }
+                    i += 1;
+                }
+            })
+        });
         let done = handle.wait()?;
+        if let Some(t) = changer {
+            let _ = t.join();
+        }
         let s = done.stats;
         let miss_share = s.deadline_misses as f64 / s.samples.max(1) as f64;
         let met = s.jitter_us.p99 <= 100.0 && miss_share <= 0.001;
@@ -58,8 +93,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Scheduling::Normal { .. } => "normal".to_string(),
         };
         println!(
-            "| {:.0} Hz | {} | {:.3} Hz | {:.1} µs | {:.1} µs | {:.1} µs | {} ({:.3} %) | {} | {:.1} µs | {} | {} |",
+            "| {:.0} Hz | {} | {} | {:.3} Hz | {:.1} µs | {:.1} µs | {:.1} µs | {} ({:.3} %) | {} | {:.1} µs | {} walls, {} controllers | {} | {} |",
             rate_hz,
+            if live { "100 Hz" } else { "none" },
             s.samples,
             s.achieved_rate_hz,
             s.jitter_us.p50,
@@ -69,6 +105,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             100.0 * miss_share,
             s.watchdog_trips,
             s.max_step_ns as f64 / 1e3,
+            s.wall_changes,
+            s.controller_changes,
             sched,
             if met { "met" } else { "missed" },
         );
