@@ -9,7 +9,7 @@
 //! H_foh(z) = ((1+E)/2·z + (1−3E)/2) / (z − E),   E = e^{−2}
 //! ```
 //!
-//! (SPEC §5: 0.56767 z + 0.29700 over z − 0.13534). Its inverse is causal and its
+//! (paper Table 2, exact: 0.56767 z + 0.29700 over z − 0.13534). Its inverse is causal and its
 //! pole `−(1−3E)/(1+E) ≈ −0.523` lies inside the unit circle.
 
 use crate::error::{finite, ParamError};
@@ -93,7 +93,7 @@ impl Compensator {
     /// for a compensator with unit DC gain: `H'(0) = T·(C'(1) − ½)`.
     ///
     /// The exact FOH inverse gives 0; the paper's rounded coefficients give
-    /// `−5.75·10⁻³·T`, not the printed `+5·10⁻³·T` (SPEC §8.3). For a DC gain
+    /// `−5.75·10⁻³·T`, not the printed `+5·10⁻³·T` (docs/ERRATA.md §3). For a DC gain
     /// `G ≠ 1`, `H(s) ≈ G(1 + s·H'(0)/G)` and the value returned is `H'(0)/G`,
     /// the time constant that enters `b_eff` once the gain is folded into `k`.
     pub fn hprime_s(&self, period_s: f64) -> f64 {

@@ -4,7 +4,7 @@ use crate::error::{non_negative, positive, ParamError};
 
 /// Linear model of a 1-DOF haptic device with its local controller (paper eq 40):
 /// `F = m_d ẍ + b_d ẋ + f_c·sgn(ẋ)` (friction opposes motion; the paper prints
-/// the other sign, SPEC §8.5).
+/// the other sign, docs/ERRATA.md §5).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DeviceParams {
     mass_kg: f64,

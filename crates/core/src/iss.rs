@@ -1,4 +1,4 @@
-//! The ISS model of the sampled haptic loop (paper sections II–IV, SPEC §2–3).
+//! The ISS model of the sampled haptic loop (paper sections II–IV, eqs 4–25 and Table 1).
 //!
 //! The sampler and hold, with an optional compensator `C(z)`, are approximated to
 //! first order by `H(s) ≈ 1 + H'(0)s` (eq 33; `H'(0) = −T/2` without compensator,
@@ -10,9 +10,9 @@
 //!
 //! and the Lyapunov candidate `V = ½m_d(x₂+x₁)² + ½(k+b_eff)x₁²` (eq 10) gives the
 //! four conditions of Table 1. Everything here is derived for any
-//! `(m_d, b_d, T, H'(0))`; no printed constant of eq 41/42 is used (SPEC §8.1–8.2).
+//! `(m_d, b_d, T, H'(0))`; no printed constant of eq 41/42 is used (docs/ERRATA.md §1–2).
 //!
-//! Units: SI throughout. The conditions add positions to velocities (SPEC §8.6),
+//! Units: SI throughout. The conditions add positions to velocities (docs/ERRATA.md §6),
 //! so their values, and α, change with the unit system; SI is what the paper uses.
 
 use crate::device::{DeviceParams, SamplingPeriod};
@@ -264,8 +264,8 @@ impl IssModel {
     }
 
     /// Rate boundary of condition III at stiffness `k` (N/(m·s)): `g(k)` without
-    /// compensator (eq 24, corrected per SPEC §8.1), `h(k)` with one (eq 37,
-    /// corrected per SPEC §8.2). `None` where the boundary does not exist
+    /// compensator (eq 24, corrected per docs/ERRATA.md §1), `h(k)` with one (eq 37,
+    /// corrected per docs/ERRATA.md §2). `None` where the boundary does not exist
     /// (condition I or II fails at `k`, or no rate satisfies condition III).
     pub fn rate_boundary(&self, stiffness_n_per_m: f64, form: RateBoundaryForm) -> Option<f64> {
         match form {
@@ -313,7 +313,7 @@ impl IssModel {
     /// Stiffnesses `k ≥ 0` at which all four conditions hold for a constant
     /// stiffness (`k̇ = 0`). Its upper end is `α` (eq 25); its lower end is the
     /// small stiffness below which condition III fails even at rest (≈ 1.7 N/m
-    /// for the Omega.7; the reason `g(0) < 0`, SPEC §8.7).
+    /// for the Omega.7; the reason `g(0) < 0`, docs/ERRATA.md §7).
     pub fn static_interval(&self) -> StiffnessInterval {
         let base = self.condition1_interval().intersect(self.condition2_interval());
         if base.is_empty() {
@@ -428,7 +428,7 @@ mod tests {
 
     #[test]
     fn rounded_compensator_condition_two_limit() {
-        // SPEC §8.3: H'(0) = −5.75e-3·T ⇒ k < (b − m)/|H'(0)| ≈ 39.5 kN/m.
+        // docs/ERRATA.md §3: H'(0) = −5.75e-3·T ⇒ k < (b − m)/|H'(0)| ≈ 39.5 kN/m.
         let m = IssModel::new(DeviceParams::OMEGA7, SamplingPeriod::PAPER, -5.748e-3 * 0.002).unwrap();
         assert_relative_eq!(m.condition2_limit().unwrap(), 39.49e3, max_relative = 1e-3);
     }

@@ -1,6 +1,6 @@
 //! A unit-consistent, weighted ISS certificate (beyond the paper; docs/CERTIFICATE.md).
 //!
-//! The loop model is the paper's (eqs 6, 35, SPEC §2): with `x₁ = x`, `x₂ = ẋ`,
+//! The loop model is the paper's (eqs 6 and 35): with `x₁ = x`, `x₂ = ẋ`,
 //!
 //! ```text
 //! m_d ẋ₂ = F − b_eff x₂ − k_eff x₁,   b_eff = b_d + H'(0)k,   k_eff = k + H'(0)k̇.
@@ -8,7 +8,7 @@
 //!
 //! The paper's candidate (eq 10) adds a velocity to a position with an implicit
 //! weight of 1 s⁻¹ and bounds the remaining cross term with Young's inequality
-//! (SPEC §8.6). Here the weight `λ > 0` (1/s) is free, and the quadratic weight `P`
+//! (docs/ERRATA.md §6). Here the weight `λ > 0` (1/s) is free, and the quadratic weight `P`
 //! depends on the stiffness `k` only (not on `k̇`), so that `Ṗ` is exact without
 //! any assumption on `k̈`:
 //!

@@ -17,7 +17,7 @@ use proptest::prelude::*;
 const M: f64 = 0.285;
 const B: f64 = 0.739;
 const T: f64 = 0.002;
-/// Five times the pass-through Z-width `2b_d/T` (SPEC §4, 739 N/m).
+/// Five times the pass-through Z-width `2b_d/T` (Colgate's bound of eq 43 with b_vc = 0, 739 N/m).
 const K_WALL: f64 = 5.0 * 2.0 * B / T;
 const F_HAND: f64 = 2.0;
 
@@ -354,7 +354,7 @@ fn collocated_observer_reads_a_held_spring_cycle_as_dissipative() {
 #[test]
 fn reference_following_adds_about_half_kt_of_damping() {
     // Prescribed motion x = x_c + A sin ωt inside a spring k: the trapezoid reference makes the
-    // PC cancel the hold's negative damping kT/2 (SPEC §2), acting at most steps by small amounts.
+    // PC cancel the hold's negative damping kT/2 (eq 6), acting at most steps by small amounts.
     let k = 3000.0;
     let cfg = TdpaConfig::new(device(), period()).with_reference(EnergyReference::EnvironmentStorage);
     let mut tdpa = Tdpa::new(cfg);

@@ -14,9 +14,9 @@
 //!    force is exactly 0;
 //! 4. per-controller bounds known independently of the code: pass-through commands
 //!    `min(F_e, limit)`; C1/C2 render `0 ≤ k_c ≤ k_dis` (eq 30/39); C1 stays below
-//!    α = 452.80 N/m (SPEC §7; the cap of eq 28) so `0 ≤ F ≤ α·x`; C2 with the exact
+//!    α = 452.80 N/m (condition III at k̇ = 0; the cap of eq 28) so `0 ≤ F ≤ α·x`; C2 with the exact
 //!    FOH inverse obeys the rate limit of eq 38 with the closed form
-//!    `h(k) = 2k − 1 − (1 + m_d²)/(b_d − m_d)` (`H'(0) = 0`, SPEC §7).
+//!    `h(k) = 2k − 1 − (1 + m_d²)/(b_d − m_d)` (`H'(0) = 0`, Table 1 at k̇ = 0 with b_eff = b_d).
 //!
 //! Step count: `HISS_INVARIANT_STEPS` per controller (default [`CI_STEPS_PER_CONTROLLER`],
 //! sized for CI). `cargo run --release -p haptic-iss-core --example invariants_full`
@@ -40,7 +40,7 @@ pub const CI_STEPS_PER_CONTROLLER: u64 = 20_000;
 /// Steps per controller of the full run (issue #8: ≥ 10⁶).
 pub const FULL_STEPS_PER_CONTROLLER: u64 = 1_000_000;
 
-/// α of the Omega.7 at T = 2 ms: 452.80 N/m (SPEC §7), with a margin for its ±0.5 % statement.
+/// α of the Omega.7 at T = 2 ms: 452.80 N/m (condition III of Table 1 at k̇ = 0), with a margin for its ±0.5 % statement.
 const ALPHA_BOUND_N_PER_M: f64 = 452.80 * 1.005;
 const T_S: f64 = 0.002;
 const MASS_KG: f64 = 0.285;

@@ -19,10 +19,10 @@ typedef struct HissMultiAxis3 HissMultiAxis3;
 // No compensator (`H'(0) = −T/2`, eq 4). Only valid for the ISS limits, not for C2.
 #define HISS_COMPENSATOR_NONE 0
 
-// The exact inverse of the FOH discretization of `1/(T/2·s + 1)` (`H'(0) = 0`; SPEC §5).
+// The exact inverse of the FOH discretization of `1/(T/2·s + 1)` (`H'(0) = 0`; paper Table 2).
 #define HISS_COMPENSATOR_EXACT_FOH 1
 
-// The paper's rounded `(z − 0.13)/(0.57z + 0.30)` (eq 32; `H'(0) = −5.75e-3·T`, SPEC §8.3).
+// The paper's rounded `(z − 0.13)/(0.57z + 0.30)` (eq 32; `H'(0) = −5.75e-3·T`, docs/ERRATA.md §3).
 #define HISS_COMPENSATOR_PAPER_ROUNDED 2
 
 // User coefficients `(z − zero)/(den_z·z + den_1)`.
@@ -122,7 +122,7 @@ typedef struct HissCompensator {
   double den_1;
 } HissCompensator;
 
-// ISS limits of one device, period and compensator (SPEC §3, §7).
+// ISS limits of one device, period and compensator (Table 1; eqs 22 and 25).
 typedef struct HissLimits {
   // `H'(0)` of the sampler, hold and compensator (eq 33), s.
   double hprime_s;
@@ -334,7 +334,7 @@ enum HissStatus hiss_iss_limits(const struct HissDevice *device, double period_s
 
 // The condition-III rate boundary `g(k)` (no compensator, eq 24) or `h(k)`
 // (eq 37) at stiffness `stiffness_n_per_m`, N/(m·s), written to `out`; NaN where the
-// boundary does not exist (condition I or II fails there). Corrected per SPEC §8.1–8.2.
+// boundary does not exist (condition I or II fails there). Corrected per docs/ERRATA.md §1–2.
 //
 // # Safety
 // As [`hiss_iss_limits`].

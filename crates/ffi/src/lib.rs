@@ -63,9 +63,9 @@ pub enum HissStatus {
 
 /// No compensator (`H'(0) = −T/2`, eq 4). Only valid for the ISS limits, not for C2.
 pub const HISS_COMPENSATOR_NONE: i32 = 0;
-/// The exact inverse of the FOH discretization of `1/(T/2·s + 1)` (`H'(0) = 0`; SPEC §5).
+/// The exact inverse of the FOH discretization of `1/(T/2·s + 1)` (`H'(0) = 0`; paper Table 2).
 pub const HISS_COMPENSATOR_EXACT_FOH: i32 = 1;
-/// The paper's rounded `(z − 0.13)/(0.57z + 0.30)` (eq 32; `H'(0) = −5.75e-3·T`, SPEC §8.3).
+/// The paper's rounded `(z − 0.13)/(0.57z + 0.30)` (eq 32; `H'(0) = −5.75e-3·T`, docs/ERRATA.md §3).
 pub const HISS_COMPENSATOR_PAPER_ROUNDED: i32 = 2;
 /// User coefficients `(z − zero)/(den_z·z + den_1)`.
 pub const HISS_COMPENSATOR_CUSTOM: i32 = 3;
@@ -210,7 +210,7 @@ pub struct HissDiagnostics {
     pub nonfinite_inputs: u64,
 }
 
-/// ISS limits of one device, period and compensator (SPEC §3, §7).
+/// ISS limits of one device, period and compensator (Table 1; eqs 22 and 25).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HissLimits {
@@ -667,7 +667,7 @@ fn model_of(d: &HissDevice, period_s: f64, c: &HissCompensator) -> Result<IssMod
 
 /// The condition-III rate boundary `g(k)` (no compensator, eq 24) or `h(k)`
 /// (eq 37) at stiffness `stiffness_n_per_m`, N/(m·s), written to `out`; NaN where the
-/// boundary does not exist (condition I or II fails there). Corrected per SPEC §8.1–8.2.
+/// boundary does not exist (condition I or II fails there). Corrected per docs/ERRATA.md §1–2.
 ///
 /// # Safety
 /// As [`hiss_iss_limits`].

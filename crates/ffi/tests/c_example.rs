@@ -1,7 +1,7 @@
 //! Builds `examples/c/haptic_loop.c` against the static library with the system C
 //! compiler (`cc`, or `$CC`), runs it and checks its output against values known
 //! independently of the code: the static equilibrium of the fake device on the
-//! Hunt–Crossley wall, the ISS limits of SPEC §7, and the error paths.
+//! Hunt–Crossley wall, the ISS limits re-derived from Table 1 (α of eq 25, the condition-II limit of eq 22), and the error paths.
 #![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test helpers
 
 use haptic_iss_core::controllers::ControllerKind;
@@ -94,7 +94,7 @@ fn c_loop_builds_runs_and_settles_on_the_wall() {
     let kinds: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.as_str()).collect();
     assert_eq!(line("kinds ")["names"], kinds.join(","));
 
-    // SPEC §7 for the Omega.7 at 2 ms.
+    // Re-derived from Table 1 for the Omega.7 at 2 ms (docs/ERRATA.md §1).
     let lim = line("limits ");
     assert!((num(&lim, "alpha_n_per_m") - 452.80).abs() < 0.005 * 452.80);
     assert!((num(&lim, "condition2_limit_n_per_m") - 2.0 * (0.739 - 0.285) / 0.002).abs() < 1e-3);

@@ -69,7 +69,7 @@ fn boundary_form(name: &str) -> PyResult<RateBoundaryForm> {
 }
 
 /// The ISS model for a device, period and compensator: `H'(0) = −T/2` without one (eq 4),
-/// `H'(0)` of the compensator otherwise (eq 33, SPEC §8.3).
+/// `H'(0)` of the compensator otherwise (eq 33, docs/ERRATA.md §3).
 pub(crate) fn model(device: DeviceParams, period: SamplingPeriod, comp: Option<Compensator>) -> PyResult<IssModel> {
     let hprime_s = match comp {
         Some(c) => c.hprime_s(period.seconds()),
@@ -149,7 +149,7 @@ fn limits<'py>(
     Ok(out)
 }
 
-/// Rate boundary `g(k)` / `h(k)` (eqs 24/37, corrected per SPEC §8.1–8.2) at every
+/// Rate boundary `g(k)` / `h(k)` (eqs 24/37, corrected per docs/ERRATA.md §1–2) at every
 /// stiffness of the array, N/(m·s); NaN where it does not exist.
 #[pyfunction]
 #[pyo3(signature = (stiffness_n_per_m, *, mass_kg=0.285, damping_ns_per_m=0.739, coulomb_n=0.243,

@@ -12,7 +12,7 @@
 //!
 //! `k(n−1)` is the *measured* `k_dis(n−1)` by default, as the paper reads; the
 //! previously *rendered* `k_c(n−1)` is available as [`RateReference::Rendered`].
-//! The two behave very differently (SPEC §8.7): since `g(0) < 0`, a limit on the
+//! The two behave very differently (docs/ERRATA.md §7): since `g(0) < 0`, a limit on the
 //! rendered stiffness never lifts `k_c` off zero at contact onset.
 
 use crate::compensator::{Compensator, CompensatorState};

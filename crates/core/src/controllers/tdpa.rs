@@ -45,7 +45,7 @@
 //!   `E_ref(n) = Σ ½(F_e(k) + F_e(k−1))·Δx(k)` (trapezoid), rather than above 0. The
 //!   stored energy is then no credit, and the PC acts every step by small amounts
 //!   (for a spring it adds about `kT/2` of damping, the negative damping of the
-//!   hold, SPEC §2), instead of in bursts.
+//!   hold, eq 5), instead of in bursts.
 //!
 //! The PC damping is capped at [`held_damper_limit`] `= m_d/T` by default: above it
 //! the held damper force reverses the device's motion within one period and the PC
