@@ -205,9 +205,11 @@ proptest! {
         let v0 = v;
         let mut moved = 0;
         for _ in 0..200 {
-            // Propose a step of up to ±5 %, then a quarter of it, else stay (always certified).
+            // Propose a step of up to ±5 %, then smaller ones down to 1/256 of it, else stay
+            // (always certified): a lightly damped loop certifies only small steps.
             let proposal = (k * (1.0 + 0.1 * (rng.uniform_closed_open() - 0.5))).clamp(0.02 * top, 0.95 * top);
-            let next = [proposal, k + 0.25 * (proposal - k)]
+            let next = [1.0, 0.25, 1.0 / 16.0, 1.0 / 256.0]
+                .map(|f| k + f * (proposal - k))
                 .into_iter()
                 .find(|&kn| lp.transition_certified(k, kn, options))
                 .unwrap_or(k);
@@ -308,10 +310,29 @@ mod c4 {
 
     #[test]
     fn c4_renders_from_the_first_contact_sample_and_caps_inside_the_static_limit() {
+        let exact_model = LadderOptions {
+            model_tolerance: 0.0,
+            ..LadderOptions::default()
+        };
+        let l0 = C4Config::new(DeviceParams::OMEGA7, SamplingPeriod::PAPER, 0, exact_model)
+            .unwrap()
+            .ladder;
+        // For the exact device model the cap is 5 % inside the exact Z-width (739.64 N/m) …
+        assert!((l0.cap_n_per_m() / l0.static_limit_n_per_m() - 0.95).abs() < 1e-9);
+        // … and by default 5 % inside the static limit of the weakest device within ±5 %
+        // of m_d and b_d.
         let cfg = C4Config::new(DeviceParams::OMEGA7, SamplingPeriod::PAPER, 0, LadderOptions::default()).unwrap();
         let l = cfg.ladder;
-        // Cap 5 % inside the exact Z-width (739.64 N/m).
-        assert!((l.cap_n_per_m() / l.static_limit_n_per_m() - 0.95).abs() < 1e-9);
+        let weak = DeviceParams::new(0.285 * 1.05, 0.739 * 0.95, 0.0).unwrap();
+        let weak_limit = SampledLoop::new(weak, SamplingPeriod::PAPER, None, 0)
+            .unwrap()
+            .static_limit_n_per_m()
+            .unwrap();
+        assert!(
+            (l.cap_n_per_m() / weak_limit - 0.95).abs() < 1e-6,
+            "{} vs {weak_limit}",
+            l.cap_n_per_m()
+        );
         assert!((l.static_limit_n_per_m() - 739.64).abs() < 0.01);
         let mut c = C4::new(cfg);
         // k_dis = 100 N/m at the first contact sample: rendered at once, to the ladder's 1 % rungs.
@@ -344,25 +365,26 @@ mod c4_model_error {
     use haptic_iss_core::sampled::LadderOptions;
     use haptic_iss_core::{Controller, Sample};
 
-    /// C4 built for the Omega.7 with `model_tolerance = 2 %`, run on devices whose mass
-    /// and damping are off by up to 2 % (corners and inside): the nominal Lyapunov
-    /// function keeps the budgeted bound along the true device's trajectory.
-    #[test]
-    fn c4_certifies_the_devices_inside_its_model_margin() {
+    /// C4 built for the Omega.7 with `model_tolerance = δ`, run on devices whose mass and
+    /// damping are off by up to δ: along the true device's trajectory its own Lyapunov
+    /// function keeps the budgeted bound. The ladder's factors are the worst over the
+    /// nominal device and the four corners, each in its own family, so for those five the
+    /// bound is a theorem; the devices inside the box are samples.
+    fn worst_excess(delta: f64, dm: f64, db: f64) -> f64 {
         let (nominal, period) = (DeviceParams::OMEGA7, SamplingPeriod::PAPER);
         let options = LadderOptions {
-            model_tolerance: 0.02,
+            model_tolerance: delta,
             ..LadderOptions::default()
         };
         let cfg = C4Config::new(nominal, period, 0, options).unwrap();
-        let lp = SampledLoop::new(nominal, period, None, 0).unwrap();
-        let worst_excess = |dm: f64, db: f64| -> f64 {
+        {
             let truth = DeviceParams::new(
                 nominal.mass_kg() * (1.0 + dm),
                 nominal.damping_ns_per_m() * (1.0 + db),
                 0.0,
             )
             .unwrap();
+            let lp = SampledLoop::new(truth, period, None, 0).unwrap();
             let mut ctl = C4::new(cfg);
             let mut sim = Loop::new(truth, period, None, 0, 1e-3, 0.05);
             let mut rng = SplitMix64::new(7);
@@ -380,24 +402,59 @@ mod c4_model_error {
                 sim.step(k);
             }
             worst
-        };
-        for (dm, db) in [
-            (-0.02, -0.02),
-            (-0.02, 0.02),
-            (0.02, -0.02),
-            (0.02, 0.02),
-            (0.01, -0.015),
-            (0.0, 0.0),
-        ] {
-            let e = worst_excess(dm, db);
-            assert!(e <= 1e-9, "Δm {dm}, Δb {db}: ln V exceeded its bound by {e}");
         }
-        // The margin costs stiffness: at ±10 % the certified ladder ends below 100 N/m.
-        let wide = LadderOptions {
-            model_tolerance: 0.1,
-            ..LadderOptions::default()
+    }
+
+    #[test]
+    fn c4_certifies_the_devices_inside_its_model_margin() {
+        for delta in [0.02, 0.1] {
+            for (dm, db) in [
+                (-1.0, -1.0),
+                (-1.0, 1.0),
+                (1.0, -1.0),
+                (1.0, 1.0),
+                (0.5, -0.75),
+                (0.0, 0.0),
+            ] {
+                let e = worst_excess(delta, dm * delta, db * delta);
+                assert!(
+                    e <= 1e-9,
+                    "δ {delta}, Δm {dm}δ, Δb {db}δ: ln V exceeded its bound by {e}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_margin_costs_little_stiffness_and_ends_below_the_weakest_device() {
+        let (nominal, period) = (DeviceParams::OMEGA7, SamplingPeriod::PAPER);
+        let cap = |delta: f64| {
+            let o = LadderOptions {
+                model_tolerance: delta,
+                ..LadderOptions::default()
+            };
+            C4Config::new(nominal, period, 0, o).unwrap().ladder.cap_n_per_m()
         };
-        let cap = C4Config::new(nominal, period, 0, wide).unwrap().ladder.cap_n_per_m();
-        assert!(cap < 100.0 && cap < 0.2 * cfg.ladder.cap_n_per_m(), "{cap}");
+        let exact = cap(0.0);
+        for delta in [0.02, 0.1, 0.2] {
+            // The weakest device of the box has b_d(1 − δ): its exact static limit bounds the cap.
+            let weak = DeviceParams::new(
+                nominal.mass_kg() * (1.0 + delta),
+                nominal.damping_ns_per_m() * (1.0 - delta),
+                0.0,
+            )
+            .unwrap();
+            let limit = SampledLoop::new(weak, period, None, 0)
+                .unwrap()
+                .static_limit_n_per_m()
+                .unwrap();
+            let c = cap(delta);
+            assert!(
+                c <= 0.95 * limit * (1.0 + 1e-9),
+                "δ {delta}: cap {c} above 95 % of {limit}"
+            );
+            assert!(c >= 0.9 * 0.95 * limit, "δ {delta}: cap {c} far below 95 % of {limit}");
+            assert!(c < exact);
+        }
     }
 }

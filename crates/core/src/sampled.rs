@@ -716,12 +716,15 @@ pub struct LadderOptions {
     /// Largest budget `b_max`, in units of `ln V` (≥ 0): the transient bound `e^{b_max}`
     /// on `V` that changes may use up at once.
     pub budget_max: f64,
-    /// Relative error of `m_d` and `b_d` the ladder is checked for, in `[0, 0.5)`
-    /// (default 0): every factor is the worst of the nominal device and the four
-    /// corners `(m_d(1 ± δ), b_d(1 ± δ))`, measured in the nominal Lyapunov family, and
-    /// the ladder ends below the first rung where a corner is not certified. That
-    /// family has little margin (a few 10⁻³ of `V` per sample), so the covered error is
-    /// small: ±2 % lowers the Omega.7's cap from 702 to 483 N/m (docs/CERTIFICATE.md).
+    /// Relative error of `m_d` and `b_d` the ladder is built for, in `[0, 0.5)`
+    /// (default 5 %): every factor is the worst of the nominal device and the four
+    /// corners `(m_d(1 ± δ), b_d(1 ± δ))`, each measured in its own Lyapunov family, and
+    /// the ladder ends below the first rung where one of them is not certified. The
+    /// budget then bounds each of those five devices' own `V` along its trajectory (a
+    /// theorem for them; devices inside the box are covered in the tests by sampling).
+    /// It costs little stiffness: on the Omega.7 at 2 ms the cap is 702.7 N/m at δ = 0,
+    /// 667.5 at 5 %, 632.3 at 10 %, 562.0 at 20 % (95 % of the weakest corner's
+    /// static limit), docs/CERTIFICATE.md.
     pub model_tolerance: f64,
     /// Encoder resolution of the loop, m (0: not modelled). With it, the cap is also
     /// kept where the velocity that quantisation drives at a frozen stiffness stays at
@@ -744,7 +747,7 @@ impl Default for LadderOptions {
             min_ratio: 1.01,
             spend_fraction: 0.5,
             budget_max: core::f64::consts::LN_2 * 2.0,
-            model_tolerance: 0.0,
+            model_tolerance: 0.05,
             encoder_resolution_m: 0.0,
             quantization_velocity_rms_max_m_per_s: 2.5e-3,
         }
@@ -852,7 +855,6 @@ impl StiffnessLadder {
             }
         }
         let loops = &loops[..count];
-        let owner = nominal;
         let static_limit = nominal.static_limit_n_per_m().unwrap_or(SEARCH_CAP_N_PER_M);
         let mut top = static_limit;
         for lp in loops {
@@ -909,38 +911,48 @@ impl StiffnessLadder {
             static_limit_n_per_m: static_limit,
         };
         let dim = nominal.dim;
-        // The worst over the device set of max zᵀA_dᵀP_to A_d z / zᵀP_from z at `k`.
-        let factor = |k: f64, p_from: &Mat, p_to: &Mat| {
-            loops.iter().fold(0.0f64, |worst, lp| {
-                let a = lp.matrix(k, owner.stiffness_scale_n_per_m());
-                worst.max(smallest_factor(p_from, &congruence(&a, p_to, dim), dim))
-            })
-        };
-        let mut previous: Option<(f64, Mat)> = None;
-        for i in 0..rungs {
+        // Each device of the set in its own Lyapunov family: the budget then bounds that
+        // device's own V along its trajectory, whichever of the set the device is.
+        let mut previous: Option<(f64, [Mat; 5])> = None;
+        'rungs: for i in 0..rungs {
             let k = if i + 1 == rungs {
                 cap
             } else {
                 (k0 * libm::exp(ratio_log * i as f64)).min(cap)
             };
-            let Some((p, _)) = owner.lyapunov_at(k, options.normalization) else {
-                break;
-            };
-            let sigma2 = factor(k, &p, &p);
+            let mut ps = [ZERO; 5];
+            let mut sigma2: f64 = 0.0;
+            for (c, lp) in loops.iter().enumerate() {
+                let Some((p, _)) = lp.lyapunov_at(k, options.normalization) else {
+                    // A device of the set is not certified here: the ladder ends below.
+                    break 'rungs;
+                };
+                sigma2 = sigma2.max(lp.decay_of(k, &p));
+                ps[c] = p;
+            }
             if !(sigma2 < 1.0) {
-                // A corner of the device set is not certified here by the nominal V: the ladder ends below.
                 break;
             }
             if let Some((k_prev, prev)) = previous {
-                ladder.step_up[i - 1] = libm::log(factor(k_prev, &prev, &p));
-                ladder.step_down[i - 1] = libm::log(factor(k, &p, &prev));
-                ladder.chain_up[i - 1] = libm::log(smallest_factor(&prev, &p, dim));
-                ladder.chain_down[i - 1] = libm::log(smallest_factor(&p, &prev, dim));
+                let (mut up, mut down, mut c_up, mut c_down) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+                for (c, lp) in loops.iter().enumerate() {
+                    let scale = lp.stiffness_scale_n_per_m();
+                    let a_prev = lp.matrix(k_prev, scale);
+                    let a = lp.matrix(k, scale);
+                    up = up.max(smallest_factor(&prev[c], &congruence(&a_prev, &ps[c], dim), dim));
+                    down = down.max(smallest_factor(&ps[c], &congruence(&a, &prev[c], dim), dim));
+                    c_up = c_up.max(smallest_factor(&prev[c], &ps[c], dim));
+                    c_down = c_down.max(smallest_factor(&ps[c], &prev[c], dim));
+                }
+                ladder.step_up[i - 1] = libm::log(up);
+                ladder.step_down[i - 1] = libm::log(down);
+                ladder.chain_up[i - 1] = libm::log(c_up);
+                ladder.chain_down[i - 1] = libm::log(c_down);
             }
             ladder.stiffness_n_per_m[i] = k;
             ladder.stay[i] = libm::log(sigma2);
             ladder.rungs = i + 1;
-            previous = Some((k, p));
+            previous = Some((k, ps));
         }
         if ladder.rungs < 2 {
             return Err(ParamError::new(

@@ -85,11 +85,16 @@ fn the_noise_grows_towards_the_limit_and_the_compensator_amplifies_it() {
 fn c4_caps_where_quantization_noise_reaches_its_limit() {
     let (d, t) = (DeviceParams::OMEGA7, SamplingPeriod::PAPER);
     let foh = Some(Compensator::exact_foh_inverse());
-    let noisy = LadderOptions {
-        encoder_resolution_m: 1e-5,
+    // The device model exact (no tolerance), so that the nominal loop alone sets the cap.
+    let exact = LadderOptions {
+        model_tolerance: 0.0,
         ..LadderOptions::default()
     };
-    let free = StiffnessLadder::build(d, t, foh, 0, LadderOptions::default()).unwrap();
+    let noisy = LadderOptions {
+        encoder_resolution_m: 1e-5,
+        ..exact
+    };
+    let free = StiffnessLadder::build(d, t, foh, 0, exact).unwrap();
     let capped = StiffnessLadder::build(d, t, foh, 0, noisy).unwrap();
     let lp = SampledLoop::new(d, t, foh, 0).unwrap();
     let limit = noisy.quantization_velocity_rms_max_m_per_s;
@@ -103,7 +108,7 @@ fn c4_caps_where_quantization_noise_reaches_its_limit() {
         .unwrap();
     assert!(at_cap <= limit && at_cap > 0.999 * limit, "{at_cap}");
     // Without compensator the Omega.7's noise stays below the limit up to the usual cap.
-    let plain_free = StiffnessLadder::build(d, t, None, 0, LadderOptions::default()).unwrap();
+    let plain_free = StiffnessLadder::build(d, t, None, 0, exact).unwrap();
     let plain_capped = StiffnessLadder::build(d, t, None, 0, noisy).unwrap();
     assert_eq!(plain_capped.cap_n_per_m(), plain_free.cap_n_per_m());
     // A coarse encoder leaves nothing to render: refused, naming the resolution.

@@ -152,7 +152,7 @@ fn c4_is_stable_on_every_wall_of_the_zwidth_sweep_with_and_without_delay() {
                 );
                 // Bounded everywhere: the penetration stays within twice the press's at the cap.
                 assert!(
-                    out.metrics.max_penetration_m < 2.0 * 5.0 / k.min(0.95 * zw) + 1e-3,
+                    out.metrics.max_penetration_m < 2.0 * 5.0 / k.min(cap) + 1e-3,
                     "{kind:?} D {delay} wall {k}"
                 );
             }
