@@ -31,8 +31,9 @@ def test_c1_alpha_follows_the_delay_of_its_loop():
 
 
 def test_c4_foh_caps_lower_with_a_coarse_encoder():
-    free = settled_stiffness(hi.Controller("c4-foh"), 40000.0)
-    noisy = settled_stiffness(hi.Controller("c4-foh", encoder_resolution_m=1e-5), 40000.0)
+    # The device model taken as exact (model_tolerance 0), so the nominal loop sets the cap.
+    free = settled_stiffness(hi.Controller("c4-foh", model_tolerance=0.0), 40000.0)
+    noisy = settled_stiffness(hi.Controller("c4-foh", model_tolerance=0.0, encoder_resolution_m=1e-5), 40000.0)
     # Without the encoder: 5 % below the compensated loop's exact Z-width.
     zwidth = hi.sampled_certificate(compensator="foh", stiffness_n_per_m=[100.0])["zwidth_n_per_m"]
     assert free == pytest.approx(0.95 * zwidth, rel=1e-3)
