@@ -3,49 +3,9 @@
 //! accepted by another command, and every malformed log or flag exits with 2 and a message
 //! naming the line, column or flag.
 
+mod support;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_haptic-iss"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("hiss-identify-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = run(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
-/// Runs and expects exit code 2; returns stderr.
-fn usage_error(args: &[&str]) -> String {
-    let out = run(args);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stderr).unwrap()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use support::*;
 
 #[test]
 fn chirp_profile_has_the_closed_form_values() {
@@ -101,9 +61,15 @@ fn synthetic_log_is_identified_and_the_device_file_works_elsewhere() {
         s(&log),
     ]);
     let header = std::fs::read_to_string(&log).unwrap();
+    // The positional spelling of the log (older) still works and gives the same record.
+    assert_eq!(
+        ok(&["identify", s(&log), "--json"]),
+        ok(&["identify", "--in", s(&log), "--json"])
+    );
     assert!(header.starts_with("time_s,force_n,position_m\n"));
     let json = ok(&[
         "identify",
+        "--in",
         s(&log),
         "--json",
         "--save-device",
@@ -112,6 +78,7 @@ fn synthetic_log_is_identified_and_the_device_file_works_elsewhere() {
         s(&plots),
     ]);
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_schema(&v);
     assert_eq!(v["method"], "equation-error");
     let m = v["mass_kg"].as_f64().unwrap();
     let b = v["damping_ns_per_m"].as_f64().unwrap();
@@ -142,8 +109,15 @@ fn synthetic_log_is_identified_and_the_device_file_works_elsewhere() {
     assert!(toml_text.contains("[identification]") && toml_text.contains("method = \"equation-error\""));
 
     // Output error says so and is at least as close on the mass.
-    let v2: serde_json::Value =
-        serde_json::from_str(&ok(&["identify", s(&log), "--json", "--method", "output-error"])).unwrap();
+    let v2: serde_json::Value = serde_json::from_str(&ok(&[
+        "identify",
+        "--in",
+        s(&log),
+        "--json",
+        "--method",
+        "output-error",
+    ]))
+    .unwrap();
     assert_eq!(v2["method"], "output-error");
     assert!(v2["output_error"]["evaluations"].as_u64().unwrap() > 0);
     let m2 = v2["mass_kg"].as_f64().unwrap();
@@ -155,7 +129,7 @@ fn synthetic_log_is_identified_and_the_device_file_works_elsewhere() {
     assert!((d - (m - m2) / m2).abs() < 1e-12, "{v2}");
 
     // Text output names the method and the paper's metric.
-    let text = ok(&["identify", s(&log)]);
+    let text = ok(&["identify", "--in", s(&log)]);
     assert!(
         text.contains("method equation-error") && text.contains("relative error"),
         "{text}"
@@ -288,7 +262,7 @@ fn bad_flags_exit_2_naming_the_flag() {
         (vec!["--highpass-hz", "-1"], "--highpass-hz"),
         (vec!["--stick-velocity-m-per-s", "nan"], "--stick-velocity-m-per-s"),
     ] {
-        let mut a = vec!["identify", s(&log)];
+        let mut a = vec!["identify", "--in", s(&log)];
         a.extend(args.iter());
         let err = usage_error(&a);
         assert!(err.contains(needle), "{a:?}: {err}");
@@ -303,7 +277,7 @@ fn bad_flags_exit_2_naming_the_flag() {
         (vec!["--simulate-device", "--force-noise-n", "-0.1"], "--force-noise-n"),
         (
             vec!["--simulate-device", "--mass-kg", "0", "--damping-ns-per-m", "1"],
-            "mass_kg",
+            "--mass-kg = 0",
         ),
     ] {
         let mut a = vec!["chirp", "--out", s(&out)];
@@ -336,7 +310,15 @@ fn frictionless_device_saves_a_valid_device_file() {
         s(&log),
     ]);
     for method in ["equation-error", "output-error"] {
-        ok(&["identify", s(&log), "--method", method, "--save-device", s(&dev)]);
+        ok(&[
+            "identify",
+            "--in",
+            s(&log),
+            "--method",
+            method,
+            "--save-device",
+            s(&dev),
+        ]);
         let limits: serde_json::Value =
             serde_json::from_str(&ok(&["limits", "--json", "--device-file", s(&dev)])).unwrap();
         let fc = limits["device"]["coulomb_n"].as_f64().unwrap();

@@ -26,6 +26,7 @@ pub mod error;
 pub mod filter;
 pub mod fit;
 pub mod log;
+pub mod report;
 pub mod simulate;
 
 pub use chirp::{ChirpSpec, Sweep};
@@ -33,6 +34,7 @@ pub use error::IdentifyError;
 pub use filter::Butterworth;
 pub use fit::{Estimate, OutputErrorFit};
 pub use log::{Columns, Log, Sampling};
+pub use report::{chirp, identify_report, ChirpData, ChirpReport, ChirpRequest, IdentifyReport, IdentifyRequest};
 pub use simulate::{simulate_positions, synthetic_log, LogNoise, ModelParams, State};
 
 /// Which fit produces the reported parameters.

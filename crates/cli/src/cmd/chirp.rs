@@ -8,13 +8,11 @@ use crate::error::InputError;
 use crate::io::write_atomic_with;
 use anyhow::Result;
 use clap::ValueEnum;
-use haptic_iss_identify::{synthetic_log, ChirpSpec, IdentifyError, LogNoise, Sweep};
-use serde::Serialize;
+use haptic_iss_identify::{chirp, ChirpReport, ChirpRequest, IdentifyError, LogNoise, Sweep};
 use std::path::PathBuf;
 
 /// Frequency sweep law.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default, Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
 pub enum SweepArg {
     /// f(t) = f0 + (f1 − f0)·t/D: equal time per Hz
     #[default]
@@ -75,24 +73,6 @@ pub struct Args {
     pub json: bool,
 }
 
-/// What was written.
-#[derive(Debug, Clone, Serialize)]
-pub struct ChirpSummary {
-    pub out: String,
-    pub samples: usize,
-    pub period_s: f64,
-    pub f0_hz: f64,
-    pub f1_hz: f64,
-    pub amplitude_n: f64,
-    pub duration_s: f64,
-    pub sweep: SweepArg,
-    /// The simulated device, when `--simulate-device` was given.
-    pub device: Option<crate::cmd::limits::DeviceJson>,
-    pub force_noise_n: Option<f64>,
-    pub encoder_resolution_m: Option<f64>,
-    pub seed: Option<u64>,
-}
-
 /// Maps a chirp validation error to the flag that caused it.
 fn chirp_flag_error(e: IdentifyError) -> anyhow::Error {
     match e {
@@ -107,42 +87,19 @@ fn chirp_flag_error(e: IdentifyError) -> anyhow::Error {
                 "encoder_resolution_m" => "--encoder-resolution-m",
                 other => other,
             };
+            let expected = expected.replace("rate_hz", "--rate-hz");
             InputError::new(format!("{flag} = {value} is invalid, expected {expected}")).into()
         }
         other => InputError::new(other.to_string()).into(),
     }
 }
 
-/// Validates the flags and writes the file; returns the summary.
-pub fn compute(args: &Args) -> Result<ChirpSummary> {
-    let spec = ChirpSpec::new(
-        args.f0_hz,
-        args.f1_hz,
-        args.amplitude_n,
-        args.duration_s,
-        args.rate_hz,
-        args.sweep.into(),
-    )
-    .map_err(chirp_flag_error)?;
+/// The library request from the flags (device and noise only with --simulate-device).
+pub fn request(args: &Args) -> Result<ChirpRequest> {
     let device_given =
         args.device.device.is_some() || args.device.mass_kg.is_some() || args.device.device_file.is_some();
     let noise_given = args.force_noise_n.is_some() || args.encoder_resolution_m.is_some() || args.seed.is_some();
-    let mut summary = ChirpSummary {
-        out: args.out.display().to_string(),
-        samples: spec.samples(),
-        period_s: spec.period_s(),
-        f0_hz: args.f0_hz,
-        f1_hz: args.f1_hz,
-        amplitude_n: args.amplitude_n,
-        duration_s: args.duration_s,
-        sweep: args.sweep,
-        device: None,
-        force_noise_n: None,
-        encoder_resolution_m: None,
-        seed: None,
-    };
-    if args.simulate_device {
-        let device = args.device.resolve()?;
+    let simulate = if args.simulate_device {
         let noise = LogNoise {
             force_std_n: args.force_noise_n.unwrap_or(LogNoise::TYPICAL.force_std_n),
             encoder_resolution_m: args
@@ -150,31 +107,31 @@ pub fn compute(args: &Args) -> Result<ChirpSummary> {
                 .unwrap_or(LogNoise::TYPICAL.encoder_resolution_m),
             seed: args.seed.unwrap_or(LogNoise::TYPICAL.seed),
         };
-        let log = synthetic_log(&spec, device, noise).map_err(chirp_flag_error)?;
-        write_atomic_with(&args.out, |w| log.write_csv(w).map_err(Into::into))?;
-        summary.device = Some(device.into());
-        summary.force_noise_n = Some(noise.force_std_n);
-        summary.encoder_resolution_m = Some(noise.encoder_resolution_m);
-        summary.seed = Some(noise.seed);
+        Some((args.device.resolve()?, noise))
+    } else if device_given {
+        crate::input_error!("device flags (--device, --mass-kg, --device-file) only apply with --simulate-device");
+    } else if noise_given {
+        crate::input_error!("--force-noise-n, --encoder-resolution-m and --seed only apply with --simulate-device");
     } else {
-        if device_given {
-            crate::input_error!("device flags (--device, --mass-kg, --device-file) only apply with --simulate-device");
-        }
-        if noise_given {
-            crate::input_error!("--force-noise-n, --encoder-resolution-m and --seed only apply with --simulate-device");
-        }
-        let (time_s, force_n) = spec.profile();
-        write_atomic_with(&args.out, |w| {
-            let mut csv = csv::Writer::from_writer(w);
-            csv.write_record(["time_s", "force_n"])?;
-            for (t, f) in time_s.iter().zip(&force_n) {
-                csv.write_record([t.to_string(), f.to_string()])?;
-            }
-            csv.flush()?;
-            Ok(())
-        })?;
-    }
-    Ok(summary)
+        None
+    };
+    Ok(ChirpRequest {
+        f0_hz: args.f0_hz,
+        f1_hz: args.f1_hz,
+        amplitude_n: args.amplitude_n,
+        duration_s: args.duration_s,
+        rate_hz: args.rate_hz,
+        sweep: args.sweep.into(),
+        simulate,
+    })
+}
+
+/// Builds the chirp through the library and writes the CSV; returns the record.
+pub fn compute(args: &Args) -> Result<ChirpReport> {
+    let (mut report, data) = chirp(&request(args)?).map_err(chirp_flag_error)?;
+    write_atomic_with(&args.out, |w| data.write_csv(w).map_err(Into::into))?;
+    report.out = Some(args.out.display().to_string());
+    Ok(report)
 }
 
 /// Runs `chirp`.
@@ -182,32 +139,29 @@ pub fn run(args: &Args) -> Result<()> {
     let s = compute(args)?;
     if args.json {
         println!("{}", serde_json::to_string(&s)?);
-    } else {
+        return Ok(());
+    }
+    println!(
+        "wrote {}: {} samples at {} Hz, {} chirp {} → {} Hz, {} N, {} s",
+        args.out.display(),
+        s.samples,
+        1.0 / s.period_s,
+        s.sweep,
+        s.f0_hz,
+        s.f1_hz,
+        s.amplitude_n,
+        s.duration_s
+    );
+    if let Some(d) = &s.device {
         println!(
-            "wrote {}: {} samples at {} Hz, {} chirp {} → {} Hz, {} N, {} s",
-            s.out,
-            s.samples,
-            1.0 / s.period_s,
-            match s.sweep {
-                SweepArg::Linear => "linear",
-                SweepArg::Log => "log",
-            },
-            s.f0_hz,
-            s.f1_hz,
-            s.amplitude_n,
-            s.duration_s
+            "simulated device m_d = {} kg, b_d = {} N·s/m, f_c = {} N; force noise {} N, encoder {} m, seed {}",
+            d.mass_kg,
+            d.damping_ns_per_m,
+            d.coulomb_n,
+            s.force_noise_n.unwrap_or(0.0),
+            s.encoder_resolution_m.unwrap_or(0.0),
+            s.seed.unwrap_or(0)
         );
-        if let Some(d) = &s.device {
-            println!(
-                "simulated device m_d = {} kg, b_d = {} N·s/m, f_c = {} N; force noise {} N, encoder {} m, seed {}",
-                d.mass_kg,
-                d.damping_ns_per_m,
-                d.coulomb_n,
-                s.force_noise_n.unwrap_or(0.0),
-                s.encoder_resolution_m.unwrap_or(0.0),
-                s.seed.unwrap_or(0)
-            );
-        }
     }
     Ok(())
 }

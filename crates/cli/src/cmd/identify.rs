@@ -1,16 +1,17 @@
-//! `haptic-iss identify LOG.csv`: m_d, b_d and f_c of paper eq 40 from a chirp log, with
+//! `haptic-iss identify --in LOG.csv`: m_d, b_d and f_c of paper eq 40 from a chirp log, with
 //! standard errors, the paper's relative force error, the fit's condition number, optional
 //! plots and a device TOML that every other command accepts through `--device-file`.
 
-use crate::args::{device_file_text, positive_flag};
+use crate::args::device_file_text;
 use crate::error::InputError;
 use crate::io::{ensure_dir, write_atomic};
 use crate::plot::{stacked_line_charts, LineChart, Series};
 use anyhow::Result;
 use clap::ValueEnum;
 use haptic_iss_core::DeviceParams;
-use haptic_iss_identify::{identify, Columns, Identification, IdentifyError, Log, Method, ModelParams, Options};
-use serde::Serialize;
+use haptic_iss_identify::{
+    identify_report, Columns, Identification, IdentifyError, IdentifyReport, IdentifyRequest, Log, Method, Options,
+};
 use std::path::{Path, PathBuf};
 
 /// Which fit to report.
@@ -36,8 +37,11 @@ impl From<MethodArg> for Method {
 #[derive(Debug, Clone, clap::Args)]
 pub struct Args {
     /// Log CSV with a header: time (s), held force (N), position (m)
-    #[arg(value_name = "LOG.csv")]
-    pub log: PathBuf,
+    #[arg(long = "in", value_name = "LOG.csv")]
+    pub input: Option<PathBuf>,
+    /// The log as a positional argument (older spelling of --in)
+    #[arg(value_name = "LOG.csv", hide = true)]
+    pub log: Option<PathBuf>,
     /// Fit to report
     #[arg(long, value_enum, default_value_t = MethodArg::EquationError)]
     pub method: MethodArg,
@@ -73,101 +77,6 @@ pub struct Args {
     pub save_device: Option<PathBuf>,
 }
 
-/// Parameters with units, as in JSON.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct ParamsJson {
-    pub mass_kg: f64,
-    pub damping_ns_per_m: f64,
-    pub coulomb_n: f64,
-}
-
-impl From<ModelParams> for ParamsJson {
-    fn from(p: ModelParams) -> Self {
-        Self {
-            mass_kg: p.mass_kg,
-            damping_ns_per_m: p.damping_ns_per_m,
-            coulomb_n: p.coulomb_n,
-        }
-    }
-}
-
-/// 95 % intervals `[estimate − 1.96·se, estimate + 1.96·se]`.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct IntervalsJson {
-    pub mass_kg: [f64; 2],
-    pub damping_ns_per_m: [f64; 2],
-    pub coulomb_n: [f64; 2],
-}
-
-fn intervals(p: ModelParams, se: ModelParams) -> IntervalsJson {
-    let ci = |v: f64, s: f64| [v - 1.96 * s, v + 1.96 * s];
-    IntervalsJson {
-        mass_kg: ci(p.mass_kg, se.mass_kg),
-        damping_ns_per_m: ci(p.damping_ns_per_m, se.damping_ns_per_m),
-        coulomb_n: ci(p.coulomb_n, se.coulomb_n),
-    }
-}
-
-/// Sampling of the log.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct SamplingJson {
-    pub samples: usize,
-    pub period_s: f64,
-    pub rate_hz: f64,
-    /// RMS deviation of the sampling intervals from the mean, fraction of the mean.
-    pub jitter_rms: f64,
-    /// Largest deviation of one interval, fraction of the mean.
-    pub jitter_max: f64,
-}
-
-/// The equation-error estimate (always computed).
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct EquationErrorJson {
-    pub mass_kg: f64,
-    pub damping_ns_per_m: f64,
-    pub coulomb_n: f64,
-    pub std_errors: ParamsJson,
-    pub condition_number: f64,
-    pub samples_used: usize,
-}
-
-/// Output-error details.
-#[derive(Debug, Clone, Serialize)]
-pub struct OutputErrorJson {
-    pub position_rms_m: f64,
-    pub filtered_position_rms_m: f64,
-    pub highpass_hz: Option<f64>,
-    pub evaluations: usize,
-    pub termination: String,
-    /// `(equation error − output error)/output error` per parameter (fractions): how much the
-    /// differentiated-data estimate is off for this device and log.
-    pub equation_error_relative_difference: ParamsJson,
-}
-
-/// The report of `identify` (printed with `--json`).
-#[derive(Debug, Clone, Serialize)]
-pub struct IdentifyReport {
-    pub log: String,
-    pub method: &'static str,
-    pub mass_kg: f64,
-    pub damping_ns_per_m: f64,
-    pub coulomb_n: f64,
-    /// `‖F − F̂‖/‖F‖` (the paper's 13.91 % metric), as a fraction.
-    pub relative_error: f64,
-    pub std_errors: ParamsJson,
-    pub confidence_95: IntervalsJson,
-    pub condition_number: f64,
-    pub sampling: SamplingJson,
-    pub filter_order: usize,
-    pub cutoff_hz: f64,
-    pub stick_velocity_m_per_s: f64,
-    pub position_resolution_m: f64,
-    pub equation_error: EquationErrorJson,
-    pub output_error: Option<OutputErrorJson>,
-    /// Notes on the numbers (clamped friction, assumptions of the standard errors).
-    pub notes: Vec<String>,
-}
-
 /// The flag that sets an option of the library.
 fn flag_of(field: &str) -> &str {
     match field {
@@ -190,118 +99,43 @@ pub fn map_error(log: &Path, e: IdentifyError) -> anyhow::Error {
     }
 }
 
-/// Loads the log and identifies; returns the report and the raw identification.
+impl Args {
+    /// The log given as `--in` or (hidden, older) as the positional argument.
+    pub fn log_path(&self) -> Result<&Path> {
+        match (&self.input, &self.log) {
+            (Some(p), None) | (None, Some(p)) => Ok(p),
+            (Some(_), Some(_)) => crate::input_error!("give the log once, as --in LOG.csv"),
+            (None, None) => crate::input_error!("--in LOG.csv is missing, expected the chirp log to identify"),
+        }
+    }
+}
+
+/// Loads the log and identifies it through the library; returns the record and the raw
+/// identification (for the plots and the device file).
 pub fn compute(args: &Args) -> Result<(IdentifyReport, Identification)> {
-    if let Some(c) = args.cutoff_hz {
-        positive_flag("--cutoff-hz", c)?;
-    }
-    if let Some(v) = args.stick_velocity_m_per_s {
-        crate::args::finite_flag("--stick-velocity-m-per-s", v)?;
-        if v < 0.0 {
-            crate::input_error!("--stick-velocity-m-per-s = {v} is invalid, expected a speed >= 0 m/s");
-        }
-    }
-    if let Some(h) = args.highpass_hz {
-        crate::args::finite_flag("--highpass-hz", h)?;
-        if h < 0.0 {
-            crate::input_error!("--highpass-hz = {h} is invalid, expected a frequency >= 0 Hz (0 = no high-pass)");
-        }
-    }
+    let path = args.log_path()?;
     let columns = Columns {
         time: args.time_column.clone(),
         force: args.force_column.clone(),
         position: args.position_column.clone(),
     };
-    let log = Log::from_csv_path(&args.log, &columns).map_err(|e| map_error(&args.log, e))?;
-    let options = Options {
-        method: args.method.into(),
-        filter_order: args.filter_order,
-        cutoff_hz: args.cutoff_hz,
-        stick_velocity_m_per_s: args.stick_velocity_m_per_s,
-        output_error_highpass_hz: args.highpass_hz,
+    let log = Log::from_csv_path(path, &columns).map_err(|e| map_error(path, e))?;
+    let request = IdentifyRequest {
+        log_name: path.display().to_string(),
+        options: Options {
+            method: args.method.into(),
+            filter_order: args.filter_order,
+            cutoff_hz: args.cutoff_hz,
+            stick_velocity_m_per_s: args.stick_velocity_m_per_s,
+            output_error_highpass_hz: args.highpass_hz,
+        },
     };
-    let id = identify(&log, &options).map_err(|e| map_error(&args.log, e))?;
-    Ok((report(&args.log, &id), id))
+    identify_report(&log, &request).map_err(|e| map_error(path, e))
 }
 
-/// Builds the report from an identification.
-pub fn report(log: &Path, id: &Identification) -> IdentifyReport {
-    let ee = &id.equation_error;
-    let mut notes =
-        vec!["standard errors assume white residuals: they measure noise, not the bias of the method".to_string()];
-    if id.method == Method::EquationError {
-        notes.push("equation error: the force was fitted on filtered derivatives of the position; --method output-error refits the positions and removes the derivative bias".into());
-    } else {
-        notes.push("output error: positions of the exactly simulated model were fitted (high-passed residual); the equation-error estimate was the start".into());
-    }
-    if id.params.coulomb_n < 0.0 {
-        notes.push(format!(
-            "f_c = {:.3e} N < 0: no measurable Coulomb friction (a device file saves 0 when within 3 standard errors of 0)",
-            id.params.coulomb_n
-        ));
-    }
-    IdentifyReport {
-        log: log.display().to_string(),
-        method: id.method.as_str(),
-        mass_kg: id.params.mass_kg,
-        damping_ns_per_m: id.params.damping_ns_per_m,
-        coulomb_n: id.params.coulomb_n,
-        relative_error: id.relative_error,
-        std_errors: id.std_errors.into(),
-        confidence_95: intervals(id.params, id.std_errors),
-        condition_number: id.condition_number,
-        sampling: SamplingJson {
-            samples: id.sampling.samples,
-            period_s: id.sampling.period_s,
-            rate_hz: 1.0 / id.sampling.period_s,
-            jitter_rms: id.sampling.jitter_rms,
-            jitter_max: id.sampling.jitter_max,
-        },
-        filter_order: id.filter_order,
-        cutoff_hz: id.cutoff_hz,
-        stick_velocity_m_per_s: id.stick_velocity_m_per_s,
-        position_resolution_m: id.position_resolution_m,
-        equation_error: EquationErrorJson {
-            mass_kg: ee.params.mass_kg,
-            damping_ns_per_m: ee.params.damping_ns_per_m,
-            coulomb_n: ee.params.coulomb_n,
-            std_errors: ee.std_errors.into(),
-            condition_number: ee.condition_number,
-            samples_used: ee.samples_used,
-        },
-        output_error: id.output_error.as_ref().map(|oe| OutputErrorJson {
-            position_rms_m: oe.position_rms_m,
-            filtered_position_rms_m: oe.filtered_position_rms_m,
-            highpass_hz: oe.highpass_hz,
-            evaluations: oe.evaluations,
-            termination: oe.termination.clone(),
-            equation_error_relative_difference: ParamsJson {
-                mass_kg: relative_difference(ee.params.mass_kg, oe.estimate.params.mass_kg),
-                damping_ns_per_m: relative_difference(ee.params.damping_ns_per_m, oe.estimate.params.damping_ns_per_m),
-                coulomb_n: relative_difference(ee.params.coulomb_n, oe.estimate.params.coulomb_n),
-            },
-        }),
-        notes,
-    }
-}
-
-/// `(a − b)/|b|`, or `a − b` when `b = 0`.
-fn relative_difference(a: f64, b: f64) -> f64 {
-    if b != 0.0 {
-        (a - b) / b.abs()
-    } else {
-        a - b
-    }
-}
-
-/// The device to save: a slightly negative friction within 3 standard errors of zero is
-/// saved as 0; other non-physical estimates are an error.
+/// The device to save (see [`haptic_iss_identify::report::device_to_save`]).
 pub fn device_to_save(id: &Identification) -> Result<DeviceParams> {
-    let mut p = id.params;
-    if p.coulomb_n < 0.0 && p.coulomb_n >= -3.0 * id.std_errors.coulomb_n.max(1e-6) {
-        p.coulomb_n = 0.0;
-    }
-    p.to_device()
+    haptic_iss_identify::report::device_to_save(id)
         .map_err(|e| anyhow::anyhow!("cannot save the device: {e}; check the log and the filter settings"))
 }
 
@@ -470,7 +304,7 @@ pub fn run(args: &Args) -> Result<()> {
     let (report, id) = compute(args)?;
     // Check the device before writing anything, so a failed save leaves no partial output.
     let device_text = match &args.save_device {
-        Some(_) => Some(device_toml(&args.log, &id)?),
+        Some(_) => Some(device_toml(args.log_path()?, &id)?),
         None => None,
     };
     if let Some(dir) = &args.plot {
