@@ -1,22 +1,12 @@
 //! `replay` on hand-checkable sequences through C1 and C2: the expected values are
 //! worked out here from Table 1 and eq 32 directly, not from the library.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod support;
+use support::*;
 
 const M: f64 = 0.285;
 const B: f64 = 0.739;
 const T: f64 = 0.002;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_haptic-iss"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hiss-replay-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// Condition III of Table 1 without compensator, typed from the paper:
 /// b_eff = b − T/2·k, k_eff = k − T/2·k̇, ḃ_eff = −T/2·k̇.
@@ -63,15 +53,34 @@ fn run_replay(dir: &std::path::Path, controller: &str, extra: &[&str], rows: &[(
     let body = std::fs::read_to_string(&output).unwrap();
     let mut lines = body.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    // The record's key names, the same as Python's (`displayed_stiffness_n_per_m`, ...).
     assert_eq!(
-        &header[..4],
-        &["time_s", "position_m", "env_force_n", "rendered_force_n"]
+        header,
+        [
+            "time_s",
+            "position_m",
+            "env_force_n",
+            "velocity_m_per_s",
+            "rendered_force_n",
+            "in_contact",
+            "displayed_stiffness_n_per_m",
+            "rendered_stiffness_n_per_m",
+            "max_stiffness_n_per_m",
+            "active_limit",
+            "uncompensated_force_n",
+            "observed_energy_j",
+            "nonfinite_inputs"
+        ]
     );
     lines.map(|l| l.split(',').map(String::from).collect()).collect()
 }
 
+/// Columns of the output CSV.
+const FORCE: usize = 4;
+const LIMIT: usize = 9;
+
 fn force(row: &[String]) -> f64 {
-    row[3].parse().unwrap()
+    row[FORCE].parse().unwrap()
 }
 
 #[test]
@@ -91,7 +100,7 @@ fn c1_by_hand() {
         force(&out[1]),
         max2 * 0.001
     );
-    assert_eq!(out[1][8], "rate");
+    assert_eq!(out[1][LIMIT], "rate");
     // n=3: k(n−1) = 200 ⇒ max k = 200 + g(200)·T > 200 ⇒ k_c = k_dis = 200.
     assert!((force(&out[2]) - 0.2).abs() < 1e-15);
     // n=4: k(n−1) = 200 ⇒ min{200 + g(200)·T, α} = 200 + g(200)·T (< α) while k_dis = 1000.
@@ -99,7 +108,7 @@ fn c1_by_hand() {
     assert!((force(&out[3]) - max4 * 0.001).abs() < 1e-12);
     // n=5: out of contact ⇒ 0.
     assert_eq!(force(&out[4]), 0.0);
-    assert_eq!(out[4][8], "out_of_contact");
+    assert_eq!(out[4][LIMIT], "out_of_contact");
 }
 
 #[test]
@@ -113,7 +122,7 @@ fn c1_caps_at_alpha_where_no_boundary() {
     let alpha = (-qb - (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
     assert!((alpha - 452.80).abs() < 0.01, "{alpha}");
     assert!((force(&out[2]) - alpha * 0.002).abs() < 1e-9);
-    assert_eq!(out[2][8], "no_boundary");
+    assert_eq!(out[2][LIMIT], "no_boundary");
 }
 
 #[test]
@@ -140,7 +149,7 @@ fn c2_by_hand_with_exact_foh_inverse() {
 
 #[test]
 fn rendered_reading_never_lifts_off_zero() {
-    // SPEC §8.7: with k(n−1) = k_c(n−1) and g(0) < 0, k_c stays 0 for the whole contact.
+    // docs/ERRATA.md item 7: with k(n−1) = k_c(n−1) and g(0) < 0, k_c stays 0 for the whole contact.
     let dir = tmp("rendered");
     let rows = [(0.001, 0.1); 50];
     let out = run_replay(&dir, "c1", &["--reference", "rendered"], &rows);

@@ -1,19 +1,9 @@
 //! End-to-end checks of `run`: the sim device against `simulate`, the log file, and
 //! bad flags. Timing figures are not asserted (they belong to the jitter example).
 
+mod support;
 use std::path::PathBuf;
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_haptic-iss"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hiss-run-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use support::*;
 
 /// The paper scenario cut to its first 2.4 s (contact is made after about 1 s).
 fn short_paper(dir: &std::path::Path) -> PathBuf {
@@ -28,7 +18,7 @@ fn short_paper(dir: &std::path::Path) -> PathBuf {
     p
 }
 
-fn json(out: &std::process::Output) -> serde_json::Value {
+fn json_of(out: &std::process::Output) -> serde_json::Value {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     serde_json::from_slice(&out.stdout).unwrap()
 }
@@ -38,7 +28,7 @@ fn run_on_the_sim_device_gives_simulates_force_rmse_and_writes_its_log() {
     let dir = tmp("sim");
     let scenario = short_paper(&dir);
     let log = dir.join("log.csv");
-    let live = json(
+    let live = json_of(
         &bin()
             .args([
                 "run",
@@ -58,7 +48,7 @@ fn run_on_the_sim_device_gives_simulates_force_rmse_and_writes_its_log() {
             .output()
             .unwrap(),
     );
-    let offline = json(
+    let offline = json_of(
         &bin()
             .args(["simulate", "--controller", "c2", "--json", "--scenario"])
             .arg(&scenario)

@@ -1,4 +1,4 @@
-//! End-to-end checks of `simulate`, `sweep` and `reproduce`.
+//! End-to-end checks of `simulate` and `sweep` (`reproduce`: reproduce_cli.rs).
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -93,24 +93,5 @@ fn sweep_finds_the_sampled_spring_limit_of_pass_through() {
     let limit = 2.0 * 0.739 / 0.002;
     assert!(k <= limit && k >= limit / 1.07, "{k}");
     assert!(out.join("sweep.png").is_file() && out.join("sweep.csv").is_file());
-    std::fs::remove_dir_all(&out).unwrap();
-}
-
-#[test]
-fn reproduce_writes_the_report_with_table4_and_checks() {
-    let out = tmp("reproduce");
-    let o = bin()
-        .args(["reproduce", "--region-resolution", "20", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let md = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
-    for needle in ["Table 4", "85.76", "Errata", "rendered", "Z-width", "ISS maps", "Bode"] {
-        assert!(md.contains(needle), "REPORT.md lacks {needle}");
-    }
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("reproduce.json")).unwrap()).unwrap();
-    assert_eq!(s["ordering_holds"], true);
     std::fs::remove_dir_all(&out).unwrap();
 }

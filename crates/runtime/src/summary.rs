@@ -12,6 +12,8 @@ use serde::Serialize;
 /// simulator's metrics when the device was simulated.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
+    /// [`haptic_iss_core::SCHEMA_VERSION`] (docs/SCHEMAS.md, `run`).
+    pub schema_version: u32,
     /// The device's name.
     pub device: &'static str,
     /// The controller in force at the end.
@@ -31,6 +33,7 @@ impl RunSummary {
     /// The summary of `run`, with the simulator's `metrics` if there are any.
     pub fn new<D: Device>(run: &Finished<D>, metrics: Option<Metrics>) -> Self {
         Self {
+            schema_version: haptic_iss_core::SCHEMA_VERSION,
             device: run.device.name(),
             controller: run.controller,
             stop_reason: run.stop_reason,

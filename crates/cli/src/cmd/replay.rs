@@ -6,16 +6,16 @@
 //! columns are ignored. `position_m` is the penetration (positive inside the
 //! wall), `env_force_n` the environment's force at that position.
 //!
-//! Output CSV: the three input columns, then `rendered_force_n` and the
-//! diagnostics `in_contact, k_dis_n_per_m, k_c_n_per_m, max_k_n_per_m,
-//! active_limit, observed_energy_j, nonfinite_inputs`.
+//! Output CSV and `--json` record: `haptic_iss_sim::replay::ReplayReport`, the input
+//! columns, the velocity used, `rendered_force_n` and the controller's diagnostics under
+//! the names Python uses (`displayed_stiffness_n_per_m`, `rendered_stiffness_n_per_m`, …;
+//! docs/SCHEMAS.md, `replay`).
 
 use crate::args::{ControllerArgs, DeviceArgs, EnvironmentArgs, PeriodArgs};
 use crate::error::InputError;
 use crate::io::write_atomic_with;
 use anyhow::{Context, Result};
-use haptic_iss_core::controllers::AnyController;
-use haptic_iss_core::{Controller, Diagnostics, Sample};
+use haptic_iss_sim::replay::{check_trajectory, replay, ReplayRequest, TrajectoryRow};
 use std::path::{Path, PathBuf};
 
 /// Flags of `replay`.
@@ -35,19 +35,13 @@ pub struct Args {
     /// Output CSV
     #[arg(long = "out", value_name = "OUT.csv")]
     pub output: PathBuf,
+    /// Print the replay record as JSON instead of text (the CSV is still written)
+    #[arg(long)]
+    pub json: bool,
 }
 
-/// One input row.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Row {
-    pub time_s: f64,
-    pub position_m: f64,
-    pub env_force_n: f64,
-    pub velocity_m_per_s: Option<f64>,
-}
-
-/// Reads and validates a trajectory CSV; errors name the line and column.
-pub fn read_trajectory(path: &Path) -> Result<Vec<Row>> {
+/// Reads a trajectory CSV; errors name the line and column.
+pub fn read_trajectory(path: &Path) -> Result<Vec<TrajectoryRow>> {
     let file = std::fs::File::open(path)
         .with_context(|| format!("--in: cannot open {}", path.display()))
         .map_err(|e| InputError::new(format!("{e:#}")))?;
@@ -68,68 +62,57 @@ pub fn read_trajectory(path: &Path) -> Result<Vec<Row>> {
         })?;
     }
     let vel = col("velocity_m_per_s");
-    let mut rows: Vec<Row> = Vec::new();
+    let mut rows = Vec::new();
     for (n, record) in reader.records().enumerate() {
         let line = n + 2;
         let record = record.map_err(|e| InputError::new(format!("{}: line {line}: {e}", path.display())))?;
         let get = |i: usize, name: &str| -> Result<f64> {
             let text = record.get(i).unwrap_or("");
-            let v: f64 = text.parse().map_err(|_| {
+            text.parse().map_err(|_| {
                 InputError::new(format!(
                     "{}: line {line}, column {name}: '{text}' is not a number",
                     path.display()
                 ))
-            })?;
-            if !v.is_finite() {
-                crate::input_error!(
-                    "{}: line {line}, column {name}: {v} is invalid, expected a finite number",
-                    path.display()
-                );
-            }
-            Ok(v)
+                .into()
+            })
         };
-        let row = Row {
+        rows.push(TrajectoryRow {
             time_s: get(idx[0], "time_s")?,
             position_m: get(idx[1], "position_m")?,
             env_force_n: get(idx[2], "env_force_n")?,
             velocity_m_per_s: vel.map(|i| get(i, "velocity_m_per_s")).transpose()?,
+        });
+    }
+    // The library's check names the sample (0-based) and column; the file's line is sample + 2.
+    check_trajectory(&rows).map_err(|e| {
+        let e = match e.strip_prefix("sample ").and_then(|r| r.split_once(',')) {
+            Some((i, rest)) => match i.parse::<usize>() {
+                Ok(i) => format!("line {}, column{rest}", i + 2),
+                Err(_) => e,
+            },
+            None => format!("no data rows, expected at least one sample after the header ({e})"),
         };
-        if let Some(prev) = rows.last() {
-            if !(row.time_s > prev.time_s) {
-                crate::input_error!(
-                    "{}: line {line}, column time_s: {} is invalid, expected a time greater than the previous {}",
-                    path.display(),
-                    row.time_s,
-                    prev.time_s
-                );
-            }
-        }
-        rows.push(row);
-    }
-    if rows.is_empty() {
-        crate::input_error!(
-            "{}: no data rows, expected at least one sample after the header",
-            path.display()
-        );
-    }
+        InputError::new(format!("{}: {e}", path.display()))
+    })?;
     Ok(rows)
 }
 
-/// Runs the rows through `controller`, returning force and diagnostics per row.
-pub fn replay(controller: &mut impl Controller, rows: &[Row]) -> Vec<(f64, Diagnostics)> {
-    let mut out = Vec::with_capacity(rows.len());
-    let mut previous: Option<&Row> = None;
-    for row in rows {
-        let v = row.velocity_m_per_s.unwrap_or_else(|| match previous {
-            Some(p) => (row.position_m - p.position_m) / (row.time_s - p.time_s),
-            None => 0.0,
-        });
-        let f = controller.step(&Sample::new(row.position_m, row.env_force_n).with_velocity(v));
-        out.push((f, controller.diagnostics()));
-        previous = Some(row);
-    }
-    out
-}
+/// The CSV columns, in the record's key names.
+pub const COLUMNS: [&str; 13] = [
+    "time_s",
+    "position_m",
+    "env_force_n",
+    "velocity_m_per_s",
+    "rendered_force_n",
+    "in_contact",
+    "displayed_stiffness_n_per_m",
+    "rendered_stiffness_n_per_m",
+    "max_stiffness_n_per_m",
+    "active_limit",
+    "uncompensated_force_n",
+    "observed_energy_j",
+    "nonfinite_inputs",
+];
 
 /// Runs `replay`.
 pub fn run(args: &Args) -> Result<()> {
@@ -137,43 +120,42 @@ pub fn run(args: &Args) -> Result<()> {
     let period = args.period.resolve()?;
     let environment = args.environment.resolve()?;
     let spec = args.controller.spec(device, period, environment)?;
-    let rows = read_trajectory(&args.input)?;
-    let mut controller = AnyController::from_spec(&spec).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let results = replay(&mut controller, &rows);
+    let trajectory = read_trajectory(&args.input)?;
+    let r = replay(&ReplayRequest { spec, trajectory }).map_err(|e| anyhow::anyhow!("{e}"))?;
     write_atomic_with(&args.output, |w| {
-        writeln!(
-            w,
-            "time_s,position_m,env_force_n,rendered_force_n,in_contact,k_dis_n_per_m,k_c_n_per_m,max_k_n_per_m,active_limit,observed_energy_j,nonfinite_inputs"
-        )?;
-        for (row, (f, d)) in rows.iter().zip(&results) {
+        writeln!(w, "{}", COLUMNS.join(","))?;
+        for i in 0..r.samples {
+            let max_k = r.max_stiffness_n_per_m[i].to_f64();
             writeln!(
                 w,
-                "{},{},{},{},{},{},{},{},{},{},{}",
-                row.time_s,
-                row.position_m,
-                row.env_force_n,
-                f,
-                u8::from(d.in_contact),
-                d.displayed_stiffness_n_per_m,
-                d.rendered_stiffness_n_per_m,
-                crate::io::format_number(d.max_stiffness_n_per_m),
-                d.active_limit.as_str(),
-                d.observed_energy_j,
-                d.nonfinite_inputs
+                "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                r.time_s[i],
+                r.position_m[i],
+                r.env_force_n[i],
+                r.velocity_m_per_s[i],
+                r.rendered_force_n[i],
+                u8::from(r.in_contact[i]),
+                r.displayed_stiffness_n_per_m[i],
+                r.rendered_stiffness_n_per_m[i],
+                crate::io::format_number(max_k),
+                r.active_limit[i],
+                r.uncompensated_force_n[i],
+                r.observed_energy_j[i],
+                r.nonfinite_inputs
             )?;
         }
         Ok(())
     })?;
-    let limited = results
-        .iter()
-        .filter(|(_, d)| d.rendered_stiffness_n_per_m < d.displayed_stiffness_n_per_m)
-        .count();
-    println!(
-        "replayed {} samples through {}: {} limited; wrote {}",
-        rows.len(),
-        controller.name(),
-        limited,
-        args.output.display()
-    );
+    if args.json {
+        println!("{}", serde_json::to_string(&r)?);
+    } else {
+        println!(
+            "replayed {} samples through {}: {} limited; wrote {}",
+            r.samples,
+            r.controller,
+            r.limited_samples,
+            args.output.display()
+        );
+    }
     Ok(())
 }

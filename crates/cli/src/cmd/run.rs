@@ -3,10 +3,12 @@
 //! protocol of docs/RUNTIME.md). Parsing and rendering only: the loop, its statistics
 //! and the metrics are the runtime's.
 
-use crate::cmd::simulate::{load_scenario, parse_controller};
+use crate::args::parse_controller_kind;
+use crate::cmd::simulate::load_scenario;
 use crate::error::InputError;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
+use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_runtime::{
     Device, LogConfig, LoopHandle, RunSummary, RuntimeConfig, SimDevice, StopReason, UdpConfig, UdpDevice, Wall,
 };
@@ -31,8 +33,8 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "sim")]
     pub device: DeviceArg,
     /// Controller: passthrough, vc, c1, c2, … (every kind the core offers)
-    #[arg(long, default_value = "c2")]
-    pub controller: String,
+    #[arg(long, default_value = "c2", value_parser = parse_controller_kind)]
+    pub controller: ControllerKind,
     /// Scenario (TOML file or built-in name): the wall, the controller's design device
     /// and, for --device sim, the simulated device and operator
     #[arg(long, default_value = "paper")]
@@ -70,7 +72,7 @@ pub struct Args {
     /// Write every sample to this CSV file (simulate's trace columns where they apply)
     #[arg(long)]
     pub log: Option<PathBuf>,
-    /// Print the summary as JSON
+    /// Print the run record as JSON instead of text (the --log file is still written)
     #[arg(long)]
     pub json: bool,
 }
@@ -81,7 +83,7 @@ fn input(e: impl std::fmt::Display) -> anyhow::Error {
 
 /// Runs `run`.
 pub fn run(args: &Args) -> Result<()> {
-    let kind = parse_controller("--controller", &args.controller)?;
+    let kind = args.controller;
     let mut scenario = load_scenario(&args.scenario)?;
     if let Some(r) = args.rate_hz {
         scenario = SimDevice::retimed(&scenario, r).map_err(|e| input(format!("--rate-hz: {e}")))?;

@@ -1,0 +1,186 @@
+//! Replay of a recorded trajectory through a controller (`haptic-iss replay`,
+//! `haptic_iss.replay`): each sample's position, environment force and velocity go into
+//! one [`Controller::step`]; the record holds, per sample, the rendered force and the
+//! controller's diagnostics under the names of [`Diagnostics`] (`displayed_stiffness_n_per_m`
+//! is `k_dis = F_e/x`, `rendered_stiffness_n_per_m` is `k_c`, eqs 25–27). Key table:
+//! docs/SCHEMAS.md, `replay`.
+
+use haptic_iss_analysis::json::Limit;
+use haptic_iss_core::controllers::{AnyController, ControllerSpec};
+use haptic_iss_core::{Controller, Diagnostics, Sample, SCHEMA_VERSION};
+use serde::Serialize;
+
+/// One recorded sample. `position_m` is the penetration (positive inside the wall),
+/// `env_force_n` the environment's force there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrajectoryRow {
+    /// Time, s (strictly increasing).
+    pub time_s: f64,
+    /// Penetration, m.
+    pub position_m: f64,
+    /// Environment force, N.
+    pub env_force_n: f64,
+    /// Measured velocity, m/s; `None`: the backward difference of the position, as a
+    /// device estimates it (0 at the first sample).
+    pub velocity_m_per_s: Option<f64>,
+}
+
+/// A controller and the trajectory to run through it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReplayRequest {
+    /// The controller (kind, device, period, options).
+    pub spec: ControllerSpec,
+    /// The samples, in time order.
+    pub trajectory: Vec<TrajectoryRow>,
+}
+
+/// The record of a replay: one array per column, all of the trajectory's length.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReplayReport {
+    /// [`SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// The controller's name.
+    pub controller: &'static str,
+    /// Number of samples.
+    pub samples: usize,
+    /// Samples where the rendered stiffness was below the displayed one (a limit acted).
+    pub limited_samples: usize,
+    /// Steps whose input or result was non-finite and replaced (at the end).
+    pub nonfinite_inputs: u64,
+    /// s.
+    pub time_s: Vec<f64>,
+    /// m.
+    pub position_m: Vec<f64>,
+    /// N.
+    pub env_force_n: Vec<f64>,
+    /// The velocity fed to the controller, m/s.
+    pub velocity_m_per_s: Vec<f64>,
+    /// The commanded force, N.
+    pub rendered_force_n: Vec<f64>,
+    /// In contact at that sample.
+    pub in_contact: Vec<bool>,
+    /// `k_dis(n) = F_e(n)/x(n)`, N/m (0 out of contact).
+    pub displayed_stiffness_n_per_m: Vec<f64>,
+    /// `k_c(n)`, N/m.
+    pub rendered_stiffness_n_per_m: Vec<f64>,
+    /// The limit `max k(n)` in force, N/m, or `"unbounded"`.
+    pub max_stiffness_n_per_m: Vec<Limit>,
+    /// Which limit was active (`ActiveLimit::as_str`).
+    pub active_limit: Vec<&'static str>,
+    /// `k_c(n)·x(n)` before any compensator, N.
+    pub uncompensated_force_n: Vec<f64>,
+    /// Energy of a passivity observer, J (0 for controllers without one).
+    pub observed_energy_j: Vec<f64>,
+}
+
+/// Runs the trajectory through a fresh controller built from the request's spec.
+pub fn replay(request: &ReplayRequest) -> Result<ReplayReport, String> {
+    let mut controller = AnyController::from_spec(&request.spec).map_err(|e| e.to_string())?;
+    Ok(replay_with(&mut controller, &request.trajectory))
+}
+
+/// Runs the trajectory through `controller` (as it is: not reset).
+pub fn replay_with(controller: &mut AnyController, trajectory: &[TrajectoryRow]) -> ReplayReport {
+    let n = trajectory.len();
+    let mut r = ReplayReport {
+        schema_version: SCHEMA_VERSION,
+        controller: controller.name(),
+        samples: n,
+        limited_samples: 0,
+        nonfinite_inputs: 0,
+        time_s: Vec::with_capacity(n),
+        position_m: Vec::with_capacity(n),
+        env_force_n: Vec::with_capacity(n),
+        velocity_m_per_s: Vec::with_capacity(n),
+        rendered_force_n: Vec::with_capacity(n),
+        in_contact: Vec::with_capacity(n),
+        displayed_stiffness_n_per_m: Vec::with_capacity(n),
+        rendered_stiffness_n_per_m: Vec::with_capacity(n),
+        max_stiffness_n_per_m: Vec::with_capacity(n),
+        active_limit: Vec::with_capacity(n),
+        uncompensated_force_n: Vec::with_capacity(n),
+        observed_energy_j: Vec::with_capacity(n),
+    };
+    let mut previous: Option<&TrajectoryRow> = None;
+    for row in trajectory {
+        let v = row.velocity_m_per_s.unwrap_or_else(|| match previous {
+            Some(p) => (row.position_m - p.position_m) / (row.time_s - p.time_s),
+            None => 0.0,
+        });
+        let f = controller.step(&Sample::new(row.position_m, row.env_force_n).with_velocity(v));
+        let d: Diagnostics = controller.diagnostics();
+        r.time_s.push(row.time_s);
+        r.position_m.push(row.position_m);
+        r.env_force_n.push(row.env_force_n);
+        r.velocity_m_per_s.push(v);
+        r.rendered_force_n.push(f);
+        r.in_contact.push(d.in_contact);
+        r.displayed_stiffness_n_per_m.push(d.displayed_stiffness_n_per_m);
+        r.rendered_stiffness_n_per_m.push(d.rendered_stiffness_n_per_m);
+        r.max_stiffness_n_per_m.push(Limit::from_f64(d.max_stiffness_n_per_m));
+        r.active_limit.push(d.active_limit.as_str());
+        r.uncompensated_force_n.push(d.uncompensated_force_n);
+        r.observed_energy_j.push(d.observed_energy_j);
+        if d.rendered_stiffness_n_per_m < d.displayed_stiffness_n_per_m {
+            r.limited_samples += 1;
+        }
+        r.nonfinite_inputs = d.nonfinite_inputs;
+        previous = Some(row);
+    }
+    r
+}
+
+/// Checks a trajectory: at least one sample, finite values, strictly increasing time.
+/// The error names the 0-based sample and the column.
+pub fn check_trajectory(trajectory: &[TrajectoryRow]) -> Result<(), String> {
+    if trajectory.is_empty() {
+        return Err("no samples, expected at least one".into());
+    }
+    for (i, row) in trajectory.iter().enumerate() {
+        for (name, v) in [
+            ("time_s", Some(row.time_s)),
+            ("position_m", Some(row.position_m)),
+            ("env_force_n", Some(row.env_force_n)),
+            ("velocity_m_per_s", row.velocity_m_per_s),
+        ] {
+            if let Some(v) = v.filter(|v| !v.is_finite()) {
+                return Err(format!("sample {i}, {name}: {v} is invalid, expected a finite number"));
+            }
+        }
+        if let Some(prev) = i.checked_sub(1).and_then(|j| trajectory.get(j)) {
+            if row.time_s.partial_cmp(&prev.time_s) != Some(std::cmp::Ordering::Greater) {
+                return Err(format!(
+                    "sample {i}, time_s: {} is invalid, expected a time greater than the previous {}",
+                    row.time_s, prev.time_s
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use haptic_iss_core::controllers::ControllerKind;
+
+    #[test]
+    fn passthrough_renders_the_environment_force() {
+        let spec = ControllerSpec::paper(ControllerKind::PassThrough);
+        let trajectory: Vec<TrajectoryRow> = (0..5)
+            .map(|i| TrajectoryRow {
+                time_s: 0.002 * f64::from(i),
+                position_m: 0.001,
+                env_force_n: 0.5 * f64::from(i),
+                velocity_m_per_s: None,
+            })
+            .collect();
+        check_trajectory(&trajectory).unwrap();
+        let r = replay(&ReplayRequest { spec, trajectory }).unwrap();
+        assert_eq!(r.samples, 5);
+        for (i, f) in r.rendered_force_n.iter().enumerate() {
+            assert!((f - 0.5 * i as f64).abs() < 1e-12, "{f}");
+        }
+        assert_eq!(r.velocity_m_per_s, vec![0.0; 5]);
+    }
+}
