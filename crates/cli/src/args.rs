@@ -46,13 +46,8 @@ impl DeviceArgs {
             return load_device_file(path);
         }
         match (self.mass_kg, self.damping_ns_per_m) {
-            (Some(m), Some(b)) => DeviceParams::new(m, b, self.coulomb_n.unwrap_or(0.0)).map_err(|e| {
-                InputError::new(format!(
-                    "{} (flags --mass-kg, --damping-ns-per-m, --coulomb-n)",
-                    flag_error(e)
-                ))
-                .into()
-            }),
+            (Some(m), Some(b)) => DeviceParams::new(m, b, self.coulomb_n.unwrap_or(0.0))
+                .map_err(|e| InputError::new(flag_error(e)).into()),
             _ => Ok(match self.device.unwrap_or(DevicePreset::Omega7) {
                 DevicePreset::Omega7 => DeviceParams::OMEGA7,
             }),
@@ -71,7 +66,7 @@ pub struct PeriodArgs {
 impl PeriodArgs {
     /// The validated period.
     pub fn resolve(&self) -> Result<SamplingPeriod> {
-        SamplingPeriod::new(self.period_s).map_err(|e| InputError::new(format!("--period-s: {}", flag_error(e))).into())
+        SamplingPeriod::new(self.period_s).map_err(|e| InputError::new(flag_error(e)).into())
     }
 }
 
@@ -116,8 +111,20 @@ impl CompensatorChoice {
     }
 }
 
+/// The message for a rejected device or period flag: the flag as typed, the value, and
+/// what is expected in words (not the library's field name or its float limits).
 fn flag_error(e: haptic_iss_core::ParamError) -> String {
-    format!("{} = {} is invalid, expected {}", e.field, e.value, e.expected)
+    let (flag, expected) = match e.field {
+        "mass_kg" => ("--mass-kg", "a mass in kg greater than 0"),
+        "damping_ns_per_m" => ("--damping-ns-per-m", "a damping in N·s/m greater than 0"),
+        "coulomb_n" => ("--coulomb-n", "a friction force in N of 0 or more"),
+        "period_s" => ("--period-s", "a sampling period in seconds with 0 < T < 2 s"),
+        other => (other, e.expected),
+    };
+    format!(
+        "{flag} = {} is invalid, expected {expected}",
+        haptic_iss_core::error::ShortFloat(e.value)
+    )
 }
 
 /// A device TOML file: `[device]` with `mass_kg`, `damping_ns_per_m`, `coulomb_n`,
