@@ -38,3 +38,8 @@ pub use metrics::{Metrics, Verdict};
 pub use monitor::{certificate_loop, CertificateMonitor, MonitorReport};
 pub use run::{simulate, simulate_reference, LoopConfig, Outcome, Setup, TraceRow};
 pub use scenario::{Scenario, ScenarioError, ValidScenario};
+
+/// The README's Rust examples, compiled and run as doctests so they cannot rot.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
