@@ -47,7 +47,7 @@ impl DeviceArgs {
         }
         match (self.mass_kg, self.damping_ns_per_m) {
             (Some(m), Some(b)) => DeviceParams::new(m, b, self.coulomb_n.unwrap_or(0.0))
-                .map_err(|e| InputError::new(flag_error(e)).into()),
+                .map_err(|e| InputError::new(typed_flag_error(e)).into()),
             _ => Ok(match self.device.unwrap_or(DevicePreset::Omega7) {
                 DevicePreset::Omega7 => DeviceParams::OMEGA7,
             }),
@@ -66,7 +66,7 @@ pub struct PeriodArgs {
 impl PeriodArgs {
     /// The validated period.
     pub fn resolve(&self) -> Result<SamplingPeriod> {
-        SamplingPeriod::new(self.period_s).map_err(|e| InputError::new(flag_error(e)).into())
+        SamplingPeriod::new(self.period_s).map_err(|e| InputError::new(typed_flag_error(e)).into())
     }
 }
 
@@ -111,20 +111,8 @@ impl CompensatorChoice {
     }
 }
 
-/// The message for a rejected device or period flag: the flag as typed, the value, and
-/// what is expected in words (not the library's field name or its float limits).
 fn flag_error(e: haptic_iss_core::ParamError) -> String {
-    let (flag, expected) = match e.field {
-        "mass_kg" => ("--mass-kg", "a mass in kg greater than 0"),
-        "damping_ns_per_m" => ("--damping-ns-per-m", "a damping in N·s/m greater than 0"),
-        "coulomb_n" => ("--coulomb-n", "a friction force in N of 0 or more"),
-        "period_s" => ("--period-s", "a sampling period in seconds with 0 < T < 2 s"),
-        other => (other, e.expected),
-    };
-    format!(
-        "{flag} = {} is invalid, expected {expected}",
-        haptic_iss_core::error::ShortFloat(e.value)
-    )
+    format!("{} = {} is invalid, expected {}", e.field, e.value, e.expected)
 }
 
 /// A device TOML file: `[device]` with `mass_kg`, `damping_ns_per_m`, `coulomb_n`,
@@ -364,4 +352,21 @@ impl ControllerArgs {
             .map_err(|e| InputError::new(format!("controller {}: {}", self.controller.as_str(), flag_error(e))))?;
         Ok(spec)
     }
+}
+
+/// The message for a rejected device or period flag (`DeviceArgs`, `PeriodArgs`): the flag
+/// as typed, the value, and what is expected in words (not the library's field name or
+/// its float limits). Files and other sources keep [`flag_error`]'s key names.
+fn typed_flag_error(e: haptic_iss_core::ParamError) -> String {
+    let (flag, expected) = match e.field {
+        "mass_kg" => ("--mass-kg", "a mass in kg greater than 0"),
+        "damping_ns_per_m" => ("--damping-ns-per-m", "a damping in N·s/m greater than 0"),
+        "coulomb_n" => ("--coulomb-n", "a friction force in N of 0 or more"),
+        "period_s" => ("--period-s", "a sampling period in seconds with 0 < T < 2 s"),
+        other => (other, e.expected),
+    };
+    format!(
+        "{flag} = {} is invalid, expected {expected}",
+        haptic_iss_core::error::ShortFloat(e.value)
+    )
 }

@@ -9,6 +9,7 @@ use crate::plot::{stacked_line_charts, LineChart, Series};
 use anyhow::Result;
 use clap::ValueEnum;
 use haptic_iss_core::DeviceParams;
+use haptic_iss_identify::report::check_options;
 use haptic_iss_identify::{
     identify_report, Columns, Identification, IdentifyError, IdentifyReport, IdentifyRequest, Log, Method, Options,
 };
@@ -119,7 +120,6 @@ pub fn compute(args: &Args) -> Result<(IdentifyReport, Identification)> {
         force: args.force_column.clone(),
         position: args.position_column.clone(),
     };
-    let log = Log::from_csv_path(path, &columns).map_err(|e| map_error(path, e))?;
     let request = IdentifyRequest {
         log_name: path.display().to_string(),
         options: Options {
@@ -130,6 +130,9 @@ pub fn compute(args: &Args) -> Result<(IdentifyReport, Identification)> {
             output_error_highpass_hz: args.highpass_hz,
         },
     };
+    // The flags are checked before the file is read, so a bad flag is named first.
+    check_options(&request.options).map_err(|e| map_error(path, e))?;
+    let log = Log::from_csv_path(path, &columns).map_err(|e| map_error(path, e))?;
     identify_report(&log, &request).map_err(|e| map_error(path, e))
 }
 

@@ -167,11 +167,11 @@ pub fn run(args: &Args) -> Result<()> {
             args.region_resolution
         );
     }
+    let mut request = ReproduceRequest::paper().map_err(|e| anyhow::anyhow!("{e}"))?;
+    request.scenario = load_scenario(&args.scenario)?;
     let out = &args.out;
     let sim_dir = out.join("simulation");
     ensure_dir(&sim_dir)?;
-    let mut request = ReproduceRequest::paper().map_err(|e| anyhow::anyhow!("{e}"))?;
-    request.scenario = load_scenario(&args.scenario)?;
     let (r, traces) = reproduce(&request).map_err(|e| anyhow::anyhow!("{e}"))?;
     write_json(&out.join("report.json"), &r)?;
     let sc = &request.scenario;
