@@ -21,6 +21,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 mod analysis;
+mod identify;
 mod runtime;
 
 /// A `ParamError` as a Python `ValueError`.
@@ -736,5 +737,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NormalAxis>()?;
     m.add_class::<runtime::Loop>()?;
     analysis::register(m)?;
+    // After analysis: `identify` here (the CLI's record) replaces the older dict of analysis.rs.
+    identify::register(m)?;
     Ok(())
 }

@@ -16,7 +16,7 @@ def test_identify_recovers_the_device():
     assert r["damping_ns_per_m"] == pytest.approx(0.739, rel=0.10)
     assert r["coulomb_n"] == pytest.approx(0.243, rel=0.15)
     assert r["method"] == "equation-error"
-    assert r["period_s"] == pytest.approx(0.001)
+    assert r["sampling"]["period_s"] == pytest.approx(0.001)
 
 
 def test_identify_rejects_bad_logs():
@@ -30,7 +30,7 @@ def test_paper_scenario_ordering():
     assert "paper" in hi.scenarios()
     runs = {k: hi.simulate(k, "paper", record=(k == "c2")) for k in ["vc", "c1", "c2"]}
     rmse = {k: r["metrics"]["force_rmse_n"] for k, r in runs.items()}
-    # SPEC 6, Table 4: C2 < C1 < VC in force RMSE.
+    # Table 4 of the paper (section V): C2 < C1 < VC in force RMSE.
     assert rmse["c2"] < rmse["c1"] < rmse["vc"], rmse
     for r in runs.values():
         assert r["metrics"]["verdict"] in ("stable", "unstable", "diverged")

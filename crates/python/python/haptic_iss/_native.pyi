@@ -261,9 +261,45 @@ def identify(
     method: Literal["equation-error", "output-error"] = "equation-error",
     filter_order: int = 4,
     cutoff_hz: Optional[float] = None,
+    stick_velocity_m_per_s: Optional[float] = None,
+    highpass_hz: Optional[float] = None,
+    log: str = "<arrays>",
 ) -> Dict[str, Any]:
-    """m_d, b_d, f_c of eq 40 from a log: {"mass_kg", "damping_ns_per_m", "coulomb_n",
-    "std_errors", "relative_error", "condition_number", "method", "cutoff_hz", "period_s"}."""
+    """m_d, b_d, f_c of eq 40 from a log: the record of `haptic-iss identify --json`
+    (schema_version, log, method, mass_kg, damping_ns_per_m, coulomb_n, relative_error,
+    std_errors, confidence_95, condition_number, sampling, ..., output_error, notes)."""
+
+def chirp(
+    *,
+    f0_hz: float = 0.1,
+    f1_hz: float = 30.0,
+    amplitude_n: float = 1.5,
+    duration_s: float = 20.0,
+    rate_hz: float = 1000.0,
+    sweep: Literal["linear", "log"] = "linear",
+    simulate_device: bool = False,
+    mass_kg: Optional[float] = None,
+    damping_ns_per_m: Optional[float] = None,
+    coulomb_n: Optional[float] = None,
+    force_noise_n: Optional[float] = None,
+    encoder_resolution_m: Optional[float] = None,
+    seed: Optional[int] = None,
+    out: Optional[str] = None,
+) -> Dict[str, Any]:
+    """The identification chirp (or, with simulate_device, a synthetic log): the record of
+    `haptic-iss chirp --json`; with `out` the CSV is written there."""
+
+def replay(
+    kind: str,
+    time_s: Sequence[float],
+    position_m: Sequence[float],
+    env_force_n: Sequence[float],
+    velocity_m_per_s: Optional[Sequence[float]] = None,
+    options: Optional[Dict[str, Any]] = None,
+) -> Dict[str, Any]:
+    """A trajectory through a controller (options: Controller's keywords): the record of
+    `haptic-iss replay --json`, one list per column (rendered_force_n,
+    displayed_stiffness_n_per_m, rendered_stiffness_n_per_m, max_stiffness_n_per_m, ...)."""
 
 # --- simulation (crates/sim) ----------------------------------------------------
 

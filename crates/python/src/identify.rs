@@ -1,0 +1,192 @@
+//! `haptic_iss.identify`, `haptic_iss.chirp` and `haptic_iss.replay`: the same library
+//! calls as `haptic-iss identify --json`, `chirp --json` and `replay --json`, returning
+//! the same records as dicts (docs/SCHEMAS.md).
+
+use crate::{device, spec_from};
+use haptic_iss_core::DeviceParams;
+use haptic_iss_identify::report::{chirp as lib_chirp, identify_report, ChirpRequest, IdentifyRequest};
+use haptic_iss_identify::{IdentifyError, Log, LogNoise, Method, Options, Sweep};
+use haptic_iss_sim::replay::{check_trajectory, replay as lib_replay, ReplayRequest, TrajectoryRow};
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn to_dict<'py>(py: Python<'py>, record: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(record).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+fn id_error(e: IdentifyError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// Identifies `m_d, b_d, f_c` (eq 40) from a log of time, held force and position: the
+/// record of `haptic-iss identify --json` (`log` names the data in it).
+#[pyfunction]
+#[pyo3(signature = (time_s, force_n, position_m, *, method = "equation-error", filter_order = 4, cutoff_hz = None,
+                    stick_velocity_m_per_s = None, highpass_hz = None, log = "<arrays>"))]
+#[allow(clippy::too_many_arguments)]
+fn identify<'py>(
+    py: Python<'py>,
+    time_s: Vec<f64>,
+    force_n: Vec<f64>,
+    position_m: Vec<f64>,
+    method: &str,
+    filter_order: usize,
+    cutoff_hz: Option<f64>,
+    stick_velocity_m_per_s: Option<f64>,
+    highpass_hz: Option<f64>,
+    log: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let method = match method {
+        "equation-error" => Method::EquationError,
+        "output-error" => Method::OutputError,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "method = '{other}' is invalid, expected 'equation-error' or 'output-error'"
+            )))
+        }
+    };
+    let data = Log {
+        time_s,
+        force_n,
+        position_m,
+    };
+    let request = IdentifyRequest {
+        log_name: log.to_string(),
+        options: Options {
+            method,
+            filter_order,
+            cutoff_hz,
+            stick_velocity_m_per_s,
+            output_error_highpass_hz: highpass_hz,
+        },
+    };
+    let (report, _) = identify_report(&data, &request).map_err(id_error)?;
+    to_dict(py, &report)
+}
+
+/// The identification chirp (paper section V), or with `simulate_device=True` a synthetic
+/// log of a model device (default the Omega.7): the record of `haptic-iss chirp --json`.
+/// With `out` the CSV is written there (and `out` is in the record).
+#[pyfunction]
+#[pyo3(signature = (*, f0_hz = 0.1, f1_hz = 30.0, amplitude_n = 1.5, duration_s = 20.0, rate_hz = 1000.0,
+                    sweep = "linear", simulate_device = false, mass_kg = None, damping_ns_per_m = None,
+                    coulomb_n = None, force_noise_n = None, encoder_resolution_m = None, seed = None, out = None))]
+#[allow(clippy::too_many_arguments)]
+fn chirp<'py>(
+    py: Python<'py>,
+    f0_hz: f64,
+    f1_hz: f64,
+    amplitude_n: f64,
+    duration_s: f64,
+    rate_hz: f64,
+    sweep: &str,
+    simulate_device: bool,
+    mass_kg: Option<f64>,
+    damping_ns_per_m: Option<f64>,
+    coulomb_n: Option<f64>,
+    force_noise_n: Option<f64>,
+    encoder_resolution_m: Option<f64>,
+    seed: Option<u64>,
+    out: Option<&str>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let sweep = match sweep {
+        "linear" => Sweep::Linear,
+        "log" => Sweep::Log,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "sweep = '{other}' is invalid, expected 'linear' or 'log'"
+            )))
+        }
+    };
+    let simulate = if simulate_device {
+        let d = match (mass_kg, damping_ns_per_m) {
+            (Some(m), Some(b)) => device(m, b, coulomb_n.unwrap_or(0.0))?,
+            (None, None) if coulomb_n.is_none() => DeviceParams::OMEGA7,
+            _ => {
+                return Err(PyValueError::new_err(
+                    "give mass_kg and damping_ns_per_m together (coulomb_n optional)",
+                ))
+            }
+        };
+        let t = LogNoise::TYPICAL;
+        let noise = LogNoise {
+            force_std_n: force_noise_n.unwrap_or(t.force_std_n),
+            encoder_resolution_m: encoder_resolution_m.unwrap_or(t.encoder_resolution_m),
+            seed: seed.unwrap_or(t.seed),
+        };
+        Some((d, noise))
+    } else if mass_kg.is_some() || force_noise_n.is_some() || encoder_resolution_m.is_some() || seed.is_some() {
+        return Err(PyValueError::new_err(
+            "device and noise options only apply with simulate_device=True",
+        ));
+    } else {
+        None
+    };
+    let request = ChirpRequest {
+        f0_hz,
+        f1_hz,
+        amplitude_n,
+        duration_s,
+        rate_hz,
+        sweep,
+        simulate,
+    };
+    let (mut report, data) = lib_chirp(&request).map_err(id_error)?;
+    if let Some(path) = out {
+        let file = std::fs::File::create(path).map_err(|e| PyOSError::new_err(format!("{path}: {e}")))?;
+        data.write_csv(std::io::BufWriter::new(file))
+            .map_err(|e| PyOSError::new_err(format!("{path}: {e}")))?;
+        report.out = Some(path.to_string());
+    }
+    to_dict(py, &report)
+}
+
+/// Runs a recorded trajectory through a controller (`kind`, and `options` as the keywords
+/// of `Controller`):
+/// the record of `haptic-iss replay --json` (one list per column; `velocity_m_per_s=None`
+/// takes the backward difference of the position, 0 at the first sample).
+#[pyfunction]
+#[pyo3(signature = (kind, time_s, position_m, env_force_n, velocity_m_per_s = None, options = None))]
+fn replay<'py>(
+    py: Python<'py>,
+    kind: &str,
+    time_s: Vec<f64>,
+    position_m: Vec<f64>,
+    env_force_n: Vec<f64>,
+    velocity_m_per_s: Option<Vec<f64>>,
+    options: Option<Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let n = time_s.len();
+    let lens = [
+        position_m.len(),
+        env_force_n.len(),
+        velocity_m_per_s.as_ref().map_or(n, Vec::len),
+    ];
+    if lens.iter().any(|&l| l != n) {
+        return Err(PyValueError::new_err(format!(
+            "time_s has {n} samples, position_m {}, env_force_n {}, velocity_m_per_s {}: expected the same length",
+            lens[0], lens[1], lens[2]
+        )));
+    }
+    let trajectory: Vec<TrajectoryRow> = (0..n)
+        .map(|i| TrajectoryRow {
+            time_s: time_s[i],
+            position_m: position_m[i],
+            env_force_n: env_force_n[i],
+            velocity_m_per_s: velocity_m_per_s.as_ref().map(|v| v[i]),
+        })
+        .collect();
+    check_trajectory(&trajectory).map_err(PyValueError::new_err)?;
+    let spec = spec_from(kind, options.as_ref())?;
+    let report = lib_replay(&ReplayRequest { spec, trajectory }).map_err(PyValueError::new_err)?;
+    to_dict(py, &report)
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(identify, m)?)?;
+    m.add_function(wrap_pyfunction!(chirp, m)?)?;
+    m.add_function(wrap_pyfunction!(replay, m)?)?;
+    Ok(())
+}
