@@ -156,19 +156,19 @@ fn cases() -> Vec<Case> {
             "mass-zero",
             "limits --mass-kg 0 --damping-ns-per-m 1",
             2,
-            &["mass_kg = 0", "--mass-kg", "expected"],
+            &["--mass-kg = 0", "expected a mass in kg"],
         ),
         case(
             "damping-negative",
             "limits --mass-kg 1 --damping-ns-per-m -1",
             2,
-            &["damping_ns_per_m = -1", "expected"],
+            &["--damping-ns-per-m = -1", "expected a damping"],
         ),
         case(
             "coulomb-negative",
             "limits --mass-kg 1 --damping-ns-per-m 1 --coulomb-n -0.1",
             2,
-            &["coulomb_n = -0.1", "expected"],
+            &["--coulomb-n = -0.1", "expected a friction force"],
         ),
         case("mass-without-damping", "limits --mass-kg 1", 2, &["--damping-ns-per-m"]),
         case(
@@ -550,7 +550,7 @@ fn cases() -> Vec<Case> {
             "bode-period",
             "bode --period-s 3 --out {out}",
             2,
-            &["--period-s", "period_s = 3", "expected"],
+            &["--period-s = 3", "expected a sampling period"],
         ),
         case(
             "bode-compensator",
@@ -562,7 +562,7 @@ fn cases() -> Vec<Case> {
             "reproduce-resolution-zero",
             "reproduce --region-resolution 0 --out {out}",
             2,
-            &["--region-resolution = 0", "expected 2..=4000"],
+            &["--region-resolution = 0", "expected 2 to 4000 cells per axis"],
         ),
         case(
             "reproduce-resolution-huge",
