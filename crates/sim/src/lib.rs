@@ -27,6 +27,7 @@ pub mod metrics;
 pub mod monitor;
 pub mod operator;
 pub mod paper;
+pub mod paper_markdown;
 pub mod plant;
 pub mod replay;
 pub mod rng;

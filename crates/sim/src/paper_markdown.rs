@@ -1,0 +1,324 @@
+//! REPORT.md's sections that are text of the [`ReproduceReport`] alone: the metrics
+//! tables with the "guarantee covers the rendered force" column, the hardware
+//! hypotheses, the discussion and the errata with the report's numbers. A library
+//! function, so that every front-end writes the same report from the same record.
+
+use crate::paper::{closest_hypotheses, paper_row, ReproduceReport, RunRow};
+use crate::MonitorReport;
+use haptic_iss_analysis::json::Limit;
+use std::fmt::Write as _;
+
+/// A number with `digits` decimals, or `–` when absent.
+pub fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("–".into(), |x| format!("{x:.digits$}"))
+}
+
+/// A limit with `digits` decimals, or `unbounded`.
+pub fn lim(v: Limit, digits: usize) -> String {
+    match v {
+        Limit::Value(x) => format!("{x:.digits$}"),
+        Limit::Unbounded(_) => "unbounded".into(),
+    }
+}
+
+fn sign_word(e: f64) -> &'static str {
+    match e {
+        e if e > 0.0 => "+ (absorbed)",
+        e if e < 0.0 => "− (generated)",
+        _ => "0",
+    }
+}
+
+/// "Guarantee covers the rendered force": the sampled-loop certificate's violations.
+fn coverage(c: Option<MonitorReport>) -> String {
+    match c {
+        Some(c) if c.certificate_violations == 0 => format!("yes (0 of {} samples violate)", c.checked_samples),
+        Some(c) => format!(
+            "no ({} of {} samples violate)",
+            c.certificate_violations, c.checked_samples
+        ),
+        None => "– (no ISS certificate)".into(),
+    }
+}
+
+/// The metrics table of runs, beside the paper's Table 4 when `with_paper`.
+pub fn metrics_table(rows: &[RunRow], with_paper: bool) -> String {
+    let mut s = String::from(if with_paper {
+        "| controller | RMSE sim (N) | RMSE paper (N) | max error sim (N) | max error paper (N) | stored energy sim (J) | stored energy paper (J) | energy sign sim / paper | verdict | max penetration (mm) | rate-limited samples | guarantee covers the rendered force |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+    } else {
+        "| controller | RMSE (N) | max error (N) | stored energy (J) | verdict | max penetration (mm) | mean F_e / F_r in hold (N) | rate-limited samples | guarantee covers the rendered force |\n|---|---|---|---|---|---|---|---|---|\n"
+    });
+    for r in rows {
+        let m = &r.metrics;
+        let p = paper_row(r.controller);
+        let cov = coverage(r.certificate);
+        let pen = m.max_penetration_m * 1e3;
+        let _ = if with_paper {
+            let sign = match p {
+                Some(p) => {
+                    let same = (m.stored_energy_j > 0.0) == (p.stored_energy_j > 0.0);
+                    let mark = if same { "✓" } else { "✗" };
+                    format!(
+                        "{} / {} {mark}",
+                        sign_word(m.stored_energy_j),
+                        sign_word(p.stored_energy_j)
+                    )
+                }
+                None => format!("{} / –", sign_word(m.stored_energy_j)),
+            };
+            writeln!(
+                s,
+                "| {} | {:.3} | {} | {:.3} | {} | {:.3e} | {} | {sign} | {} | {pen:.2} | {} | {cov} |",
+                r.controller,
+                m.force_rmse_n,
+                opt(p.map(|p| p.force_rmse_n), 2),
+                m.force_max_error_n,
+                opt(p.map(|p| p.force_max_error_n), 2),
+                m.stored_energy_j,
+                p.map_or("–".into(), |p| format!("{:.3e}", p.stored_energy_j)),
+                m.verdict.as_str(),
+                r.limited_samples,
+            )
+        } else {
+            writeln!(
+                s,
+                "| {} | {:.3} | {:.3} | {:.3e} | {} | {pen:.2} | {:.2} / {:.2} | {} | {cov} |",
+                r.controller,
+                m.force_rmse_n,
+                m.force_max_error_n,
+                m.stored_energy_j,
+                m.verdict.as_str(),
+                m.window_mean_env_force_n,
+                m.window_mean_applied_force_n,
+                r.limited_samples,
+            )
+        };
+    }
+    s
+}
+
+/// "What the paper's hardware ran": every reading × boundary × start of C1 and C2
+/// (`haptic_iss_sim::hardware`) against Figs 16/17 and Table 4.
+pub fn hardware_section(r: &ReproduceReport) -> String {
+    use crate::hardware::PAPER_OBSERVATIONS;
+    let mut s = String::from("## What the paper's hardware ran (Figs 16 and 17)\n\n");
+    let [o1, o2] = PAPER_OBSERVATIONS;
+    let _ = writeln!(
+        s,
+        "The paper: `k_c` climbs gradually over {:.3} s (C1, {:.3}–{:.3} s) and {:.3} s (C2, {:.3}–{:.3} s), stored \
+         energy negative for both. Each row is the paper scenario with one reading of the rate limit (`k(n−1)` \
+         measured or rendered), one boundary (`exact` from the conditions, `printed`: eqs 41/42 as printed, `g(0) = \
+         +5.06`, `h(0) = +3.39`) and one start (`zero`, or `first-contact`: `k(n−1)` is the first contact sample's \
+         `k_dis`). Climb: span of contact samples where the rate limit held `k_c` above 0 and below both `k_dis` and \
+         the static cap. Distance: `|ln(sim/paper)|` summed over climb, RMSE and maximum error, +1 for the wrong \
+         energy sign (smaller is closer).\n\n| controller | reading | boundary | start | climb (s) | climb span (s) | \
+         RMSE (N) | max error (N) | stored energy (J) | verdict | distance |\n|---|---|---|---|---|---|---|---|---|---|---|",
+        o1.climb_s(),
+        o1.climb_start_s,
+        o1.climb_end_s,
+        o2.climb_s(),
+        o2.climb_start_s,
+        o2.climb_end_s,
+    );
+    for obs in PAPER_OBSERVATIONS {
+        let _ = writeln!(
+            s,
+            "| **{} (paper)** | | | | {:.3} | {:.3}–{:.3} | {:.2} | {:.2} | {:.2e} | | |",
+            obs.controller,
+            obs.climb_s(),
+            obs.climb_start_s,
+            obs.climb_end_s,
+            obs.force_rmse_n,
+            obs.force_max_error_n,
+            obs.stored_energy_j
+        );
+        for h in r.hardware.iter().filter(|h| h.controller == obs.controller) {
+            let span = match (h.climb_start_s, h.climb_end_s) {
+                (Some(a), Some(b)) => format!("{a:.3}–{b:.3}"),
+                _ => "none".into(),
+            };
+            let m = &h.metrics;
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {:.3} | {span} | {:.3} | {:.3} | {:.3e} | {} | {:.2} |",
+                h.controller,
+                h.reading,
+                h.boundary,
+                h.start,
+                h.climb_s,
+                m.force_rmse_n,
+                m.force_max_error_n,
+                m.stored_energy_j,
+                m.verdict.as_str(),
+                h.distance
+            );
+        }
+    }
+    s += "\n";
+    let (each, both) = closest_hypotheses(&r.hardware);
+    for h in each {
+        let _ = writeln!(
+            s,
+            "- Closest for {}: reading `{}`, boundary `{}`, start `{}` (distance {:.2}: climb {:.3} s, RMSE {:.3} N).",
+            h.controller, h.reading, h.boundary, h.start, h.distance, h.climb_s, h.metrics.force_rmse_n
+        );
+    }
+    if let Some((rd, b, st, d)) = both {
+        let _ = writeln!(
+            s,
+            "- Closest for both together: reading `{rd}`, boundary `{b}`, start `{st}` (summed distance {d:.2})."
+        );
+    }
+    s += "- Simulated times are measured from the scenario's own contact, so spans are compared by duration. \
+          docs/ERRATA.md explains why `∫F_r ẋ` (eq 7) need not stay bounded under a persistent press.\n\n";
+    s
+}
+
+/// The discussion: every statement is conditional on the numbers of the report.
+pub fn discussion(r: &ReproduceReport) -> String {
+    let mut s = String::new();
+    let find = |name: &str| r.paper.iter().find(|x| x.controller == name);
+    if let (Some(c2), Some(p)) = (find("c2"), paper_row("c2")) {
+        let m = &c2.metrics;
+        if m.force_rmse_n < 0.5 * p.force_rmse_n {
+            let _ = writeln!(
+                s,
+                "- **C2's error is far below the paper's ({:.3} N vs {:.2} N).** With the paper's reading of the rate \
+                 limit, `k(n−1)` is the *measured* `k_dis(n−1)`, so the limit only caps the jump of one sample \
+                 (`k_c(n) ≤ k_dis(n−1) + h·T`, docs/ERRATA.md item 7); it bound in {} of {} contact samples here. The \
+                 paper's Fig 17 shows `k_c` climbing gradually for ~1.4 s after contact, which a measured-reading \
+                 limit cannot do. A possible explanation (a hypothesis, not verified here): that curve is what the \
+                 *rendered* reading does when `h(0) > 0`, and the paper's eq 42 prints `h(0) = +3.39` (docs/ERRATA.md \
+                 item 2; the conditions give {}, with which the rendered reading never leaves 0, see the readings \
+                 table). The simulated C2 therefore renders the wall almost exactly, and the hardware's remaining \
+                 error (friction, unmodelled dynamics, sensor noise) is absent.",
+                m.force_rmse_n,
+                p.force_rmse_n,
+                c2.limited_samples,
+                m.contact_samples,
+                opt(r.errata.h0_n_per_m_s, 2)
+            );
+        }
+    }
+    if let (Some(c1), Some(p)) = (find("c1"), paper_row("c1")) {
+        let _ = writeln!(
+            s,
+            "- C1 is capped at α: with the indicator held at ~10 N it renders α·x, so its error is set by statics: sim \
+             {:.2} N max vs paper {:.2} N.",
+            c1.metrics.force_max_error_n, p.force_max_error_n
+        );
+    }
+    if let (Some(vc), Some(p)) = (find("vc"), paper_row("vc")) {
+        let m = &vc.metrics;
+        let _ = writeln!(
+            s,
+            "- VC renders the series spring `k_vc·k_dis/(k_vc + k_dis)`; at the held 10 N its error is {:.2} N max \
+             (paper {:.2} N). In the simulated press the device sits at full depth for most of the contact time, so \
+             the RMSE is close to the max error ({:.2} vs {:.2} N; paper {:.2} vs {:.2} N).",
+            m.force_max_error_n,
+            p.force_max_error_n,
+            m.force_rmse_n,
+            m.force_max_error_n,
+            p.force_rmse_n,
+            p.force_max_error_n
+        );
+    }
+    let energies: Vec<String> = r
+        .table4
+        .rows
+        .iter()
+        .map(|x| {
+            format!(
+                "{} {:.2e} J (paper {:.2e} J)",
+                x.controller, x.stored_energy_j, x.paper.stored_energy_j
+            )
+        })
+        .collect();
+    let max_abs = r
+        .paper
+        .iter()
+        .map(|x| x.metrics.stored_energy_j.abs())
+        .fold(0.0, f64::max);
+    let _ = writeln!(
+        s,
+        "- Stored energy: {}. The largest simulated |E| is {max_abs:.1e} J{}. Eq 7 counts only `F_r ẋ`, not the \
+         device's own damping b_d, so even a passive coupling (VC satisfies b_d > k_vc·T/2, which makes *device + \
+         coupling* passive) can show a slightly negative value: the ZOH lag of any sampled spring generates about \
+         `(T/2)∫k ẋ² dt`, which b_d then dissipates. Where a sign differs from the paper it is marked ✗ in the table.",
+        energies.join("; "),
+        if max_abs < 1e-3 {
+            ": the simulation does not reproduce the paper's large energy generation of C1/C2 (≈ −7·10⁻³ J)"
+        } else {
+            ""
+        }
+    );
+    if let Some(pt) = find("passthrough") {
+        let _ = writeln!(
+            s,
+            "- With the hand impedance (b_h = 2 N·s/m adds to b_d) even pass-through is {} in this scenario (RMSE {:.3} \
+             N): the operator's damping stabilises the loop, as the paper notes in section II. Without the hand \
+             (force-source table) the margins are those of the device alone.",
+            pt.metrics.verdict.as_str(),
+            pt.metrics.force_rmse_n
+        );
+    }
+    let fs = |name: &str| r.force_source.iter().find(|x| x.controller == name);
+    if let (Some(a), Some(b)) = (fs("c2"), fs("vc")) {
+        let _ = writeln!(
+            s,
+            "- Force source: C2 {:.3} N RMSE vs VC {:.3} N; the ordering is the same without the hand.",
+            a.metrics.force_rmse_n, b.metrics.force_rmse_n
+        );
+    }
+    let extra: Vec<String> = r
+        .paper
+        .iter()
+        .filter(|x| paper_row(x.controller).is_none())
+        .map(|x| {
+            format!(
+                "{} (RMSE {:.3} N, {} rate/passivity-limited samples)",
+                x.controller, x.metrics.force_rmse_n, x.limited_samples
+            )
+        })
+        .collect();
+    if !extra.is_empty() {
+        let _ = writeln!(
+            s,
+            "- Not in the paper's Table 4, listed for reference: {}. The ordering check uses Table 4's passivity \
+             methods (VC, FBA) only.",
+            extra.join(", ")
+        );
+    }
+    if !r.table4.rendered_reading_stuck.is_empty() {
+        let _ = writeln!(
+            s,
+            "- Rendered reading: {} render (almost) nothing during the hold — since `g(0), h(0) < 0` the limit on the \
+             rendered stiffness never lifts `k_c` off zero at contact onset (docs/ERRATA.md item 7).",
+            r.table4.rendered_reading_stuck.join(", ")
+        );
+    }
+    s
+}
+
+/// docs/ERRATA.md items 1–7 with the numbers of the report.
+pub fn errata(r: &ReproduceReport) -> String {
+    let e = &r.errata;
+    format!(
+        "1. Eq 41 (numeric g) does not follow from Table 1: it gives g(0) = +5.06, g(400) = 785.7; the conditions give \
+         g(0) = {}, g(400) = {} N/(m·s).\n2. Eq 42 prints h(0) = +3.39; from eq 37, h(0) = {} N/(m·s) (exact FOH \
+         inverse). The sign matters for the rendered reading (see above).\n3. The paper states H'(0) = +5·10⁻³·T for \
+         its rounded C(z); the rounded C(z) gives {:.3e}·T and the exact FOH inverse {:.3e}·T. With a negative H'(0), \
+         condition II binds again at k < (b_d − m_d)/|H'(0)| = {} N/m.\n4. The sign of the ḃ_eff term in eq 23 \
+         differs from Table 1 (effect < 0.5 %); Table 1 is used.\n5. Eq 40 prints − f_c·sgn(ẋ); friction opposes \
+         motion, the simulator uses + f_c·sgn(ẋ) in the force balance (with stick–slip).\n6. V adds position and \
+         velocity without a weight, so conditions I–IV depend on the unit system; everything here is SI.\n7. g(0), \
+         h(0) < 0 and g, h ≈ 2k near 0: a rate limit on the rendered stiffness never lifts k_c off zero; the paper's \
+         measured reading only caps single-step jumps. Both readings are simulated above.\n",
+        opt(e.g0_n_per_m_s, 2),
+        opt(e.g400_n_per_m_s, 1),
+        opt(e.h0_n_per_m_s, 2),
+        e.hprime_rounded_over_t,
+        e.hprime_exact_over_t,
+        lim(e.rounded_condition2_limit_n_per_m, 1)
+    )
+}
