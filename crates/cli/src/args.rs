@@ -358,3 +358,21 @@ impl ControllerArgs {
         Ok(spec)
     }
 }
+
+impl ReferenceArg {
+    /// The scenario's value of this reading.
+    pub fn toml(self) -> haptic_iss_sim::scenario::ReferenceToml {
+        match self {
+            ReferenceArg::Measured => haptic_iss_sim::scenario::ReferenceToml::Measured,
+            ReferenceArg::Rendered => haptic_iss_sim::scenario::ReferenceToml::Rendered,
+        }
+    }
+
+    /// The name as typed on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ReferenceArg::Measured => "measured",
+            ReferenceArg::Rendered => "rendered",
+        }
+    }
+}

@@ -22,6 +22,7 @@
 //! ```
 
 pub mod cache;
+pub mod faults;
 pub mod hardware;
 pub mod metrics;
 pub mod monitor;
@@ -30,9 +31,14 @@ pub mod plant;
 pub mod rng;
 pub mod run;
 pub mod scenario;
+pub mod study;
+pub mod sweep;
 
 pub use cache::ControllerCache;
+pub use faults::{run_fault_matrix, Fault, FaultMatrixReport, FaultMatrixRequest, FaultSizes};
 pub use metrics::{Metrics, Verdict};
 pub use monitor::{certificate_loop, CertificateMonitor, MonitorReport};
 pub use run::{simulate, simulate_reference, LoopConfig, Outcome, Setup, TraceRow};
 pub use scenario::{Scenario, ScenarioError, ValidScenario};
+pub use study::{RunRecord, StudyError};
+pub use sweep::{run_sweep, SweepReport, SweepRequest};

@@ -1,56 +1,28 @@
-//! `haptic-iss simulate`: one closed-loop run of a scenario with one controller;
-//! writes the trace CSV, `metrics.json` and PNG plots (position, forces, k_dis vs k_c).
+//! `haptic-iss simulate`: one closed-loop run of a scenario with one controller
+//! (`haptic_iss_sim::study::simulate_kind`); writes the trace CSV, `metrics.json` and PNG
+//! plots (position, forces, k_dis vs k_c).
 //!
-//! The helpers here (scenario loading, controller choice, trace plots) are shared
-//! by `sweep` and `reproduce`.
+//! The helpers here (scenario loading, library errors as flag errors, trace plots) are
+//! shared by `sweep`, `faults`, `run` and `reproduce`.
 
+use crate::args::parse_controller_kind;
+pub use crate::args::ReferenceArg;
+use crate::error::InputError;
 use crate::io::{ensure_dir, write_csv, write_json};
 use crate::plot::{stacked_line_charts, LineChart, Series};
-use anyhow::{Context, Result};
-use clap::ValueEnum;
-use haptic_iss_core::controllers::{AnyController, ControllerKind};
+use anyhow::Result;
+use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_sim::run::TRACE_HEADER;
-use haptic_iss_sim::scenario::{ReferenceToml, BUILTIN};
-use haptic_iss_sim::{
-    certificate_loop, simulate, CertificateMonitor, Metrics, MonitorReport, Outcome, TraceRow, ValidScenario,
-};
-use serde::Serialize;
+use haptic_iss_sim::study::{self, RunRecord, StudyError};
+use haptic_iss_sim::{Metrics, MonitorReport, Outcome, TraceRow, ValidScenario};
 use std::path::{Path, PathBuf};
-
-/// Reading of `k(n−1)` in the rate limit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ReferenceArg {
-    /// The measured k_dis(n−1) (the paper's reading)
-    Measured,
-    /// The rendered k_c(n−1)
-    Rendered,
-}
-
-impl ReferenceArg {
-    /// The scenario value.
-    pub fn toml(self) -> ReferenceToml {
-        match self {
-            ReferenceArg::Measured => ReferenceToml::Measured,
-            ReferenceArg::Rendered => ReferenceToml::Rendered,
-        }
-    }
-
-    /// Name.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ReferenceArg::Measured => "measured",
-            ReferenceArg::Rendered => "rendered",
-        }
-    }
-}
 
 /// Flags of `simulate`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Args {
-    /// Controller: passthrough, vc, c1, c2, … (every kind the core offers)
-    #[arg(long, default_value = "c2")]
-    pub controller: String,
+    /// Controller: passthrough, vc, fba, tdpa, c1, c2, c3, c3-foh, c4, c4-foh
+    #[arg(long, default_value = "c2", value_parser = parse_controller_kind)]
+    pub controller: ControllerKind,
     /// Scenario: a TOML file, or a built-in name (paper, force-source, zwidth)
     #[arg(long, default_value = "paper")]
     pub scenario: String,
@@ -63,119 +35,87 @@ pub struct Args {
     /// Output directory (trace.csv, metrics.json, PNG plots)
     #[arg(long, default_value = "out/simulate")]
     pub out: PathBuf,
-    /// Print metrics.json to stdout as well
+    /// Print the metrics.json record on stdout instead of the text (files are still written)
     #[arg(long)]
     pub json: bool,
 }
 
-/// Parses a controller name, listing the valid ones on error.
+/// The spelling of a flag the user typed (`names[0]` when none of them was typed):
+/// messages name the flag as typed, hidden aliases included.
+pub fn flag_as_typed(names: &[&'static str]) -> &'static str {
+    let args: Vec<String> = std::env::args().collect();
+    names
+        .iter()
+        .copied()
+        .find(|n| args.iter().any(|a| a == n || a.starts_with(&format!("{n}="))))
+        .unwrap_or(names[0])
+}
+
+/// A library error as a CLI error: an input error whose message starts with one of the
+/// request's field names gets that field replaced by its flag (as typed).
+pub fn flag_error(e: StudyError, flags: &[(&str, &str)]) -> anyhow::Error {
+    match e {
+        StudyError::Input(m) => {
+            let named = flags.iter().find_map(|(field, flag)| {
+                let rest = m.strip_prefix(field)?;
+                rest.starts_with([' ', ':']).then(|| format!("{flag}{rest}"))
+            });
+            InputError::new(named.unwrap_or(m)).into()
+        }
+        StudyError::Failed(m) => anyhow::anyhow!(m),
+    }
+}
+
+/// Parses a controller name, naming `flag` on error.
 pub fn parse_controller(flag: &str, name: &str) -> Result<ControllerKind> {
-    match ControllerKind::parse(name) {
-        Some(k) => Ok(k),
-        None => {
-            let names: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.as_str()).collect();
-            crate::input_error!("{flag} = {name} is invalid, expected one of {}", names.join(", "))
+    parse_controller_kind(name.trim()).map_err(|e| InputError::new(format!("{flag} = {name} is invalid: {e}")).into())
+}
+
+/// Controllers from a list flag (deduplicated; every kind when empty).
+pub fn parse_controllers(flag: &str, names: &[String]) -> Result<Vec<ControllerKind>> {
+    let mut kinds = Vec::new();
+    for name in names {
+        let k = parse_controller(flag, name)?;
+        if !kinds.contains(&k) {
+            kinds.push(k);
         }
     }
+    Ok(if kinds.is_empty() {
+        ControllerKind::ALL.to_vec()
+    } else {
+        kinds
+    })
 }
 
 /// Loads a scenario from a file, or a built-in name when no such file exists.
 pub fn load_scenario(spec: &str) -> Result<ValidScenario> {
-    let path = Path::new(spec);
-    if path.exists() {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("--scenario: cannot read {}", path.display()))
-            .map_err(|e| crate::error::InputError::new(format!("{e:#}")))?;
-        return ValidScenario::from_toml(&text, &path.display().to_string())
-            .map_err(|e| crate::error::InputError::new(format!("--scenario {}: {e}", path.display())).into());
-    }
-    if BUILTIN.iter().any(|(n, _)| *n == spec) {
-        return ValidScenario::builtin(spec).map_err(|e| crate::error::InputError::new(e.0).into());
-    }
-    let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
-    crate::input_error!(
-        "--scenario = {spec} is invalid, expected an existing TOML file or one of the built-in names {}",
-        names.join(", ")
-    )
+    study::load_scenario(spec).map_err(|e| flag_error(e, &[("scenario", "--scenario")]))
 }
 
-/// Runs `kind` in `scenario`.
-pub fn run_controller(scenario: &ValidScenario, kind: ControllerKind, record: bool) -> Result<Outcome> {
-    let spec = scenario
-        .controller_spec(kind)
-        .map_err(|e| crate::error::InputError::new(e.0))?;
-    let mut controller =
-        AnyController::from_spec(&spec).map_err(|e| anyhow::anyhow!("controller {}: {e}", kind.as_str()))?;
-    Ok(simulate(&scenario.setup, &mut controller, record))
-}
-
-/// Runs `kind` in `scenario` under the sampled-loop certificate's monitor
-/// (`haptic_iss_sim::monitor`); the report is `None` for controllers without an ISS
-/// certificate.
+/// Runs `kind` in `scenario` under the sampled-loop certificate's monitor (the report
+/// is `None` for controllers without an ISS certificate).
 pub fn run_controller_monitored(
     scenario: &ValidScenario,
     kind: ControllerKind,
     record: bool,
 ) -> Result<(Outcome, Option<MonitorReport>)> {
-    let spec = scenario
-        .controller_spec(kind)
-        .map_err(|e| crate::error::InputError::new(e.0))?;
-    let controller =
-        AnyController::from_spec(&spec).map_err(|e| anyhow::anyhow!("controller {}: {e}", kind.as_str()))?;
-    match certificate_loop(scenario, kind, &spec) {
-        Some(lp) => {
-            let mut monitored = CertificateMonitor::new(controller, lp, &spec);
-            let outcome = simulate(&scenario.setup, &mut monitored, record);
-            Ok((outcome, Some(monitored.report())))
-        }
-        None => {
-            let mut controller = controller;
-            Ok((simulate(&scenario.setup, &mut controller, record), None))
-        }
-    }
+    let spec = study::controller_spec(scenario, kind).map_err(|e| flag_error(e, &[]))?;
+    let controller = haptic_iss_core::controllers::AnyController::from_spec(&spec)
+        .map_err(|e| anyhow::anyhow!("controller {}: {e}", kind.as_str()))?;
+    Ok(study::run_monitored(scenario, kind, &spec, controller, record))
 }
 
-/// What `metrics.json` holds.
-#[derive(Debug, Clone, Serialize)]
-pub struct RunReport {
-    pub scenario: String,
-    pub description: String,
-    pub controller: String,
-    pub reference: String,
-    pub seed: u64,
-    pub period_s: f64,
-    pub duration_s: f64,
-    pub metrics: Metrics,
-    /// Samples in contact checked by the sampled-loop certificate's monitor; `null` for
-    /// controllers without an ISS certificate.
-    pub certificate_checked_samples: Option<u64>,
-    /// Samples where the rendered stiffness broke the sampled-loop certificate's
-    /// condition (docs/CERTIFICATE.md section 10); `null` as above.
-    pub certificate_violations: Option<u64>,
-}
-
-/// Builds the report of a run.
+/// The record of a run (`metrics.json`).
 pub fn run_report(
     scenario: &ValidScenario,
     kind: ControllerKind,
     metrics: &Metrics,
     certificate: Option<MonitorReport>,
-) -> RunReport {
-    RunReport {
-        scenario: scenario.name.clone(),
-        description: scenario.description.clone(),
-        controller: kind.as_str().into(),
-        reference: format!("{:?}", scenario.controller.reference).to_lowercase(),
-        seed: scenario.setup.loop_config.seed,
-        period_s: scenario.setup.loop_config.period_s,
-        duration_s: scenario.setup.loop_config.duration_s,
-        metrics: metrics.clone(),
-        certificate_checked_samples: certificate.map(|c| c.checked_samples),
-        certificate_violations: certificate.map(|c| c.certificate_violations),
-    }
+) -> RunRecord {
+    RunRecord::new(scenario, kind, metrics, certificate)
 }
 
-/// Writes `trace.csv` under `dir` with `prefix`.
+/// Writes a trace CSV.
 pub fn write_trace(path: &Path, trace: &[TraceRow]) -> Result<()> {
     write_csv(path, &TRACE_HEADER, trace.iter().map(|r| r.values()))
 }
@@ -184,36 +124,24 @@ fn series(trace: &[TraceRow], f: impl Fn(&TraceRow) -> f64, label: &str, color: 
     Series::new(label, trace.iter().map(|r| (r.t_s, f(r))).collect(), color)
 }
 
+fn chart<'a>(title: &'a str, y_label: &'a str, series: &'a [Series]) -> LineChart<'a> {
+    LineChart {
+        title,
+        x_label: "time (s)",
+        y_label,
+        log_x: false,
+        series,
+    }
+}
+
 /// Writes the three trace figures: `<stem>_position.png`, `<stem>_forces.png`, `<stem>_stiffness.png`.
 pub fn write_trace_plots(dir: &Path, stem: &str, title: &str, trace: &[TraceRow]) -> Result<Vec<PathBuf>> {
-    let mut files = Vec::new();
+    let in_contact = |f: fn(&TraceRow) -> f64| move |r: &TraceRow| if r.position_m > 0.0 { f(r) } else { f64::NAN };
     let pos = [
         series(trace, |r| r.position_m * 1e3, "device penetration x (mm)", 0),
         series(trace, |r| r.intent_m * 1e3, "hand intent x_i (mm)", 1).dashed(),
     ];
     let vel = [series(trace, |r| r.velocity_m_per_s * 1e3, "device velocity (mm/s)", 2)];
-    let t1 = format!("{title}: position");
-    let p = dir.join(format!("{stem}_position.png"));
-    stacked_line_charts(
-        &p,
-        &[
-            LineChart {
-                title: &t1,
-                x_label: "time (s)",
-                y_label: "position (mm)",
-                log_x: false,
-                series: &pos,
-            },
-            LineChart {
-                title: "velocity",
-                x_label: "time (s)",
-                y_label: "velocity (mm/s)",
-                log_x: false,
-                series: &vel,
-            },
-        ],
-    )?;
-    files.push(p);
     let forces = [
         series(
             trace,
@@ -226,66 +154,52 @@ pub fn write_trace_plots(dir: &Path, stem: &str, title: &str, trace: &[TraceRow]
     ];
     let err = [series(
         trace,
-        |r| {
-            if r.position_m > 0.0 {
-                r.applied_force_n - r.true_env_force_n
-            } else {
-                f64::NAN
-            }
-        },
+        in_contact(|r| r.applied_force_n - r.true_env_force_n),
         "F_r − F_e in contact (N)",
         3,
     )];
-    let t2 = format!("{title}: forces");
-    let p = dir.join(format!("{stem}_forces.png"));
-    stacked_line_charts(
-        &p,
-        &[
-            LineChart {
-                title: &t2,
-                x_label: "time (s)",
-                y_label: "force (N)",
-                log_x: false,
-                series: &forces,
-            },
-            LineChart {
-                title: "force error",
-                x_label: "time (s)",
-                y_label: "error (N)",
-                log_x: false,
-                series: &err,
-            },
-        ],
-    )?;
-    files.push(p);
-    let contact = |f: fn(&TraceRow) -> f64| move |r: &TraceRow| if r.position_m > 0.0 { f(r) } else { f64::NAN };
     let ks = [
         series(
             trace,
-            contact(|r| r.displayed_stiffness_n_per_m),
+            in_contact(|r| r.displayed_stiffness_n_per_m),
             "measured k_dis (N/m)",
             0,
         ),
         series(
             trace,
-            contact(|r| r.rendered_stiffness_n_per_m),
+            in_contact(|r| r.rendered_stiffness_n_per_m),
             "rendered k_c (N/m)",
             1,
         ),
     ];
-    let t3 = format!("{title}: stiffness");
-    let p = dir.join(format!("{stem}_stiffness.png"));
-    stacked_line_charts(
-        &p,
-        &[LineChart {
-            title: &t3,
-            x_label: "time (s)",
-            y_label: "stiffness (N/m)",
-            log_x: false,
-            series: &ks,
-        }],
-    )?;
-    files.push(p);
+    let (t1, t2, t3) = (
+        format!("{title}: position"),
+        format!("{title}: forces"),
+        format!("{title}: stiffness"),
+    );
+    let figures = [
+        (
+            "position",
+            vec![
+                chart(&t1, "position (mm)", &pos),
+                chart("velocity", "velocity (mm/s)", &vel),
+            ],
+        ),
+        (
+            "forces",
+            vec![
+                chart(&t2, "force (N)", &forces),
+                chart("force error", "error (N)", &err),
+            ],
+        ),
+        ("stiffness", vec![chart(&t3, "stiffness (N/m)", &ks)]),
+    ];
+    let mut files = Vec::new();
+    for (name, charts) in figures {
+        let p = dir.join(format!("{stem}_{name}.png"));
+        stacked_line_charts(&p, &charts)?;
+        files.push(p);
+    }
     Ok(files)
 }
 
@@ -301,40 +215,40 @@ pub fn apply_overrides(scenario: &mut ValidScenario, reference: Option<Reference
 
 /// Runs `simulate`.
 pub fn run(args: &Args) -> Result<()> {
-    let kind = parse_controller("--controller", &args.controller)?;
+    let kind = args.controller;
     let mut scenario = load_scenario(&args.scenario)?;
     apply_overrides(&mut scenario, args.reference, args.seed);
-    let (outcome, certificate) = run_controller_monitored(&scenario, kind, true)?;
+    let (report, trace) = study::simulate_kind(&scenario, kind, true).map_err(|e| flag_error(e, &[]))?;
     ensure_dir(&args.out)?;
-    write_trace(&args.out.join("trace.csv"), &outcome.trace)?;
-    let report = run_report(&scenario, kind, &outcome.metrics, certificate);
+    write_trace(&args.out.join("trace.csv"), &trace)?;
     write_json(&args.out.join("metrics.json"), &report)?;
-    let title = format!("{} / {}", scenario.name, kind.as_str());
-    write_trace_plots(&args.out, "trace", &title, &outcome.trace)?;
+    write_trace_plots(
+        &args.out,
+        "trace",
+        &format!("{} / {}", scenario.name, kind.as_str()),
+        &trace,
+    )?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        let m = &outcome.metrics;
-        println!(
-            "{} / {}: RMSE {:.3} N, max error {:.3} N, stored energy {:.3e} J, max penetration {:.2} mm, \
-             {:.2} s in contact, {} (growth rate {})",
-            scenario.name,
-            kind.as_str(),
-            m.force_rmse_n,
-            m.force_max_error_n,
-            m.stored_energy_j,
-            m.max_penetration_m * 1e3,
-            m.time_in_contact_s,
-            m.verdict.as_str(),
-            m.growth_rate_per_s.map_or("n/a".into(), |g| format!("{g:.3} 1/s")),
-        );
-        if let Some(c) = certificate {
-            println!(
-                "sampled-loop certificate: {} of {} contact samples violate it",
-                c.certificate_violations, c.checked_samples
-            );
-        }
-        println!("wrote {}", args.out.display());
+        return Ok(());
     }
+    let m = &report.metrics;
+    println!(
+        "{} / {}: RMSE {:.3} N, max error {:.3} N, stored energy {:.3e} J, max penetration {:.2} mm, \
+         {:.2} s in contact, {} (growth rate {})",
+        scenario.name,
+        kind.as_str(),
+        m.force_rmse_n,
+        m.force_max_error_n,
+        m.stored_energy_j,
+        m.max_penetration_m * 1e3,
+        m.time_in_contact_s,
+        m.verdict.as_str(),
+        m.growth_rate_per_s.map_or("n/a".into(), |g| format!("{g:.3} 1/s")),
+    );
+    if let (Some(v), Some(n)) = (report.certificate_violations, report.certificate_checked_samples) {
+        println!("sampled-loop certificate: {v} of {n} contact samples violate it");
+    }
+    println!("wrote {}", args.out.display());
     Ok(())
 }

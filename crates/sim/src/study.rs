@@ -1,0 +1,183 @@
+//! One run of a scenario under the sampled-loop certificate's monitor, and its record
+//! (`haptic-iss simulate`'s `metrics.json`), shared by the sweep ([`crate::sweep`]) and
+//! the fault matrix ([`crate::faults`]).
+
+use crate::monitor::{certificate_loop, CertificateMonitor, MonitorReport};
+use crate::run::{simulate, Outcome, TraceRow};
+use crate::scenario::{ValidScenario, BUILTIN};
+use crate::Metrics;
+use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec};
+use haptic_iss_core::SCHEMA_VERSION;
+use serde::Serialize;
+use std::fmt;
+
+/// Why a study could not run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum StudyError {
+    /// A value of the request is invalid (the message names it, its value and what is
+    /// expected); front-ends report it as bad input.
+    Input(String),
+    /// A controller could not be built from a valid request.
+    Failed(String),
+}
+
+impl fmt::Display for StudyError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StudyError::Input(m) | StudyError::Failed(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for StudyError {}
+
+/// `"<field> = <value> is invalid, expected <what>"` as an input error.
+pub(crate) fn invalid(field: &str, value: impl fmt::Display, expected: &str) -> StudyError {
+    StudyError::Input(format!("{field} = {value} is invalid, expected {expected}"))
+}
+
+/// A scenario by name: a TOML file when `spec` is an existing path, else a built-in
+/// name (`paper`, `force-source`, `zwidth`, …).
+pub fn load_scenario(spec: &str) -> Result<ValidScenario, StudyError> {
+    let path = std::path::Path::new(spec);
+    if path.exists() {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| StudyError::Input(format!("cannot read {}: {e}", path.display())))?;
+        return ValidScenario::from_toml(&text, &path.display().to_string())
+            .map_err(|e| StudyError::Input(format!("{}: {e}", path.display())));
+    }
+    if BUILTIN.iter().any(|(n, _)| *n == spec) {
+        return ValidScenario::builtin(spec).map_err(|e| StudyError::Input(e.0));
+    }
+    let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
+    Err(invalid(
+        "scenario",
+        spec,
+        &format!(
+            "an existing TOML file or one of the built-in names {}",
+            names.join(", ")
+        ),
+    ))
+}
+
+/// The controller spec of `kind` in `scenario`, as an input error when the scenario's
+/// design device is invalid.
+pub fn controller_spec(scenario: &ValidScenario, kind: ControllerKind) -> Result<ControllerSpec, StudyError> {
+    scenario.controller_spec(kind).map_err(|e| StudyError::Input(e.0))
+}
+
+/// Runs `controller` (built from `spec`) in `scenario`, under the sampled-loop
+/// certificate's monitor when `kind` has an ISS certificate (C1–C4 and their
+/// compensated forms, [`certificate_loop`]); the monitor only watches, so the run is the
+/// same to the bit as without it.
+pub fn run_monitored(
+    scenario: &ValidScenario,
+    kind: ControllerKind,
+    spec: &ControllerSpec,
+    controller: AnyController,
+    record: bool,
+) -> (Outcome, Option<MonitorReport>) {
+    match certificate_loop(scenario, kind, spec) {
+        Some(lp) => {
+            let mut monitored = CertificateMonitor::new(controller, lp, spec);
+            let outcome = simulate(&scenario.setup, &mut monitored, record);
+            (outcome, Some(monitored.report()))
+        }
+        None => {
+            let mut controller = controller;
+            (simulate(&scenario.setup, &mut controller, record), None)
+        }
+    }
+}
+
+/// What one run yields: `metrics.json` of `haptic-iss simulate` (docs/SCHEMAS.md).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunRecord {
+    /// [`SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// Scenario name.
+    pub scenario: String,
+    /// Scenario description.
+    pub description: String,
+    /// Controller name (registry spelling).
+    pub controller: String,
+    /// Rate-limit reading of the scenario (`measured` or `rendered`).
+    pub reference: String,
+    /// Seed of the run.
+    pub seed: u64,
+    /// Sampling period, s.
+    pub period_s: f64,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// The run's metrics.
+    pub metrics: Metrics,
+    /// Samples in contact checked by the sampled-loop certificate's monitor; `None` for
+    /// controllers without an ISS certificate.
+    pub certificate_checked_samples: Option<u64>,
+    /// Samples where the rendered stiffness broke the sampled-loop certificate's
+    /// condition (docs/CERTIFICATE.md section 10); `None` as above.
+    pub certificate_violations: Option<u64>,
+}
+
+impl RunRecord {
+    /// The record of a run of `kind` in `scenario`.
+    pub fn new(
+        scenario: &ValidScenario,
+        kind: ControllerKind,
+        metrics: &Metrics,
+        certificate: Option<MonitorReport>,
+    ) -> Self {
+        Self {
+            schema_version: SCHEMA_VERSION,
+            scenario: scenario.name.clone(),
+            description: scenario.description.clone(),
+            controller: kind.as_str().into(),
+            reference: format!("{:?}", scenario.controller.reference).to_lowercase(),
+            seed: scenario.setup.loop_config.seed,
+            period_s: scenario.setup.loop_config.period_s,
+            duration_s: scenario.setup.loop_config.duration_s,
+            metrics: metrics.clone(),
+            certificate_checked_samples: certificate.map(|c| c.checked_samples),
+            certificate_violations: certificate.map(|c| c.certificate_violations),
+        }
+    }
+}
+
+/// A monitored run of `kind` in `scenario`: its record and (with `record`) its trace.
+pub fn simulate_kind(
+    scenario: &ValidScenario,
+    kind: ControllerKind,
+    record: bool,
+) -> Result<(RunRecord, Vec<TraceRow>), StudyError> {
+    let spec = controller_spec(scenario, kind)?;
+    let controller = AnyController::from_spec(&spec)
+        .map_err(|e| StudyError::Failed(format!("controller {}: {e}", kind.as_str())))?;
+    let (outcome, certificate) = run_monitored(scenario, kind, &spec, controller, record);
+    Ok((
+        RunRecord::new(scenario, kind, &outcome.metrics, certificate),
+        outcome.trace,
+    ))
+}
+
+/// Overrides the simulated time of `scenario` (at least 10 periods); the stability
+/// window is clipped to it (and starts halfway when nothing of it is left).
+pub fn set_duration(scenario: &mut ValidScenario, duration_s: f64) -> Result<(), StudyError> {
+    let lc = &mut scenario.setup.loop_config;
+    if !(duration_s.is_finite() && duration_s > 0.0) {
+        return Err(invalid("duration_s", duration_s, "a finite value > 0 s"));
+    }
+    if duration_s < 10.0 * lc.period_s {
+        return Err(invalid(
+            "duration_s",
+            duration_s,
+            &format!("at least 10 sampling periods ({} s)", 10.0 * lc.period_s),
+        ));
+    }
+    lc.duration_s = duration_s;
+    let v = &mut scenario.setup.verdict;
+    v.window_end_s = v.window_end_s.min(duration_s);
+    if v.window_start_s >= v.window_end_s {
+        v.window_start_s = 0.5 * v.window_end_s;
+    }
+    Ok(())
+}
