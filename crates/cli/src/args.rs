@@ -376,3 +376,47 @@ impl ReferenceArg {
         }
     }
 }
+
+/// The spelling of a flag the user typed (`names[0]` when none of them was typed):
+/// messages name the flag as typed, hidden aliases included.
+pub fn flag_as_typed(names: &[&'static str]) -> &'static str {
+    let args: Vec<String> = std::env::args().collect();
+    names
+        .iter()
+        .copied()
+        .find(|n| args.iter().any(|a| a == n || a.starts_with(&format!("{n}="))))
+        .unwrap_or(names[0])
+}
+
+/// A library error as a CLI error: an input error whose message starts with one of the
+/// request's field names gets that field replaced by its flag (as typed).
+pub fn study_flag_error(e: haptic_iss_sim::StudyError, flags: &[(&str, &str)]) -> anyhow::Error {
+    match e {
+        haptic_iss_sim::StudyError::Input(m) => {
+            let named = flags.iter().find_map(|(field, flag)| {
+                let rest = m.strip_prefix(field)?;
+                rest.starts_with([' ', ':']).then(|| format!("{flag}{rest}"))
+            });
+            InputError::new(named.unwrap_or(m)).into()
+        }
+        haptic_iss_sim::StudyError::Failed(m) => anyhow::anyhow!(m),
+    }
+}
+
+/// Controllers from a list flag (deduplicated; every kind when empty).
+pub fn parse_controllers(flag: &str, names: &[String]) -> Result<Vec<haptic_iss_core::controllers::ControllerKind>> {
+    use haptic_iss_core::controllers::ControllerKind;
+    let mut kinds = Vec::new();
+    for name in names {
+        let k = parse_controller_kind(name.trim())
+            .map_err(|e| InputError::new(format!("{flag} = {name} is invalid: {e}")))?;
+        if !kinds.contains(&k) {
+            kinds.push(k);
+        }
+    }
+    Ok(if kinds.is_empty() {
+        ControllerKind::ALL.to_vec()
+    } else {
+        kinds
+    })
+}

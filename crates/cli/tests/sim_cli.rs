@@ -1,16 +1,6 @@
-//! End-to-end checks of `simulate`, `sweep` and `reproduce`.
-use std::path::PathBuf;
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_haptic-iss"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("hiss-sim-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+//! End-to-end checks of `simulate`, `sweep`, `faults` and `reproduce`.
+mod support;
+use support::*;
 
 #[test]
 fn simulate_writes_trace_metrics_and_plots() {
@@ -30,8 +20,8 @@ fn simulate_writes_trace_metrics_and_plots() {
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    let m = json_file(&out.join("metrics.json"));
+    assert_schema(&m);
     assert_eq!(m["controller"], "c1");
     // C1 renders at most α·x at the ~10 N hold (x ≈ 15.9 mm): F_r ≈ 452.8·0.0159 ≈ 7.2 N,
     // an error of about 2.8 N against F_e ≈ 10 N.
@@ -47,9 +37,11 @@ fn bad_controller_and_bad_scenario_are_usage_errors_naming_the_value() {
     let o = bin().args(["simulate", "--controller", "c9"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8_lossy(&o.stderr);
-    assert!(e.contains("--controller = c9") && e.contains("c2"), "{e}");
+    assert!(
+        e.contains("--controller") && e.contains("c9") && e.contains("c2"),
+        "{e}"
+    );
     let dir = tmp("badscenario");
-    std::fs::create_dir_all(&dir).unwrap();
     let f = dir.join("s.toml");
     let text = haptic_iss_sim::scenario::PAPER_TOML.replace("force_limit_n = 12.0", "force_limit_n = -3.0");
     std::fs::write(&f, text).unwrap();
@@ -85,7 +77,8 @@ fn sweep_finds_the_sampled_spring_limit_of_pass_through() {
         .output()
         .unwrap();
     assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
-    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    let r = json_file(&out.join("sweep.json"));
+    assert_schema(&r);
     let k = r["zwidth"][0]["max_stable_stiffness_n_per_m"].as_f64().unwrap();
     // Linear limit of the frictionless sampled loop ≈ 2 b_d / T = 739 N/m; the grid step is 3.5 %,
     // and within ~1 % of the limit the envelope barely decays (quantised encoder), which the
@@ -113,4 +106,81 @@ fn reproduce_writes_the_report_with_table4_and_checks() {
         serde_json::from_str(&std::fs::read_to_string(out.join("reproduce.json")).unwrap()).unwrap();
     assert_eq!(s["ordering_holds"], true);
     std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// `--json` prints the record that the command writes as its JSON file, instead of the text.
+#[test]
+fn json_flags_print_the_written_record_instead_of_the_text() {
+    let out = tmp("json-sweep");
+    let v = json(&[
+        "sweep",
+        "--controllers",
+        "passthrough,c4",
+        "--stiffness-n-per-m",
+        "300,1000",
+        "--json",
+        "--out",
+        s(&out),
+    ]);
+    assert_schema(&v);
+    assert_eq!(v, json_file(&out.join("sweep.json")));
+    assert_eq!(v["cells"].as_array().unwrap().len(), 4);
+    // Pass-through above 2 b_d / T = 739 N/m is unstable; C4 is not, and keeps its certificate.
+    let cell = |c: &str, k: f64| {
+        v["cells"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["controller"] == c && x["stiffness_n_per_m"] == k)
+            .unwrap()
+            .clone()
+    };
+    assert_eq!(cell("passthrough", 300.0)["verdict"], "stable");
+    assert_ne!(cell("passthrough", 1000.0)["verdict"], "stable");
+    assert!(cell("passthrough", 1000.0)["certificate_violations"].is_null());
+    assert_eq!(cell("c4", 1000.0)["verdict"], "stable");
+    assert_eq!(cell("c4", 1000.0)["certificate_violations"], 0);
+
+    let out = tmp("json-simulate");
+    let m = json(&["simulate", "--controller", "c4", "--json", "--out", s(&out)]);
+    assert_eq!(m, json_file(&out.join("metrics.json")));
+    assert_eq!(m["certificate_violations"], 0);
+}
+
+/// faults.csv names the controller and the fault of each row, as faults.json does.
+#[test]
+fn faults_rows_carry_names_and_the_c4_margin() {
+    let out = tmp("faults");
+    let v = json(&[
+        "faults",
+        "--controller",
+        "c4",
+        "--controller",
+        "c1",
+        "--stiffness",
+        "5000",
+        "--duration-s",
+        "5",
+        "--json",
+        "--out",
+        s(&out),
+    ]);
+    assert_schema(&v);
+    assert_eq!(v, json_file(&out.join("faults.json")));
+    let csv = std::fs::read_to_string(out.join("faults.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 1 + 2 * 11);
+    let rows = v["rows"].as_array().unwrap();
+    for (line, row) in lines[1..].iter().zip(rows) {
+        let fields: Vec<&str> = line.split(',').collect();
+        assert_eq!(fields[0], row["controller"].as_str().unwrap());
+        assert_eq!(fields[1], row["fault"].as_str().unwrap());
+        let inside = row["within_c4_model_margin"].as_bool().unwrap();
+        assert_eq!(fields[15], if inside { "1" } else { "0" });
+        if row["controller"] == "c4" && inside {
+            assert_eq!(row["certificate_violations"], 0, "{row}");
+        }
+    }
+    let outside = v["faults_outside_c4_model_margin"].as_array().unwrap();
+    assert!(outside.iter().any(|f| f == "m_d +30%") && !outside.iter().any(|f| f == "delay 1T"));
 }

@@ -1,16 +1,13 @@
 //! Wrappers of the analysis (c2d, Bode, hold Taylor coefficients, Z-width),
 //! identification and simulation crates.
 
-use crate::{device, period, value_error};
+use crate::{device, period};
 use haptic_iss_analysis::tf::{DiscreteTf, TransferFunction};
 use haptic_iss_analysis::{
     c2d as core_c2d, hold_taylor as core_hold_taylor, stiffness_budget, AnalysisError, BudgetInput, CriterionKind,
     Method, VelocityEstimate, Wall, ZwidthLoop,
 };
-use haptic_iss_core::controllers::{AnyController, ControllerKind};
 use haptic_iss_identify::{identify as core_identify, synthetic_log, ChirpSpec, LogNoise, Options, Sweep};
-use haptic_iss_sim::run::TRACE_HEADER;
-use haptic_iss_sim::{simulate as core_simulate, ValidScenario};
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -387,67 +384,6 @@ fn scenarios() -> Vec<&'static str> {
     haptic_iss_sim::scenario::BUILTIN.iter().map(|(n, _)| *n).collect()
 }
 
-/// Closed-loop simulation of `kind` in a scenario (a built-in name, or a TOML text with
-/// `scenario_toml=`). Returns `{"metrics": dict, "trace": dict of arrays}` (the trace
-/// when `record=True`, columns as in the CLI's trace CSV).
-#[pyfunction]
-#[pyo3(signature = (kind = "c2", scenario = "paper", *, scenario_toml = None, record = true))]
-fn simulate<'py>(
-    py: Python<'py>,
-    kind: &str,
-    scenario: &str,
-    scenario_toml: Option<&str>,
-    record: bool,
-) -> PyResult<Bound<'py, PyDict>> {
-    let err = |e: haptic_iss_sim::ScenarioError| PyValueError::new_err(e.to_string());
-    let sc = match scenario_toml {
-        Some(text) => ValidScenario::from_toml(text, "scenario_toml").map_err(err)?,
-        None => ValidScenario::builtin(scenario).map_err(err)?,
-    };
-    let k = ControllerKind::parse(kind).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "kind = '{kind}' is unknown, expected one of {}",
-            crate::controller_kinds().join(", ")
-        ))
-    })?;
-    let spec = sc.controller_spec(k).map_err(err)?;
-    let mut c = AnyController::from_spec(&spec).map_err(value_error)?;
-    let outcome = py.allow_threads(|| core_simulate(&sc.setup, &mut c, record));
-    let m = &outcome.metrics;
-    let metrics = PyDict::new(py);
-    metrics.set_item("force_rmse_n", m.force_rmse_n)?;
-    metrics.set_item("force_max_error_n", m.force_max_error_n)?;
-    metrics.set_item("stored_energy_j", m.stored_energy_j)?;
-    metrics.set_item("operator_work_j", m.operator_work_j)?;
-    metrics.set_item("max_penetration_m", m.max_penetration_m)?;
-    metrics.set_item("time_in_contact_s", m.time_in_contact_s)?;
-    metrics.set_item("contact_samples", m.contact_samples)?;
-    metrics.set_item("contact_entries", m.contact_entries)?;
-    metrics.set_item("max_applied_force_n", m.max_applied_force_n)?;
-    metrics.set_item("window_mean_env_force_n", m.window_mean_env_force_n)?;
-    metrics.set_item("window_mean_applied_force_n", m.window_mean_applied_force_n)?;
-    metrics.set_item("growth_rate_per_s", m.growth_rate_per_s)?;
-    metrics.set_item("oscillation_peaks", m.oscillation_peaks)?;
-    metrics.set_item("verdict", m.verdict.as_str())?;
-    metrics.set_item("missed_samples", m.missed_samples)?;
-    metrics.set_item("saturated_samples", m.saturated_samples)?;
-    metrics.set_item("samples", m.samples)?;
-    let trace = PyDict::new(py);
-    if record {
-        let rows: Vec<Vec<f64>> = outcome.trace.iter().map(|r| r.values()).collect();
-        for (j, name) in TRACE_HEADER.iter().enumerate() {
-            let col: Vec<f64> = rows.iter().map(|r| r.get(j).copied().unwrap_or(f64::NAN)).collect();
-            trace.set_item(*name, col.into_pyarray(py))?;
-        }
-    }
-    let out = PyDict::new(py);
-    out.set_item("scenario", sc.name.as_str())?;
-    out.set_item("controller", kind)?;
-    out.set_item("metrics", metrics)?;
-    out.set_item("trace", trace)?;
-    Ok(out)
-}
-
 /// Adds the functions of this module to `m`.
 /// The sampled-loop certificate (`haptic-iss limits --certificate sampled --json`): the
 /// static limit beside the exact Z-width of the same loop, and the certified one-sample
@@ -533,6 +469,5 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(chirp_log, m)?)?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;
-    m.add_function(wrap_pyfunction!(simulate, m)?)?;
     Ok(())
 }

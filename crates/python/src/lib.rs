@@ -22,6 +22,7 @@ use pyo3::types::{PyDict, PyList};
 
 mod analysis;
 mod runtime;
+mod studies;
 
 /// A `ParamError` as a Python `ValueError`.
 pub(crate) fn value_error(e: ParamError) -> PyErr {
@@ -736,5 +737,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NormalAxis>()?;
     m.add_class::<runtime::Loop>()?;
     analysis::register(m)?;
+    studies::register(m)?;
     Ok(())
 }

@@ -576,3 +576,60 @@ impl FaultMatrixReport {
         s
     }
 }
+
+impl FaultMatrixReport {
+    /// The columns of [`Self::csv`].
+    pub const CSV_HEADER: [&'static str; 18] = [
+        "controller",
+        "fault",
+        "env_stiffness",
+        "stable",
+        "bounded",
+        "force_rmse_n",
+        "force_max_error_n",
+        "stored_energy_j",
+        "max_applied_force_n",
+        "max_penetration_m",
+        "rmse_ratio",
+        "max_error_ratio",
+        "missed_samples",
+        "saturated_samples",
+        "diverged",
+        "within_c4_model_margin",
+        "certificate_checked_samples",
+        "certificate_violations",
+    ];
+
+    /// `faults.csv`: one row per run, controller and fault by name, flags as 0/1, an
+    /// absent ratio as `nan`, an absent certificate count empty.
+    pub fn csv(&self) -> String {
+        use crate::study::{csv_count, csv_number as num};
+        let flag = |b: bool| u8::from(b).to_string();
+        let mut s = Self::CSV_HEADER.join(",") + "\n";
+        for row in &self.rows {
+            let fields = [
+                row.controller.clone(),
+                row.fault.clone(),
+                num(row.env_stiffness),
+                flag(row.verdict == Verdict::Stable),
+                flag(row.bounded),
+                num(row.force_rmse_n),
+                num(row.force_max_error_n),
+                num(row.stored_energy_j),
+                num(row.max_applied_force_n),
+                num(row.max_penetration_m),
+                num(row.rmse_ratio.unwrap_or(f64::NAN)),
+                num(row.max_error_ratio.unwrap_or(f64::NAN)),
+                row.missed_samples.to_string(),
+                row.saturated_samples.to_string(),
+                flag(row.verdict == Verdict::Diverged),
+                flag(row.within_c4_model_margin),
+                csv_count(row.certificate_checked_samples),
+                csv_count(row.certificate_violations),
+            ];
+            s += &fields.join(",");
+            s += "\n";
+        }
+        s
+    }
+}

@@ -181,3 +181,57 @@ pub fn set_duration(scenario: &mut ValidScenario, duration_s: f64) -> Result<(),
     }
     Ok(())
 }
+
+/// A number as a CSV field: shortest round-trip text, `nan`/`inf`/`-inf` otherwise.
+pub fn csv_number(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v}")
+    } else if v.is_nan() {
+        "nan".into()
+    } else if v > 0.0 {
+        "inf".into()
+    } else {
+        "-inf".into()
+    }
+}
+
+/// An optional count as a CSV field (empty when absent).
+pub(crate) fn csv_count(v: Option<u64>) -> String {
+    v.map_or(String::new(), |n| n.to_string())
+}
+
+impl RunRecord {
+    /// One line of text: the errors, energy, penetration, contact time and verdict, and
+    /// the certificate's count when the controller has one.
+    pub fn summary(&self) -> String {
+        let m = &self.metrics;
+        let mut s = format!(
+            "{} / {}: RMSE {:.3} N, max error {:.3} N, stored energy {:.3e} J, max penetration {:.2} mm, \
+             {:.2} s in contact, {} (growth rate {})",
+            self.scenario,
+            self.controller,
+            m.force_rmse_n,
+            m.force_max_error_n,
+            m.stored_energy_j,
+            m.max_penetration_m * 1e3,
+            m.time_in_contact_s,
+            m.verdict.as_str(),
+            m.growth_rate_per_s.map_or("n/a".into(), |g| format!("{g:.3} 1/s")),
+        );
+        if let (Some(v), Some(n)) = (self.certificate_violations, self.certificate_checked_samples) {
+            s += &format!("\nsampled-loop certificate: {v} of {n} contact samples violate it");
+        }
+        s
+    }
+}
+
+/// Overrides the computation delay of `scenario`, samples (0 to `run::MAX_DELAY_SAMPLES`);
+/// the controllers are then designed for it.
+pub fn set_delay(scenario: &mut ValidScenario, delay_samples: usize) -> Result<(), StudyError> {
+    let max = crate::run::MAX_DELAY_SAMPLES;
+    if delay_samples > max {
+        return Err(invalid("delay_samples", delay_samples, &format!("0 to {max} samples")));
+    }
+    scenario.setup.loop_config.compute_delay_samples = delay_samples;
+    Ok(())
+}

@@ -242,3 +242,45 @@ impl SweepReport {
         s
     }
 }
+
+impl SweepReport {
+    /// `sweep.csv`: one row per run (an absent growth rate or certificate count empty).
+    pub fn csv(&self) -> String {
+        let mut s = String::from(
+            "controller,stiffness_n_per_m,initial_velocity_m_per_s,verdict,growth_rate_per_s,\
+             final_velocity_amplitude_m_per_s,force_rmse_n,certificate_violations\n",
+        );
+        for c in &self.cells {
+            s += &format!(
+                "{},{},{},{},{},{},{},{}\n",
+                c.controller,
+                c.stiffness_n_per_m,
+                c.initial_velocity_m_per_s,
+                c.verdict.as_str(),
+                c.growth_rate_per_s.map_or(String::new(), |g| g.to_string()),
+                c.final_velocity_amplitude_m_per_s,
+                c.force_rmse_n,
+                crate::study::csv_count(c.certificate_violations),
+            );
+        }
+        s
+    }
+}
+
+/// The geometric grid of `points` stiffnesses from `k_min_n_per_m` to `k_max_n_per_m`,
+/// checked: both finite and > 0, `k_max > k_min`, 2 to 10 000 points.
+pub fn checked_grid(k_min_n_per_m: f64, k_max_n_per_m: f64, points: usize) -> Result<Vec<f64>, StudyError> {
+    for (field, k) in [("k_min_n_per_m", k_min_n_per_m), ("k_max_n_per_m", k_max_n_per_m)] {
+        if !(k.is_finite() && k > 0.0) {
+            return Err(invalid(field, k, "a finite stiffness > 0 N/m"));
+        }
+    }
+    if k_max_n_per_m <= k_min_n_per_m {
+        let what = format!("a value > k_min_n_per_m = {k_min_n_per_m}");
+        return Err(invalid("k_max_n_per_m", k_max_n_per_m, &what));
+    }
+    if !(2..=10_000).contains(&points) {
+        return Err(invalid("points", points, "2 to 10000 values"));
+    }
+    Ok(geometric_grid(k_min_n_per_m, k_max_n_per_m, points))
+}

@@ -141,3 +141,73 @@ fn c4_foh_sweep_keeps_the_certificate_and_its_cap_near_the_compensated_z_width()
         }
     }
 }
+
+fn matrix(scenario: &str, kinds: &[ControllerKind], ks: &[f64], faults: &[Fault]) -> haptic_iss_sim::FaultMatrixReport {
+    let request = FaultMatrixRequest {
+        scenario: ValidScenario::builtin(scenario).unwrap(),
+        controllers: kinds.to_vec(),
+        stiffnesses: ks.to_vec(),
+        faults: faults.to_vec(),
+        c4_model_tolerance: 0.0,
+    };
+    run_fault_matrix(&request).unwrap()
+}
+
+#[test]
+fn one_sample_delay_shrinks_the_z_width_to_2b_over_3t() {
+    // Pass-through on a linear wall: stable for k < 2b_d/(T(1 + 2d)) (Routh–Hurwitz,
+    // first order in T): 739 N/m without delay, 246 N/m with d = 1. The zwidth
+    // scenario has no friction and no hand damping, so the bound is the device's.
+    let faults = [Fault::None, Fault::Delay { samples: 1 }];
+    let r = matrix("zwidth", &[ControllerKind::PassThrough], &[150.0, 400.0], &faults);
+    let verdict = |f: &str, k: f64| r.row("passthrough", f, k).unwrap().verdict;
+    assert_eq!(verdict("none", 150.0), Verdict::Stable);
+    assert_eq!(verdict("none", 400.0), Verdict::Stable);
+    assert_eq!(verdict("delay 1T", 150.0), Verdict::Stable);
+    assert_ne!(verdict("delay 1T", 400.0), Verdict::Stable);
+    assert!(r.rows.iter().all(|row| row.certificate_violations.is_none()));
+}
+
+#[test]
+fn saturation_and_missed_samples_act_as_specified() {
+    let faults = [
+        Fault::None,
+        Fault::Saturation { limit_n: 8.0 },
+        Fault::Missed { probability: 0.05 },
+    ];
+    let n = ValidScenario::builtin("paper").unwrap().setup.loop_config.samples() as f64;
+    let r = matrix("paper", &[ControllerKind::C2], &[5000.0], &faults);
+    let sat = r.row("c2", "saturation 8 N", 5000.0).unwrap();
+    // The press reaches about 10 N on the indicator, so an 8 N amplifier saturates
+    // and never applies more than 8 N.
+    assert!(sat.max_applied_force_n <= 8.0 + 1e-12, "{sat:?}");
+    assert!(sat.saturated_samples > 0);
+    assert!(r.row("c2", "none", 5000.0).unwrap().max_applied_force_n > 8.0);
+    // Missed samples: binomial(n, 0.05), within 5 standard deviations.
+    let missed = r.row("c2", "missed 5%", 5000.0).unwrap().missed_samples as f64;
+    let sd = (n * 0.05 * 0.95).sqrt();
+    assert!((missed - 0.05 * n).abs() < 5.0 * sd, "{missed} of {n}");
+    assert_eq!(r.row("c2", "none", 5000.0).unwrap().missed_samples, 0);
+}
+
+#[test]
+fn c1_follows_alpha_when_designed_for_a_wrong_device() {
+    // α grows with b_d and shrinks with m_d (condition II: k < 2(b_d − m_d)/T), so C1
+    // designed for +30 % b_d (or −30 % m_d) renders a stiffer wall and tracks the
+    // 5000 N/m^1.5 environment better; +30 % m_d (−30 % b_d) does worse.
+    let faults = FaultSizes::default().faults().unwrap();
+    let r = matrix("paper", &[ControllerKind::C1], &[5000.0], &faults[..1]);
+    let design: Vec<Fault> = faults
+        .iter()
+        .copied()
+        .filter(|f| f.short().len() == 2 || *f == Fault::None)
+        .collect();
+    let r2 = matrix("paper", &[ControllerKind::C1], &[5000.0], &design);
+    let rmse = |f: &str| r2.row("c1", f, 5000.0).unwrap().force_rmse_n;
+    assert_eq!(r.rows[0].force_rmse_n, rmse("none"));
+    assert!(rmse("m_d +30%") > rmse("none"));
+    assert!(rmse("m_d -30%") < rmse("none"));
+    assert!(rmse("b_d +30%") < rmse("none"));
+    assert!(rmse("b_d -30%") > rmse("none"));
+    assert!(r2.rows.iter().all(|row| row.bounded));
+}

@@ -3,8 +3,9 @@
 //! margin). Writes `faults.md`, `faults.csv` (one row per run, by name), `faults.json`
 //! and one heat map per stiffness, `faults_k<K>.png`.
 
-use crate::cmd::simulate::{flag_as_typed, flag_error, load_scenario, parse_controllers};
-use crate::io::{ensure_dir, format_number, write_atomic, write_atomic_with, write_json};
+use crate::args::{flag_as_typed, parse_controllers, study_flag_error};
+use crate::cmd::simulate::load_scenario;
+use crate::io::{ensure_dir, write_atomic, write_json};
 use crate::plot::{heat_map, HeatMap};
 use anyhow::Result;
 use clap::ArgAction;
@@ -12,7 +13,7 @@ use haptic_iss_sim::faults::{run_fault_matrix, FaultSizes};
 use haptic_iss_sim::{study, Verdict};
 use std::path::{Path, PathBuf};
 
-pub use haptic_iss_sim::faults::{Fault, FaultMatrixReport, FaultMatrixRequest, FaultRow};
+pub use haptic_iss_sim::faults::{Fault, FaultMatrixReport, FaultMatrixRequest};
 
 /// The request of the matrix (the name `reproduce` uses).
 pub type FaultOptions = FaultMatrixRequest;
@@ -70,7 +71,7 @@ pub struct Args {
 
 /// Runs the matrix.
 pub fn compute(options: &FaultOptions) -> Result<FaultMatrixReport> {
-    run_fault_matrix(options).map_err(|e| flag_error(e, &[]))
+    run_fault_matrix(options).map_err(|e| study_flag_error(e, &[]))
 }
 
 /// Runs the matrix and writes its files into `dir`; returns the markdown.
@@ -80,69 +81,13 @@ pub fn write_fault_outputs(dir: &Path, options: &FaultOptions) -> Result<String>
     Ok(report.markdown())
 }
 
-/// The columns of `faults.csv`.
-pub const CSV_HEADER: [&str; 18] = [
-    "controller",
-    "fault",
-    "env_stiffness",
-    "stable",
-    "bounded",
-    "force_rmse_n",
-    "force_max_error_n",
-    "stored_energy_j",
-    "max_applied_force_n",
-    "max_penetration_m",
-    "rmse_ratio",
-    "max_error_ratio",
-    "missed_samples",
-    "saturated_samples",
-    "diverged",
-    "within_c4_model_margin",
-    "certificate_checked_samples",
-    "certificate_violations",
-];
-
-fn csv_row(row: &FaultRow) -> Vec<String> {
-    let num = |v: f64| format_number(v);
-    let flag = |b: bool| u8::from(b).to_string();
-    let opt = |v: Option<u64>| v.map_or(String::new(), |n| n.to_string());
-    vec![
-        row.controller.clone(),
-        row.fault.clone(),
-        num(row.env_stiffness),
-        flag(row.verdict == Verdict::Stable),
-        flag(row.bounded),
-        num(row.force_rmse_n),
-        num(row.force_max_error_n),
-        num(row.stored_energy_j),
-        num(row.max_applied_force_n),
-        num(row.max_penetration_m),
-        num(row.rmse_ratio.unwrap_or(f64::NAN)),
-        num(row.max_error_ratio.unwrap_or(f64::NAN)),
-        row.missed_samples.to_string(),
-        row.saturated_samples.to_string(),
-        flag(row.verdict == Verdict::Diverged),
-        flag(row.within_c4_model_margin),
-        opt(row.certificate_checked_samples),
-        opt(row.certificate_violations),
-    ]
-}
-
 /// Writes the files of a computed matrix; returns their paths.
 pub fn write_report(dir: &Path, r: &FaultMatrixReport) -> Result<Vec<PathBuf>> {
     ensure_dir(dir)?;
     let md = dir.join("faults.md");
     write_atomic(&md, r.markdown().as_bytes())?;
     let csv = dir.join("faults.csv");
-    write_atomic_with(&csv, |w| {
-        let mut out = csv::Writer::from_writer(w);
-        out.write_record(CSV_HEADER)?;
-        for row in &r.rows {
-            out.write_record(csv_row(row))?;
-        }
-        out.flush()?;
-        Ok(())
-    })?;
+    write_atomic(&csv, r.csv().as_bytes())?;
     let json = dir.join("faults.json");
     write_json(&json, r)?;
     let mut files = vec![md, csv, json];
@@ -215,15 +160,15 @@ pub fn options_from_args(args: &Args) -> Result<FaultOptions> {
         force_limit_n: args.force_limit_n,
         model_error: args.model_error,
     };
-    sizes.faults().map_err(|e| flag_error(e, &flags()))?;
+    sizes.faults().map_err(|e| study_flag_error(e, &flags()))?;
     let mut scenario = load_scenario(&args.scenario)?;
     if let Some(d) = args.duration_s {
-        study::set_duration(&mut scenario, d).map_err(|e| flag_error(e, &flags()))?;
+        study::set_duration(&mut scenario, d).map_err(|e| study_flag_error(e, &flags()))?;
     }
     if let Some(seed) = args.seed {
         scenario.setup.loop_config.seed = seed;
     }
-    let mut request = FaultMatrixRequest::new(scenario, &sizes).map_err(|e| flag_error(e, &flags()))?;
+    let mut request = FaultMatrixRequest::new(scenario, &sizes).map_err(|e| study_flag_error(e, &flags()))?;
     request.controllers = parse_controllers(flag_as_typed(&["--controller", "--controllers"]), &args.controllers)?;
     request.c4_model_tolerance = args.c4_model_tolerance;
     if !args.stiffness_n_per_m.is_empty() {
@@ -239,7 +184,7 @@ pub fn options_from_args(args: &Args) -> Result<FaultOptions> {
 
 /// Runs `faults`.
 pub fn run(args: &Args) -> Result<()> {
-    let report = run_fault_matrix(&options_from_args(args)?).map_err(|e| flag_error(e, &flags()))?;
+    let report = run_fault_matrix(&options_from_args(args)?).map_err(|e| study_flag_error(e, &flags()))?;
     let files = write_report(&args.out, &report)?;
     if args.json {
         println!("{}", serde_json::to_string(&report)?);

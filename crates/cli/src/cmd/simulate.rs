@@ -1,19 +1,17 @@
 //! `haptic-iss simulate`: one closed-loop run of a scenario with one controller
 //! (`haptic_iss_sim::study::simulate_kind`); writes the trace CSV, `metrics.json` and PNG
-//! plots (position, forces, k_dis vs k_c).
-//!
-//! The helpers here (scenario loading, library errors as flag errors, trace plots) are
-//! shared by `sweep`, `faults`, `run` and `reproduce`.
+//! plots (position, forces, k_dis vs k_c). Its helpers (scenario loading, trace plots)
+//! serve `sweep`, `faults`, `run` and `reproduce` too.
 
-use crate::args::parse_controller_kind;
 pub use crate::args::ReferenceArg;
+use crate::args::{parse_controller_kind, study_flag_error};
 use crate::error::InputError;
 use crate::io::{ensure_dir, write_csv, write_json};
 use crate::plot::{stacked_line_charts, LineChart, Series};
 use anyhow::Result;
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_sim::run::TRACE_HEADER;
-use haptic_iss_sim::study::{self, RunRecord, StudyError};
+use haptic_iss_sim::study::{self, RunRecord};
 use haptic_iss_sim::{Metrics, MonitorReport, Outcome, TraceRow, ValidScenario};
 use std::path::{Path, PathBuf};
 
@@ -40,56 +38,14 @@ pub struct Args {
     pub json: bool,
 }
 
-/// The spelling of a flag the user typed (`names[0]` when none of them was typed):
-/// messages name the flag as typed, hidden aliases included.
-pub fn flag_as_typed(names: &[&'static str]) -> &'static str {
-    let args: Vec<String> = std::env::args().collect();
-    names
-        .iter()
-        .copied()
-        .find(|n| args.iter().any(|a| a == n || a.starts_with(&format!("{n}="))))
-        .unwrap_or(names[0])
-}
-
-/// A library error as a CLI error: an input error whose message starts with one of the
-/// request's field names gets that field replaced by its flag (as typed).
-pub fn flag_error(e: StudyError, flags: &[(&str, &str)]) -> anyhow::Error {
-    match e {
-        StudyError::Input(m) => {
-            let named = flags.iter().find_map(|(field, flag)| {
-                let rest = m.strip_prefix(field)?;
-                rest.starts_with([' ', ':']).then(|| format!("{flag}{rest}"))
-            });
-            InputError::new(named.unwrap_or(m)).into()
-        }
-        StudyError::Failed(m) => anyhow::anyhow!(m),
-    }
-}
-
 /// Parses a controller name, naming `flag` on error.
 pub fn parse_controller(flag: &str, name: &str) -> Result<ControllerKind> {
     parse_controller_kind(name.trim()).map_err(|e| InputError::new(format!("{flag} = {name} is invalid: {e}")).into())
 }
 
-/// Controllers from a list flag (deduplicated; every kind when empty).
-pub fn parse_controllers(flag: &str, names: &[String]) -> Result<Vec<ControllerKind>> {
-    let mut kinds = Vec::new();
-    for name in names {
-        let k = parse_controller(flag, name)?;
-        if !kinds.contains(&k) {
-            kinds.push(k);
-        }
-    }
-    Ok(if kinds.is_empty() {
-        ControllerKind::ALL.to_vec()
-    } else {
-        kinds
-    })
-}
-
 /// Loads a scenario from a file, or a built-in name when no such file exists.
 pub fn load_scenario(spec: &str) -> Result<ValidScenario> {
-    study::load_scenario(spec).map_err(|e| flag_error(e, &[("scenario", "--scenario")]))
+    study::load_scenario(spec).map_err(|e| study_flag_error(e, &[("scenario", "--scenario")]))
 }
 
 /// Runs `kind` in `scenario` under the sampled-loop certificate's monitor (the report
@@ -99,7 +55,7 @@ pub fn run_controller_monitored(
     kind: ControllerKind,
     record: bool,
 ) -> Result<(Outcome, Option<MonitorReport>)> {
-    let spec = study::controller_spec(scenario, kind).map_err(|e| flag_error(e, &[]))?;
+    let spec = study::controller_spec(scenario, kind).map_err(|e| study_flag_error(e, &[]))?;
     let controller = haptic_iss_core::controllers::AnyController::from_spec(&spec)
         .map_err(|e| anyhow::anyhow!("controller {}: {e}", kind.as_str()))?;
     Ok(study::run_monitored(scenario, kind, &spec, controller, record))
@@ -218,7 +174,7 @@ pub fn run(args: &Args) -> Result<()> {
     let kind = args.controller;
     let mut scenario = load_scenario(&args.scenario)?;
     apply_overrides(&mut scenario, args.reference, args.seed);
-    let (report, trace) = study::simulate_kind(&scenario, kind, true).map_err(|e| flag_error(e, &[]))?;
+    let (report, trace) = study::simulate_kind(&scenario, kind, true).map_err(|e| study_flag_error(e, &[]))?;
     ensure_dir(&args.out)?;
     write_trace(&args.out.join("trace.csv"), &trace)?;
     write_json(&args.out.join("metrics.json"), &report)?;
@@ -232,23 +188,7 @@ pub fn run(args: &Args) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
-    let m = &report.metrics;
-    println!(
-        "{} / {}: RMSE {:.3} N, max error {:.3} N, stored energy {:.3e} J, max penetration {:.2} mm, \
-         {:.2} s in contact, {} (growth rate {})",
-        scenario.name,
-        kind.as_str(),
-        m.force_rmse_n,
-        m.force_max_error_n,
-        m.stored_energy_j,
-        m.max_penetration_m * 1e3,
-        m.time_in_contact_s,
-        m.verdict.as_str(),
-        m.growth_rate_per_s.map_or("n/a".into(), |g| format!("{g:.3} 1/s")),
-    );
-    if let (Some(v), Some(n)) = (report.certificate_violations, report.certificate_checked_samples) {
-        println!("sampled-loop certificate: {v} of {n} contact samples violate it");
-    }
+    println!("{}", report.summary());
     println!("wrote {}", args.out.display());
     Ok(())
 }

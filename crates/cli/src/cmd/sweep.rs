@@ -1,17 +1,17 @@
-//! `haptic-iss sweep`: a simulated Z-width (`haptic_iss_sim::sweep`): environment
+//! `haptic-iss sweep`: a simulated Z-width (`haptic_iss_sim::sweep`): wall
 //! stiffness × controller → stable or not, the largest stable stiffness per controller
 //! and the certificate violations of the ISS controllers. Runs in parallel, with a
 //! progress bar on a terminal; writes `sweep.csv`, `sweep.json` and `sweep.png`.
 
-use crate::args::ReferenceArg;
-use crate::cmd::simulate::{apply_overrides, flag_as_typed, flag_error, load_scenario, parse_controllers};
-use crate::io::{ensure_dir, write_atomic_with, write_json};
+use crate::args::{flag_as_typed, parse_controllers, study_flag_error, ReferenceArg};
+use crate::cmd::simulate::{apply_overrides, load_scenario};
+use crate::io::{ensure_dir, write_atomic, write_json};
 use crate::plot::{line_chart, LineChart, Series};
 use anyhow::Result;
 use clap::ArgAction;
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_sim::sweep::{run_sweep_with_progress, SweepRequest};
-use haptic_iss_sim::{ValidScenario, Verdict};
+use haptic_iss_sim::{study, ValidScenario, Verdict};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -64,15 +64,14 @@ pub fn compute(
     base: &ValidScenario,
     kinds: &[ControllerKind],
     ks: &[f64],
-    wall_damping_ns_per_m: f64,
+    b: f64,
     progress: bool,
 ) -> Result<SweepReport> {
     let request = SweepRequest {
-        scenario: base.clone(),
         controllers: kinds.to_vec(),
         stiffnesses_n_per_m: ks.to_vec(),
-        wall_damping_ns_per_m,
-        initial_velocities_m_per_s: Vec::new(),
+        wall_damping_ns_per_m: b,
+        ..SweepRequest::new(base.clone())
     };
     run_with_bar(&request, progress, &[])
 }
@@ -86,7 +85,7 @@ fn run_with_bar(request: &SweepRequest, progress: bool, flags: &[(&str, &str)]) 
     if let Ok(style) = ProgressStyle::with_template("sweep {bar:40} {pos}/{len} runs ({eta})") {
         bar.set_style(style);
     }
-    let report = run_sweep_with_progress(request, &|| bar.inc(1)).map_err(|e| flag_error(e, flags))?;
+    let report = run_sweep_with_progress(request, &|| bar.inc(1)).map_err(|e| study_flag_error(e, flags))?;
     bar.finish_and_clear();
     Ok(report)
 }
@@ -95,29 +94,7 @@ fn run_with_bar(request: &SweepRequest, progress: bool, flags: &[(&str, &str)]) 
 pub fn write_outputs(dir: &Path, report: &SweepReport) -> Result<Vec<PathBuf>> {
     ensure_dir(dir)?;
     let csv = dir.join("sweep.csv");
-    write_atomic_with(&csv, |w| {
-        writeln!(
-            w,
-            "controller,stiffness_n_per_m,initial_velocity_m_per_s,verdict,growth_rate_per_s,\
-             final_velocity_amplitude_m_per_s,force_rmse_n,certificate_violations"
-        )?;
-        let opt = |v: Option<String>| v.unwrap_or_default();
-        for c in &report.cells {
-            writeln!(
-                w,
-                "{},{},{},{},{},{},{},{}",
-                c.controller,
-                c.stiffness_n_per_m,
-                c.initial_velocity_m_per_s,
-                c.verdict.as_str(),
-                opt(c.growth_rate_per_s.map(|g| g.to_string())),
-                c.final_velocity_amplitude_m_per_s,
-                c.force_rmse_n,
-                opt(c.certificate_violations.map(|n| n.to_string())),
-            )?;
-        }
-        Ok(())
-    })?;
+    write_atomic(&csv, report.csv().as_bytes())?;
     let json = dir.join("sweep.json");
     write_json(&json, report)?;
     let series: Vec<Series> = report
@@ -193,13 +170,7 @@ pub fn run(args: &Args) -> Result<()> {
     let mut scenario = load_scenario(&args.scenario)?;
     apply_overrides(&mut scenario, args.reference, None);
     if let Some(d) = args.delay_samples {
-        if d > haptic_iss_sim::run::MAX_DELAY_SAMPLES {
-            crate::input_error!(
-                "--delay-samples = {d} is invalid, expected 0 to {} samples",
-                haptic_iss_sim::run::MAX_DELAY_SAMPLES
-            );
-        }
-        scenario.setup.loop_config.compute_delay_samples = d;
+        study::set_delay(&mut scenario, d).map_err(|e| study_flag_error(e, &[("delay_samples", "--delay-samples")]))?;
     }
     let stiffness_flag = flag_as_typed(&["--stiffness-n-per-m", "--stiffness"]);
     let request = SweepRequest {

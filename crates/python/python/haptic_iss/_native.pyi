@@ -276,9 +276,52 @@ def simulate(
     *,
     scenario_toml: Optional[str] = None,
     record: bool = True,
+    reference: Optional[Literal["measured", "rendered"]] = None,
+    seed: Optional[int] = None,
 ) -> Dict[str, Any]:
-    """Closed-loop simulation: {"scenario", "controller", "metrics": dict, "trace": dict of
-    arrays (empty unless record)}."""
+    """Closed-loop run under the sampled-loop certificate's monitor: the record of
+    `haptic-iss simulate --json` (schema_version, scenario, controller, metrics: dict,
+    certificate_checked_samples, certificate_violations, ...; docs/SCHEMAS.md) plus
+    "trace": dict of numpy arrays with the trace CSV's columns (empty unless record)."""
+
+def sweep(
+    controllers: Optional[Sequence[str]] = None,
+    *,
+    scenario: str = "zwidth",
+    scenario_toml: Optional[str] = None,
+    k_min_n_per_m: float = 100.0,
+    k_max_n_per_m: float = 20000.0,
+    points: int = 40,
+    stiffness_n_per_m: Optional[Sequence[float]] = None,
+    wall_damping_ns_per_m: float = 0.0,
+    initial_velocities_m_per_s: Optional[Sequence[float]] = None,
+    delay_samples: Optional[int] = None,
+    reference: Optional[Literal["measured", "rendered"]] = None,
+) -> Dict[str, Any]:
+    """Simulated Z-width: the record of `haptic-iss sweep --json` with the same defaults
+    (schema_version, scenario, stiffness_grid_n_per_m, zwidth: per controller the largest
+    stable wall, cells: every run with its verdict and certificate_violations)."""
+
+def faults(
+    controllers: Optional[Sequence[str]] = None,
+    *,
+    scenario: str = "paper",
+    scenario_toml: Optional[str] = None,
+    stiffness: Optional[Sequence[float]] = None,
+    jitter_fraction: float = 0.1,
+    missed_probability: float = 0.05,
+    delay_samples: int = 1,
+    noise_m: float = 5e-6,
+    encoder_resolution_m: float = 1e-4,
+    force_limit_n: float = 8.0,
+    model_error: float = 0.3,
+    c4_model_tolerance: float = 0.0,
+    duration_s: Optional[float] = None,
+    seed: Optional[int] = None,
+) -> Dict[str, Any]:
+    """Fault-injection matrix: the record of `haptic-iss faults --json` with the same
+    defaults (rows: controller x fault x wall with verdict, error ratios,
+    within_c4_model_margin and certificate_violations; faults_outside_c4_model_margin)."""
 
 # --- real-time loop (crates/runtime) --------------------------------------------
 
