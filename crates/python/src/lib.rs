@@ -24,6 +24,7 @@ use pyo3::types::{PyDict, PyList};
 mod analysis;
 mod identify;
 mod runtime;
+mod studies;
 
 /// A `ParamError` as a Python `ValueError`.
 pub(crate) fn value_error(e: ParamError) -> PyErr {
@@ -773,5 +774,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     analysis::register(m)?;
     // After analysis: `identify` here (the CLI's record) replaces the older dict of analysis.rs.
     identify::register(m)?;
+    studies::register(m)?;
     Ok(())
 }
