@@ -24,6 +24,16 @@ pub enum AnalysisError {
         /// Why it was rejected.
         reason: String,
     },
+    /// An input (a name, a combination of options, a range) that cannot be used.
+    #[error("{name} = {value} is invalid, expected {expected}")]
+    Input {
+        /// Name of the input, as the request's field.
+        name: &'static str,
+        /// The rejected value, as given.
+        value: String,
+        /// What would have been accepted, in words.
+        expected: String,
+    },
     /// A parameter rejected by `haptic-iss-core`.
     #[error("{0}")]
     Param(#[from] ParamError),

@@ -32,10 +32,13 @@ pub mod compensator;
 pub mod error;
 pub mod freq;
 pub mod json;
+pub mod limits;
 pub mod poly;
+pub mod region;
 pub mod sampled;
 pub mod tf;
 pub mod zwidth;
+pub mod zwidth_report;
 
 pub use budget::{stiffness_budget, Budget, BudgetInput, Criterion, CriterionKind};
 pub use c2d::{c2d, Method};
