@@ -116,6 +116,10 @@ impl BudgetInput {
 /// The stiffness budget.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Budget {
+    /// [`crate::json::SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// The compensator's name: `none`, `foh`, `foh-rounded`, or `custom` for other coefficients.
+    pub compensator: &'static str,
     /// Device mass `m_d`, kg.
     pub mass_kg: f64,
     /// Device damping `b_d`, N·s/m.
@@ -294,7 +298,13 @@ pub fn stiffness_budget(input: &BudgetInput) -> Result<Budget, AnalysisError> {
         });
     }
     let recommended = recommend(&criteria, exact);
+    let compensator = haptic_iss_core::registry::CompensatorKind::ALL
+        .iter()
+        .find(|k| k.compensator() == input.compensator)
+        .map_or("custom", |k| k.as_str());
     Ok(Budget {
+        schema_version: crate::json::SCHEMA_VERSION,
+        compensator,
         mass_kg: dev.mass_kg(),
         damping_ns_per_m: bd,
         coulomb_n: fc,

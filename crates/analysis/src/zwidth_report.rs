@@ -127,8 +127,11 @@ fn input(name: &'static str, value: impl ToString, expected: impl Into<String>) 
     }
 }
 
+/// A request's loop, its compensator and `(k_vc, b_vc)` for `vc`.
+pub type ResolvedLoop = (ZwidthLoop, CompensatorKind, Option<(f64, f64)>);
+
 /// The loop of a request, its compensator's name and `(k_vc, b_vc)` for `vc`.
-pub fn resolve_loop(req: &ZwidthRequest) -> Result<(ZwidthLoop, CompensatorKind, Option<(f64, f64)>), AnalysisError> {
+pub fn resolve_loop(req: &ZwidthRequest) -> Result<ResolvedLoop, AnalysisError> {
     let c = req.controller;
     let name = c.as_str();
     if req.delay_samples > MAX_DELAY_SAMPLES {
@@ -352,6 +355,21 @@ pub struct DampingBoundary {
     pub wall_damping_ns_per_m: Vec<f64>,
     /// Exact Z-width at each, N/m (`+∞`: stable up to the search cap).
     pub max_stiffness_n_per_m: Vec<f64>,
+}
+
+/// Checks the range of a [`damping_boundary`]: 2 to 2000 points up to a finite damping > 0.
+pub fn check_damping_boundary(max_damping_ns_per_m: f64, points: usize) -> Result<(), AnalysisError> {
+    if !(2..=2000).contains(&points) {
+        return Err(input("damping_points", points, "2 to 2000 points"));
+    }
+    if !(max_damping_ns_per_m.is_finite() && max_damping_ns_per_m > 0.0) {
+        return Err(input(
+            "max_damping_ns_per_m",
+            max_damping_ns_per_m,
+            "a finite damping > 0 N·s/m",
+        ));
+    }
+    Ok(())
 }
 
 /// The Z-width of `lp` at `points` (2 to 2000) wall dampings from 0 to `max_damping_ns_per_m`.

@@ -1,36 +1,10 @@
 //! Integration tests of `c2d`, `bode` and `zwidth` through the real binary.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // tests may panic
 
+mod support;
+use support::*;
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_haptic-iss"))
-        .args(args)
-        .output()
-        .expect("run haptic-iss")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = run(args);
-    assert!(
-        out.status.success(),
-        "{args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
-
-fn floats(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
-}
-
-fn fails_with_input_error(args: &[&str], needle: &str) {
-    let out = run(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert!(err.contains(needle), "{args:?}: expected '{needle}' in: {err}");
-}
 
 fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hiss-analysis-cli-{}-{name}", std::process::id()));
@@ -206,7 +180,9 @@ fn zwidth_passthrough_json_beside_iss_limits() {
 fn zwidth_vc_and_c2() {
     // The core's default coupling (0.995 of 2b_d/T) is passive: stable for every wall, null.
     let v = json(&["zwidth", "--controller", "vc", "--json"]);
-    assert!(v["max_stiffness_n_per_m"].is_null());
+    assert_schema(&v);
+    assert_eq!(v["max_stiffness_n_per_m"], "unbounded");
+    assert_eq!(v["compensator"], "none");
     assert!((v["vc_stiffness_n_per_m"].as_f64().unwrap() - 0.995 * 739.0).abs() < 1e-6);
     // Rounded C(z): H'(0) = −5.75e-3·T makes condition II bind near 39.5 kN/m (SPEC §8.3).
     let v = json(&["zwidth", "--controller", "c2", "--compensator", "foh-rounded", "--json"]);
@@ -216,7 +192,8 @@ fn zwidth_vc_and_c2() {
     assert!(k > 739.0, "the compensator must widen the Z-width, got {k}");
     // Exact inverse: no ISS static limit.
     let v = json(&["zwidth", "--controller", "c2", "--json"]);
-    assert!(v["iss_alpha_n_per_m"].is_null());
+    assert_eq!(v["iss_alpha_n_per_m"], "unbounded");
+    assert_eq!(v["compensator"], "foh");
 }
 
 #[test]
@@ -256,7 +233,7 @@ fn zwidth_writes_the_boundary() {
 fn zwidth_rejects_bad_input_with_exit_2() {
     fails_with_input_error(
         &["zwidth", "--controller", "c2", "--compensator", "none"],
-        "--compensator none",
+        "--compensator = none",
     );
     fails_with_input_error(&["zwidth", "--delay-samples", "1000"], "--delay-samples = 1000");
     fails_with_input_error(
@@ -373,17 +350,32 @@ fn limits_sampled_certificate_is_the_exact_zwidth_for_every_compensator_and_dela
 }
 
 #[test]
-fn limits_delay_needs_the_sampled_certificate_and_at_most_four_samples() {
-    fails_with_input_error(
-        &["limits", "--delay-samples", "1"],
-        "--delay-samples = 1 is invalid with --certificate paper",
-    );
+fn limits_delay_is_a_loop_parameter_of_every_certificate() {
+    // Condition II (eq 22) with H'(0) = −T/2 − D·T: k < (b_d − m_d)/(T/2 + D·T).
+    for d in 0..=4 {
+        let v = json(&["limits", "--delay-samples", &d.to_string(), "--json"]);
+        assert_schema(&v);
+        let h = 0.001 + d as f64 * 0.002;
+        assert!(close(
+            v["condition2_limit_n_per_m"].as_f64().unwrap(),
+            (0.739 - 0.285) / h,
+            1e-12
+        ));
+        // The weighted envelope's static limit is b_d/|H'(0)|.
+        let w = json(&[
+            "limits",
+            "--certificate",
+            "weighted",
+            "--delay-samples",
+            &d.to_string(),
+            "--json",
+        ]);
+        assert!(close(w["static_limit_n_per_m"].as_f64().unwrap(), 0.739 / h, 1e-12));
+        assert!(w["alpha_n_per_m"].is_null());
+    }
     fails_with_input_error(
         &["limits", "--certificate", "sampled", "--delay-samples", "5"],
         "--delay-samples = 5 is invalid, expected at most 4",
     );
-    fails_with_input_error(
-        &["region", "--certificate", "sampled", "--out", "unused"],
-        "--certificate sampled is not drawn by region",
-    );
+    fails_with_input_error(&["limits", "--delay-samples", "5"], "--delay-samples = 5 is invalid");
 }

@@ -1,20 +1,14 @@
 //! `limits` prints SPEC §7's values, and its JSON has exactly the documented keys.
 
-use std::process::Command;
+mod support;
+use support::*;
 
 fn limits(args: &[&str]) -> serde_json::Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_haptic-iss"))
-        .arg("limits")
-        .arg("--json")
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
-fn close(a: f64, b: f64, rel: f64) -> bool {
-    (a - b).abs() <= rel * b.abs()
+    let mut a = vec!["limits", "--json"];
+    a.extend_from_slice(args);
+    let v = json(&a);
+    assert_schema(&v);
+    v
 }
 
 #[test]
@@ -62,14 +56,33 @@ fn other_device_and_period_by_independent_formulas() {
 
 #[test]
 fn compensators_and_nulls() {
+    // H'(0) = 0: nothing bounds α or condition II, which is "unbounded" (not null).
     let v = limits(&["--compensator", "foh"]);
-    assert!(v["alpha_n_per_m"].is_null());
-    assert!(v["condition2_limit_n_per_m"].is_null());
+    assert_eq!(v["alpha_n_per_m"], "unbounded");
+    assert_eq!(v["condition2_limit_n_per_m"], "unbounded");
+    assert_eq!(v["compensator"], "foh");
     let v = limits(&["--compensator", "foh-rounded"]);
     // SPEC §8.3: (b − m)/|H'(0)| with H'(0) = −5.75e-3·T ≈ 39.5 kN/m.
     assert!(close(v["condition2_limit_n_per_m"].as_f64().unwrap(), 39.5e3, 2e-3));
     let v = limits(&["--stiffness", "500"]);
     assert!(v["rate_boundary"][0]["max_rate_n_per_m_s"].is_null());
+    // Lists: comma-separated and repeated are the same.
+    let a = limits(&["--stiffness-n-per-m", "100,200"]);
+    let b = limits(&["--stiffness", "100", "--stiffness-n-per-m", "200"]);
+    assert_eq!(a, b);
+    assert_eq!(a["rate_boundary"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn weighted_has_its_own_keys_and_sampled_a_schema() {
+    let v = limits(&["--certificate", "weighted", "--lambda-per-s", "1"]);
+    // λ = 1: static (b − mλ)/(T/2) = 454 N/m (docs/CERTIFICATE.md).
+    assert!(close(v["static_limit_n_per_m"].as_f64().unwrap(), 454.0, 1e-12));
+    assert!(v["alpha_n_per_m"].is_null() && v["condition2_limit_n_per_m"].is_null());
+    assert_eq!(v["lambda_per_s"], 1.0);
+    let s = limits(&["--certificate", "sampled", "--stiffness-n-per-m", "100,300"]);
+    assert_eq!(s["certificate"], "sampled");
+    assert_eq!(s["rate_boundary"].as_array().unwrap().len(), 2);
 }
 
 #[test]
@@ -77,17 +90,13 @@ fn bad_flags_exit_2_naming_the_value() {
     for (args, want) in [
         (&["--period-s", "0"][..], "--period-s"),
         (&["--period-s", "-1"][..], "--period-s"),
-        (&["--mass-kg", "-1", "--damping-ns-per-m", "1"][..], "mass_kg"),
-        (&["--mass-kg", "1", "--damping-ns-per-m", "inf"][..], "damping_ns_per_m"),
+        (&["--mass-kg", "-1", "--damping-ns-per-m", "1"][..], "mass"),
+        (&["--mass-kg", "1", "--damping-ns-per-m", "inf"][..], "damping"),
         (&["--stiffness", "nan"][..], "--stiffness"),
         (&["--compensator", "tustin"][..], "--compensator"),
         (&["--device-file", "/nonexistent/device.toml"][..], "--device-file"),
     ] {
-        let out = Command::new(env!("CARGO_BIN_EXE_haptic-iss"))
-            .arg("limits")
-            .args(args)
-            .output()
-            .unwrap();
+        let out = bin().arg("limits").args(args).output().unwrap();
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(want), "{args:?}: {err}");

@@ -6,31 +6,8 @@
 use haptic_iss::cmd::simulate::load_scenario;
 use haptic_iss::cmd::sweep::{compute as sweep, geometric_grid};
 use haptic_iss_core::controllers::ControllerKind;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_haptic-iss"))
-        .args(args)
-        .output()
-        .expect("run haptic-iss")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = run(args);
-    assert!(
-        out.status.success(),
-        "{args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
-
-fn fails_with_input_error(args: &[&str], needle: &str) {
-    let out = run(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert!(err.contains(needle), "{args:?}: expected '{needle}' in: {err}");
-}
+mod support;
+use support::{fails_with_input_error, json, run};
 
 /// Schur–Cohn: all roots of `Σ aᵢ zⁱ` (ascending) strictly inside the unit circle.
 fn schur_stable(ascending: &[f64]) -> bool {
@@ -116,6 +93,44 @@ fn zwidth_wall_damping_and_delay_agree_with_the_hand_derived_polynomial_to_half_
                 .unwrap();
             assert!((row["max_stiffness_n_per_m"].as_f64().unwrap() - k).abs() < 1e-9 * k);
         }
+    }
+}
+
+#[test]
+fn sampled_certificate_with_delay_reaches_the_hand_derived_zwidth() {
+    // Issue 17: the sampled certificate's static limit is 99.5–100 % of the exact Z-width of
+    // the same loop, here for pass-through with D = 0, 1, 2 samples of delay; region draws it.
+    for d in 0..=2usize {
+        let ds = d.to_string();
+        let v = json(&["limits", "--certificate", "sampled", "--delay-samples", &ds, "--json"]);
+        let ind = independent_k_max(M, BD, T, 0.0, d);
+        let k = v["static_limit_n_per_m"].as_f64().unwrap();
+        assert!(k <= ind * 1.000_001 && k >= 0.995 * ind, "d = {d}: {k} vs {ind}");
+        let z = json(&["zwidth", "--controller", "c1", "--delay-samples", &ds, "--json"]);
+        assert!((z["max_stiffness_n_per_m"].as_f64().unwrap() - ind).abs() < 0.005 * ind);
+        assert_eq!(z["compensator"], "none");
+    }
+    let dir = support::tmp("region-sampled");
+    let v = json(&[
+        "region",
+        "--certificate",
+        "sampled",
+        "--delay-samples",
+        "1",
+        "--resolution",
+        "20",
+        "--out",
+        support::s(&dir),
+        "--json",
+    ]);
+    let ind = independent_k_max(M, BD, T, 0.0, 1);
+    assert!((v["zwidth_n_per_m"].as_f64().unwrap() - ind).abs() < 0.005 * ind);
+    for f in [
+        "region_none_sampled.csv",
+        "region_none_sampled.png",
+        "region_none_weighted.png",
+    ] {
+        assert!(dir.join(f).is_file(), "{f}");
     }
 }
 

@@ -23,6 +23,7 @@
 
 pub mod cache;
 pub mod hardware;
+pub mod limits_check;
 pub mod metrics;
 pub mod monitor;
 pub mod operator;

@@ -3,13 +3,11 @@
 //! certificates, and a recommended cap. The criteria are computed by
 //! `haptic_iss_analysis::budget`; this file parses, calls it and renders.
 
-use crate::args::{CompensatorChoice, DeviceArgs, PeriodArgs};
-use crate::cmd::c2d::analysis_error;
+use crate::args::{library_error, CompensatorChoice, DeviceArgs, PeriodArgs};
 use crate::cmd::zwidth::wall_for;
 use anyhow::Result;
 use haptic_iss_analysis::budget::{stiffness_budget, Budget, BudgetInput, MAX_BUDGET_DELAY_SAMPLES};
 use haptic_iss_analysis::CriterionKind;
-use serde::Serialize;
 
 /// Flags of `budget`.
 #[derive(Debug, Clone, clap::Args)]
@@ -38,17 +36,16 @@ pub struct Args {
     pub json: bool,
 }
 
-/// The JSON of `budget`: the library's budget with the compensator's name.
-#[derive(Debug, Clone, Serialize)]
-pub struct BudgetReport {
-    /// `none`, `foh` or `foh-rounded`.
-    pub compensator_choice: CompensatorChoice,
-    #[serde(flatten)]
-    pub budget: Budget,
-}
+/// The request's fields and the flags that set them (for error messages).
+const FLAGS: [(&str, &[&str]); 4] = [
+    ("wall_damping_ns_per_m", &["--wall-damping-ns-per-m"]),
+    ("velocity_filter_hz", &["--velocity-filter-hz"]),
+    ("encoder_quantum_m", &["--encoder-quantum-m"]),
+    ("delay_samples", &["--delay-samples"]),
+];
 
 /// Validates the flags and computes the budget.
-pub fn compute(args: &Args) -> Result<BudgetReport> {
+pub fn compute(args: &Args) -> Result<Budget> {
     let device = args.device.resolve()?;
     let period = args.period.resolve()?;
     if args.delay_samples > MAX_BUDGET_DELAY_SAMPLES {
@@ -69,11 +66,7 @@ pub fn compute(args: &Args) -> Result<BudgetReport> {
         wall: wall_for(args.wall_damping_ns_per_m, args.velocity_filter_hz)?,
         encoder_quantum_m: q,
     };
-    let budget = stiffness_budget(&input).map_err(|e| analysis_error("budget", e))?;
-    Ok(BudgetReport {
-        compensator_choice: args.compensator,
-        budget,
-    })
+    stiffness_budget(&input).map_err(|e| library_error(e, &FLAGS))
 }
 
 fn kind_name(k: CriterionKind) -> &'static str {
@@ -89,16 +82,10 @@ fn stiffness(v: Option<f64>) -> String {
 }
 
 /// Human-readable table.
-pub fn render_text(r: &BudgetReport) -> String {
-    let b = &r.budget;
+pub fn render_text(b: &Budget) -> String {
     let mut s = format!(
         "device: m_d = {} kg, b_d = {} N·s/m, f_c = {} N; T = {} s; delay {} samples; compensator: {}\n",
-        b.mass_kg,
-        b.damping_ns_per_m,
-        b.coulomb_n,
-        b.period_s,
-        b.delay_samples,
-        r.compensator_choice.as_str()
+        b.mass_kg, b.damping_ns_per_m, b.coulomb_n, b.period_s, b.delay_samples, b.compensator
     );
     s += &format!(
         "wall damping B = {} N·s/m ({}); encoder quantum {} m; H'(0) = {:.4e} s\n\n",

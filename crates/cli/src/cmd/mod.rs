@@ -8,7 +8,6 @@ pub mod faults;
 pub mod identify;
 pub mod limits;
 pub mod region;
-pub mod region_weighted;
 pub mod replay;
 pub mod reproduce;
 pub mod run;

@@ -19,7 +19,11 @@ pub fn run(args: &[&str]) -> Output {
 /// Runs and expects success; returns stdout as text.
 pub fn ok(args: &[&str]) -> String {
     let out = run(args);
-    assert!(out.status.success(), "{args:?} failed: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     String::from_utf8(out.stdout).expect("UTF-8 stdout")
 }
 
@@ -69,7 +73,11 @@ pub fn s(p: &Path) -> &str {
 
 /// An array of JSON numbers as `f64`.
 pub fn floats(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array().expect("JSON array").iter().map(|x| x.as_f64().expect("number")).collect()
+    v.as_array()
+        .expect("JSON array")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect()
 }
 
 /// `|a − b| ≤ rel·|b|`.
