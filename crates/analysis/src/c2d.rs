@@ -1,5 +1,5 @@
 //! Continuous-to-discrete conversion of a rational transfer function of any
-//! order (paper section IV-B, Table 2; SPEC §5), through a state-space
+//! order (paper section IV-B, Table 2), through a state-space
 //! realisation and the matrix exponential, with the same conventions as
 //! `scipy.signal.cont2discrete` / MATLAB `c2d`:
 //!
@@ -12,7 +12,7 @@
 //! | `matched` | poles and finite zeros mapped by `z = e^{sT}`, gain matched at DC |
 //!
 //! For the Padé model `1/(T/2·s + 1)` of sampler + hold the pole is `−2/T`, so
-//! every result depends on `e^{−2}` only (SPEC §5):
+//! every result depends on `e^{−2}` only (paper Table 2):
 //! ZOH `0.86466/(z − 0.13534)`, FOH `(0.56767z + 0.29700)/(z − 0.13534)`,
 //! Tustin `(0.5z + 0.5)/z`, impulse `2z/(z − 0.13534)`, matched = ZOH.
 

@@ -1,4 +1,4 @@
-//! Compensator design (paper section IV-B, eqs 31–33; SPEC §8.3).
+//! Compensator design (paper section IV-B, eqs 31–33; docs/ERRATA.md item 3).
 //!
 //! `C(z)` is the inverse of a discretization of a model of sampler + hold
 //! (by default the Padé model `1/(T/2·s + 1)`); it is causal when the
@@ -11,7 +11,7 @@
 //! `(1 − e^{−sT})/(sT) = 1 − sT/2 + (sT)²/6 − …` and
 //! `p(e^{sT}) = Σᵢ pᵢ e^{(n−i)sT}` for the numerator and denominator of `C`,
 //! so it works for any `C(z)` (exact inverse, rounded coefficients, user
-//! coefficients). The answers SPEC §8.3 expects, `H'(0) = 0` for the exact FOH
+//! coefficients). The answers docs/ERRATA.md item 3 expects, `H'(0) = 0` for the exact FOH
 //! inverse and `−5.75·10⁻³·T` for `(z − 0.13)/(0.57z + 0.30)`, come out of it.
 
 use crate::c2d::{c2d, Method};

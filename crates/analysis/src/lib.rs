@@ -4,11 +4,11 @@
 //!
 //! * [`mod@c2d`]: continuous-to-discrete conversion of any rational `G(s)`
 //!   (`zoh`, `foh`, `tustin` with optional prewarp, `impulse`, `matched`;
-//!   paper Table 2, SPEC §5);
+//!   paper Table 2);
 //! * [`freq`]: frequency responses and Bode data (paper Figs 6 and 8);
 //! * [`compensator`]: `C(z)` as the inverse of a discretization, its causality
 //!   and stability, and the exact Taylor coefficients `H'(0)`, `H''(0)` of
-//!   `H(s) = ZOH·sampler·C(e^{sT})` (eq 33, SPEC §8.3);
+//!   `H(s) = ZOH·sampler·C(e^{sT})` (eq 33, docs/ERRATA.md item 3);
 //! * [`budget`]: the largest stiffness of a device under the published passivity and
 //!   stability conditions, the exact Z-width and the ISS certificates;
 //! * [`zwidth`]: the exact discrete-time stability boundary (Z-width, Colgate &

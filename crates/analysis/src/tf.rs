@@ -122,7 +122,7 @@ impl TransferFunction {
         Ok(Self { num, den })
     }
 
-    /// The first-order Padé model of sampler + ZOH, `1/(T/2·s + 1)` (paper eq 31, SPEC §2).
+    /// The first-order Padé model of sampler + ZOH, `1/(T/2·s + 1)` (paper eq 31).
     pub fn pade_sampler_hold(period_s: f64) -> Result<Self, AnalysisError> {
         let t = positive("period_s", period_s)?;
         Self::new(&[1.0], &[0.5 * t, 1.0])

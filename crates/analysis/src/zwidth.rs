@@ -3,7 +3,7 @@
 //!
 //! # The loop
 //!
-//! * Device (SPEC §2, eq 40 without Coulomb friction): `m_d ẍ + b_d ẋ = −F`,
+//! * Device (paper eq 40 without Coulomb friction): `m_d ẍ + b_d ẋ = −F`,
 //!   `x` the penetration (positive into the wall), `F` the commanded force
 //!   (positive out of the wall). It is discretized *exactly* with a ZOH:
 //!   `s(n+1) = Φ s(n) − Γ u(n)`, `s = (x, ẋ)`, `[[Φ, Γ], [0, 1]] = exp([[A, B], [0, 0]]T)`.

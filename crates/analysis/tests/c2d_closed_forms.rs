@@ -1,4 +1,4 @@
-//! Discretizations against closed forms (SPEC §5, paper Table 2).
+//! Discretizations against closed forms (paper Table 2).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // tests may panic
 
 use approx::assert_relative_eq;

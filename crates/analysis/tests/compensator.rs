@@ -1,4 +1,4 @@
-//! Compensator design and H'(0), H''(0) against independent evaluations (SPEC §8.3).
+//! Compensator design and H'(0), H''(0) against independent evaluations (docs/ERRATA.md item 3).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // tests may panic
 
 use approx::assert_relative_eq;
@@ -61,7 +61,7 @@ fn rounded_paper_coefficients_give_minus_5_75e_3_t() {
     // Independent: numerical differentiation of H(jω).
     assert_relative_eq!(taylor.hprime_s, d1, max_relative = 1e-6);
     assert_relative_eq!(taylor.hsecond_s2, d2, max_relative = 1e-4);
-    // Hand value (SPEC §7): C(1) = 0.87/0.87 = 1, C'(1) = (0.30 + 0.57·0.13)/0.87², H'(0) = T(C'(1) − ½).
+    // Hand value (the values re-derived from Table 1 for the Omega.7 at 2 ms): C(1) = 0.87/0.87 = 1, C'(1) = (0.30 + 0.57·0.13)/0.87², H'(0) = T(C'(1) − ½).
     assert_relative_eq!(taylor.dc_gain, 1.0, epsilon = 1e-14);
     assert_relative_eq!(taylor.hprime_s, t * (0.3741 / 0.7569 - 0.5), max_relative = 1e-12);
     assert_relative_eq!(taylor.hprime_s / t, -5.75e-3, max_relative = 1e-3);

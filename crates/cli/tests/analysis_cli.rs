@@ -14,7 +14,7 @@ fn temp_dir(name: &str) -> PathBuf {
 
 #[test]
 fn c2d_reproduces_table2_to_four_decimals() {
-    // SPEC §5 (T = 2 ms, model 1/(T/2·s + 1)).
+    // paper Table 2 (T = 2 ms, model 1/(T/2·s + 1)).
     let table: [(&str, &[f64], &[f64]); 5] = [
         ("zoh", &[0.86466], &[1.0, -0.13534]),
         ("foh", &[0.56767, 0.29700], &[1.0, -0.13534]),
@@ -149,7 +149,7 @@ fn bode_writes_fig6_and_fig8() {
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("bode_summary.json")).unwrap()).unwrap();
     assert!(s["hprime_s"].as_f64().unwrap().abs() < 1e-15);
     assert_eq!(s["table2"].as_array().unwrap().len(), 5);
-    // The rounded compensator: H'(0) = −5.75e-3·T (SPEC §8.3).
+    // The rounded compensator: H'(0) = −5.75e-3·T (docs/ERRATA.md item 3).
     let dir2 = temp_dir("bode-rounded");
     let out = run(&["bode", "--compensator", "foh-rounded", "--out", dir2.to_str().unwrap()]);
     assert!(out.status.success());
@@ -184,7 +184,7 @@ fn zwidth_vc_and_c2() {
     assert_eq!(v["max_stiffness_n_per_m"], "unbounded");
     assert_eq!(v["compensator"], "none");
     assert!((v["vc_stiffness_n_per_m"].as_f64().unwrap() - 0.995 * 739.0).abs() < 1e-6);
-    // Rounded C(z): H'(0) = −5.75e-3·T makes condition II bind near 39.5 kN/m (SPEC §8.3).
+    // Rounded C(z): H'(0) = −5.75e-3·T makes condition II bind near 39.5 kN/m (docs/ERRATA.md item 3).
     let v = json(&["zwidth", "--controller", "c2", "--compensator", "foh-rounded", "--json"]);
     let c2 = v["iss_condition2_limit_n_per_m"].as_f64().unwrap();
     assert!((c2 - 39_498.0).abs() < 1.0, "{c2}");
@@ -256,7 +256,7 @@ fn zwidth_rejects_bad_input_with_exit_2() {
 
 #[test]
 fn c2d_reports_the_inverse_as_a_compensator() {
-    // FOH inverse: causal, stable, H'(0) = 0 (SPEC §7); Tustin inverse: pole at z = −1, not stable.
+    // FOH inverse: causal, stable, H'(0) = 0 (the values re-derived from Table 1 for the Omega.7 at 2 ms); Tustin inverse: pole at z = −1, not stable.
     let v = json(&["c2d", "--method", "foh", "--json"]);
     assert_eq!(v["inverse_causal"], true);
     assert_eq!(v["inverse_stable"], true);
@@ -272,7 +272,7 @@ fn c2d_reports_the_inverse_as_a_compensator() {
 #[test]
 fn bode_with_user_coefficients() {
     // The paper's rounded coefficients typed in by hand give the same H'(0) as --compensator foh-rounded:
-    // T·((0.30 + 0.57·0.13)/0.87² − ½) (hand formula, SPEC §7).
+    // T·((0.30 + 0.57·0.13)/0.87² − ½) (hand formula, the values re-derived from Table 1 for the Omega.7 at 2 ms).
     let dir = temp_dir("bode-user");
     let out = run(&[
         "bode",

@@ -1,4 +1,4 @@
-//! `limits` prints SPEC §7's values, and its JSON has exactly the documented keys.
+//! `limits` prints the values re-derived from Table 1 for the Omega.7 at 2 ms's values, and its JSON has exactly the documented keys.
 
 mod support;
 use support::*;
@@ -62,7 +62,7 @@ fn compensators_and_nulls() {
     assert_eq!(v["condition2_limit_n_per_m"], "unbounded");
     assert_eq!(v["compensator"], "foh");
     let v = limits(&["--compensator", "foh-rounded"]);
-    // SPEC §8.3: (b − m)/|H'(0)| with H'(0) = −5.75e-3·T ≈ 39.5 kN/m.
+    // docs/ERRATA.md item 3: (b − m)/|H'(0)| with H'(0) = −5.75e-3·T ≈ 39.5 kN/m.
     assert!(close(v["condition2_limit_n_per_m"].as_f64().unwrap(), 39.5e3, 2e-3));
     let v = limits(&["--stiffness", "500"]);
     assert!(v["rate_boundary"][0]["max_rate_n_per_m_s"].is_null());

@@ -2,12 +2,15 @@
 //! identification and simulation crates.
 
 use crate::{device, period, value_error};
+use haptic_iss_analysis::limits::{Certificate, LimitsRequest, LoopCompensator};
 use haptic_iss_analysis::tf::{DiscreteTf, TransferFunction};
+use haptic_iss_analysis::zwidth_report::ZwidthRequest;
 use haptic_iss_analysis::{
-    c2d as core_c2d, hold_taylor as core_hold_taylor, stiffness_budget, AnalysisError, BudgetInput, CriterionKind,
-    Method, VelocityEstimate, Wall, ZwidthLoop,
+    c2d as core_c2d, hold_taylor as core_hold_taylor, stiffness_budget, AnalysisError, BudgetInput, Method,
+    VelocityEstimate, Wall, ZwidthLoop,
 };
 use haptic_iss_core::controllers::{AnyController, ControllerKind};
+use haptic_iss_core::registry::CompensatorKind;
 use haptic_iss_identify::{identify as core_identify, synthetic_log, ChirpSpec, LogNoise, Options, Sweep};
 use haptic_iss_sim::run::TRACE_HEADER;
 use haptic_iss_sim::{simulate as core_simulate, ValidScenario};
@@ -37,7 +40,7 @@ fn method(name: &str, prewarp_hz: Option<f64>) -> PyResult<Method> {
 }
 
 /// Continuous-to-discrete conversion of `num(s)/den(s)` (descending powers), paper
-/// Table 2 / SPEC §5. Returns `{"num", "den", "period_s", "method"}`, denominator
+/// Table 2 / paper Table 2. Returns `{"num", "den", "period_s", "method"}`, denominator
 /// normalised to a leading 1.
 #[pyfunction]
 #[pyo3(signature = (num, den, period_s, method = "zoh", *, prewarp_hz = None))]
@@ -94,7 +97,7 @@ fn bode<'py>(
     Ok(out)
 }
 
-/// Taylor coefficients of `H(s) = ZOH·sampler·C(e^{sT})` at `s = 0` (eq 33, SPEC §8.3):
+/// Taylor coefficients of `H(s) = ZOH·sampler·C(e^{sT})` at `s = 0` (eq 33, docs/ERRATA.md item 3):
 /// `{"dc_gain", "hprime_s", "hsecond_s2"}`.
 #[pyfunction]
 #[pyo3(signature = (*, period_s = 0.002, compensator = "none", compensator_coefficients = None))]
@@ -154,7 +157,7 @@ fn design_compensator<'py>(
 #[pyo3(signature = (loop_kind = "passthrough", *, wall_damping_ns_per_m = 0.0, delay_samples = 0,
                     mass_kg = 0.285, damping_ns_per_m = 0.739, coulomb_n = 0.243, period_s = 0.002,
                     compensator = "foh", compensator_coefficients = None,
-                    vc_stiffness_n_per_m = 735.0, vc_damping_ns_per_m = 0.0, velocity_filter_hz = None))]
+                    vc_stiffness_n_per_m = None, vc_damping_ns_per_m = 0.0, velocity_filter_hz = None))]
 #[allow(clippy::too_many_arguments)]
 fn max_stable_stiffness(
     loop_kind: &str,
@@ -166,31 +169,40 @@ fn max_stable_stiffness(
     period_s: f64,
     compensator: &str,
     compensator_coefficients: Option<(f64, f64, f64)>,
-    vc_stiffness_n_per_m: f64,
+    vc_stiffness_n_per_m: Option<f64>,
     vc_damping_ns_per_m: f64,
     velocity_filter_hz: Option<f64>,
 ) -> PyResult<Option<f64>> {
     let dev = device(mass_kg, damping_ns_per_m, coulomb_n)?;
     let per = period(period_s)?;
-    let kind =
-        match loop_kind {
-            "passthrough" => ZwidthLoop::PassThrough,
-            "vc" => ZwidthLoop::VirtualCoupling {
-                coupling_stiffness_n_per_m: vc_stiffness_n_per_m,
-                coupling_damping_ns_per_m: vc_damping_ns_per_m,
+    let kind = match loop_kind {
+        "passthrough" => ZwidthLoop::PassThrough,
+        "vc" => ZwidthLoop::VirtualCoupling {
+            // The core's passive default 0.995·2(b_d − b_vc)/T, as `zwidth` derives it.
+            coupling_stiffness_n_per_m: match vc_stiffness_n_per_m {
+                Some(k) => k,
+                None => {
+                    haptic_iss_core::controllers::VirtualCouplingConfig::passive_default(dev, per, vc_damping_ns_per_m)
+                        .map_err(value_error)?
+                        .stiffness_n_per_m
+                }
             },
-            "c2" => match crate::compensator(compensator, compensator_coefficients)? {
+            coupling_damping_ns_per_m: vc_damping_ns_per_m,
+        },
+        "c2" => {
+            match crate::compensator(compensator, compensator_coefficients)? {
                 Some(c) => ZwidthLoop::Compensated(c),
                 None => return Err(PyValueError::new_err(
                     "compensator = 'none' is invalid for loop_kind = 'c2', expected 'foh', 'foh-rounded' or 'custom'",
                 )),
-            },
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "loop_kind = '{other}' is invalid, expected 'passthrough', 'vc' or 'c2'"
-                )))
             }
-        };
+        }
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "loop_kind = '{other}' is invalid, expected 'passthrough', 'vc' or 'c2'"
+            )))
+        }
+    };
     let wall = wall(wall_damping_ns_per_m, velocity_filter_hz);
     haptic_iss_analysis::max_stable_stiffness_for_wall_n_per_m(&dev, per, &kind, &wall, delay_samples)
         .map_err(analysis_error)
@@ -208,9 +220,8 @@ fn wall(wall_damping_ns_per_m: f64, velocity_filter_hz: Option<f64>) -> Wall {
     }
 }
 
-/// Stiffness budget (`haptic-iss budget`): every published criterion, the exact Z-width
-/// and the ISS certificates, and the recommended cap. Returns `{"criteria": [dict, …],
-/// "recommended": dict, "hprime_s": float, …}` with the CLI's JSON field names.
+/// Stiffness budget: every published criterion, the exact Z-width and the ISS
+/// certificates, and the recommended cap; exactly the record of `haptic-iss budget --json`.
 #[pyfunction]
 #[pyo3(signature = (*, mass_kg = 0.285, damping_ns_per_m = 0.739, coulomb_n = 0.243, period_s = 0.002,
                     delay_samples = 0, compensator = "none", compensator_coefficients = None,
@@ -228,7 +239,7 @@ fn budget<'py>(
     wall_damping_ns_per_m: f64,
     velocity_filter_hz: Option<f64>,
     encoder_quantum_m: f64,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<Bound<'py, PyAny>> {
     let input = BudgetInput {
         device: device(mass_kg, damping_ns_per_m, coulomb_n)?,
         period: period(period_s)?,
@@ -237,43 +248,8 @@ fn budget<'py>(
         wall: wall(wall_damping_ns_per_m, velocity_filter_hz),
         encoder_quantum_m,
     };
-    let b = stiffness_budget(&input).map_err(analysis_error)?;
-    let out = PyDict::new(py);
-    out.set_item("mass_kg", b.mass_kg)?;
-    out.set_item("damping_ns_per_m", b.damping_ns_per_m)?;
-    out.set_item("coulomb_n", b.coulomb_n)?;
-    out.set_item("period_s", b.period_s)?;
-    out.set_item("delay_samples", b.delay_samples)?;
-    out.set_item("compensated", b.compensated)?;
-    out.set_item("wall_damping_ns_per_m", b.wall_damping_ns_per_m)?;
-    out.set_item("velocity_filter_hz", b.velocity_filter_hz)?;
-    out.set_item("encoder_quantum_m", b.encoder_quantum_m)?;
-    out.set_item("hprime_s", b.hprime_s)?;
-    let mut criteria = Vec::with_capacity(b.criteria.len());
-    for c in &b.criteria {
-        let d = PyDict::new(py);
-        d.set_item("criterion", c.criterion)?;
-        d.set_item(
-            "kind",
-            match c.kind {
-                CriterionKind::Passivity => "passivity",
-                CriterionKind::Stability => "stability",
-                CriterionKind::Certificate => "certificate",
-            },
-        )?;
-        d.set_item("max_stiffness_n_per_m", c.max_stiffness_n_per_m)?;
-        d.set_item("condition", c.condition)?;
-        d.set_item("source", c.source)?;
-        d.set_item("ignores", c.ignores.clone())?;
-        criteria.push(d);
-    }
-    out.set_item("criteria", criteria)?;
-    let rec = PyDict::new(py);
-    rec.set_item("criterion", b.recommended.criterion)?;
-    rec.set_item("max_stiffness_n_per_m", b.recommended.max_stiffness_n_per_m)?;
-    rec.set_item("margin_to_exact_zwidth", b.recommended.margin_to_exact_zwidth)?;
-    out.set_item("recommended", rec)?;
-    Ok(out)
+    let b = py.allow_threads(|| stiffness_budget(&input)).map_err(analysis_error)?;
+    record(py, &b)
 }
 
 // ---------------------------------------------------------------------------
@@ -522,7 +498,133 @@ fn sampled_certificate<'py>(
     Ok(out)
 }
 
+/// A serde record as the Python object `json.loads` makes of its JSON: the same dict
+/// as the CLI's `--json` ("unbounded" and null included).
+fn record<'py>(py: Python<'py>, r: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(r).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+fn loop_compensator(name: &str, coefficients: Option<(f64, f64, f64)>) -> PyResult<LoopCompensator> {
+    Ok(match crate::compensator(name, coefficients)? {
+        Some(c) if name == "custom" => LoopCompensator::Custom(c),
+        _ => LoopCompensator::Kind(CompensatorKind::parse(name).unwrap_or_default()),
+    })
+}
+
+/// ISS limits of one loop under one certificate: exactly the record of
+/// `haptic-iss limits --json` (`certificate` = 'paper', 'weighted' or 'sampled';
+/// `delay_samples` 0 to 4 for every certificate; `lambda_per_s` only with 'weighted';
+/// an empty `stiffness_n_per_m` is the CLI's default table).
+#[pyfunction]
+#[pyo3(signature = (*, mass_kg = 0.285, damping_ns_per_m = 0.739, coulomb_n = 0.243, period_s = 0.002,
+                    compensator = "none", compensator_coefficients = None, certificate = "paper",
+                    lambda_per_s = None, delay_samples = 0, stiffness_n_per_m = vec![], boundary = "exact",
+                    normalization = "energy-per-stiffness"))]
+#[allow(clippy::too_many_arguments)]
+fn limits<'py>(
+    py: Python<'py>,
+    mass_kg: f64,
+    damping_ns_per_m: f64,
+    coulomb_n: f64,
+    period_s: f64,
+    compensator: &str,
+    compensator_coefficients: Option<(f64, f64, f64)>,
+    certificate: &str,
+    lambda_per_s: Option<f64>,
+    delay_samples: usize,
+    stiffness_n_per_m: Vec<f64>,
+    boundary: &str,
+    normalization: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    use haptic_iss_core::sampled::Normalization;
+    let req = LimitsRequest {
+        device: device(mass_kg, damping_ns_per_m, coulomb_n)?,
+        period: period(period_s)?,
+        compensator: loop_compensator(compensator, compensator_coefficients)?,
+        delay_samples,
+        certificate: Certificate::parse(certificate).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "certificate = '{certificate}' is invalid, expected 'paper', 'weighted' or 'sampled'"
+            ))
+        })?,
+        lambda_per_s,
+        stiffnesses_n_per_m: stiffness_n_per_m,
+        boundary: crate::boundary_form(boundary)?,
+        normalization: match normalization {
+            "energy" => Normalization::Energy,
+            "energy-per-stiffness" => Normalization::EnergyPerStiffness,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "normalization = '{other}' is invalid, expected 'energy' or 'energy-per-stiffness'"
+                )))
+            }
+        },
+    };
+    let r = py
+        .allow_threads(|| haptic_iss_analysis::limits::limits(&req))
+        .map_err(analysis_error)?;
+    record(py, &r)
+}
+
+/// The exact Z-width of the loop a controller renders a wall through, beside the ISS
+/// limits of the same loop: exactly the record of `haptic-iss zwidth --json`. Every
+/// controller the CLI takes ('passthrough', 'vc', 'c1' … 'c4-foh'); `compensator` only
+/// for the compensated ones (default 'foh'), `vc_*` only for 'vc' (the coupling stiffness
+/// derived from the device as the CLI does).
+#[pyfunction]
+#[pyo3(signature = (*, controller = "passthrough", compensator = None, mass_kg = 0.285, damping_ns_per_m = 0.739,
+                    coulomb_n = 0.243, period_s = 0.002, delay_samples = 0, vc_stiffness_n_per_m = None,
+                    vc_damping_ns_per_m = None, wall_damping_ns_per_m = 0.0, velocity_filter_hz = None))]
+#[allow(clippy::too_many_arguments)]
+fn zwidth<'py>(
+    py: Python<'py>,
+    controller: &str,
+    compensator: Option<&str>,
+    mass_kg: f64,
+    damping_ns_per_m: f64,
+    coulomb_n: f64,
+    period_s: f64,
+    delay_samples: usize,
+    vc_stiffness_n_per_m: Option<f64>,
+    vc_damping_ns_per_m: Option<f64>,
+    wall_damping_ns_per_m: f64,
+    velocity_filter_hz: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let kind = ControllerKind::parse(controller).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "controller = '{controller}' is unknown, expected one of {}",
+            crate::controller_kinds().join(", ")
+        ))
+    })?;
+    let comp = compensator
+        .map(|c| {
+            CompensatorKind::parse(c).ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "compensator = '{c}' is invalid, expected 'none', 'foh' or 'foh-rounded'"
+                ))
+            })
+        })
+        .transpose()?;
+    let req = ZwidthRequest {
+        device: device(mass_kg, damping_ns_per_m, coulomb_n)?,
+        period: period(period_s)?,
+        controller: kind,
+        compensator: comp,
+        vc_stiffness_n_per_m,
+        vc_damping_ns_per_m,
+        delay_samples,
+        wall: wall(wall_damping_ns_per_m, velocity_filter_hz),
+    };
+    let r = py
+        .allow_threads(|| haptic_iss_analysis::zwidth_report::zwidth(&req))
+        .map_err(analysis_error)?;
+    record(py, &r)
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(limits, m)?)?;
+    m.add_function(wrap_pyfunction!(zwidth, m)?)?;
     m.add_function(wrap_pyfunction!(c2d, m)?)?;
     m.add_function(wrap_pyfunction!(bode, m)?)?;
     m.add_function(wrap_pyfunction!(hold_taylor, m)?)?;

@@ -8,7 +8,6 @@
 use haptic_iss_core::controllers::{
     AnyController, ControllerKind, ControllerSpec, RateReference, RateStart, TdpaVariant,
 };
-use haptic_iss_core::iss::virtual_coupling_limit;
 use haptic_iss_core::multi_dof::{MultiAxis as CoreMultiAxis, NormalAxis as CoreNormalAxis, UnitNormal, VectorSample};
 use haptic_iss_core::{
     AnyEnvironment, Compensator, Controller as _, DeviceParams, Diagnostics, HuntCrossley, IssModel, LinearWall,
@@ -18,7 +17,7 @@ use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyDict;
 
 mod analysis;
 mod runtime;
@@ -95,58 +94,6 @@ fn to_vec(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
 
 // ---------------------------------------------------------------------------
 // ISS limits and regions
-
-/// ISS limits of a device (same dict as `haptic-iss limits --json`).
-#[pyfunction]
-#[pyo3(signature = (*, mass_kg=0.285, damping_ns_per_m=0.739, coulomb_n=0.243, period_s=0.002,
-                    compensator="none", compensator_coefficients=None,
-                    stiffness_n_per_m=vec![0.0, 100.0, 200.0, 300.0, 400.0], boundary="exact"))]
-#[allow(clippy::too_many_arguments)]
-fn limits<'py>(
-    py: Python<'py>,
-    mass_kg: f64,
-    damping_ns_per_m: f64,
-    coulomb_n: f64,
-    period_s: f64,
-    compensator: &str,
-    compensator_coefficients: Option<(f64, f64, f64)>,
-    stiffness_n_per_m: Vec<f64>,
-    boundary: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    let dev = device(mass_kg, damping_ns_per_m, coulomb_n)?;
-    let per = period(period_s)?;
-    let comp = self::compensator(compensator, compensator_coefficients)?;
-    let form = boundary_form(boundary)?;
-    for &k in &stiffness_n_per_m {
-        if !(k.is_finite() && k >= 0.0) {
-            return Err(PyValueError::new_err(format!(
-                "stiffness_n_per_m contains {k}, expected finite stiffnesses >= 0 N/m"
-            )));
-        }
-    }
-    let m = model(dev, per, comp)?;
-    let out = PyDict::new(py);
-    let d = PyDict::new(py);
-    d.set_item("mass_kg", dev.mass_kg())?;
-    d.set_item("damping_ns_per_m", dev.damping_ns_per_m())?;
-    d.set_item("coulomb_n", dev.coulomb_n())?;
-    out.set_item("device", d)?;
-    out.set_item("period_s", per.seconds())?;
-    out.set_item("compensator", compensator)?;
-    out.set_item("hprime_s", m.hprime_s())?;
-    out.set_item("alpha_n_per_m", m.alpha())?;
-    out.set_item("condition2_limit_n_per_m", m.condition2_limit())?;
-    out.set_item("vc_limit_n_per_m", virtual_coupling_limit(dev, per, 0.0))?;
-    let points = PyList::empty(py);
-    for &k in &stiffness_n_per_m {
-        let p = PyDict::new(py);
-        p.set_item("stiffness_n_per_m", k)?;
-        p.set_item("max_rate_n_per_m_s", m.rate_boundary(k, form))?;
-        points.append(p)?;
-    }
-    out.set_item("rate_boundary", points)?;
-    Ok(out)
-}
 
 /// Rate boundary `g(k)` / `h(k)` (eqs 24/37, corrected per SPEC §8.1–8.2) at every
 /// stiffness of the array, N/(m·s); NaN where it does not exist.
@@ -727,7 +674,6 @@ impl NormalAxis {
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add_function(wrap_pyfunction!(limits, m)?)?;
     m.add_function(wrap_pyfunction!(rate_boundary, m)?)?;
     m.add_function(wrap_pyfunction!(region, m)?)?;
     m.add_function(wrap_pyfunction!(controller_kinds, m)?)?;

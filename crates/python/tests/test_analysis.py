@@ -1,4 +1,4 @@
-"""c2d, Bode, hold Taylor coefficients and Z-width against closed forms (SPEC 5, 7, 8.3)."""
+"""c2d, Bode, hold Taylor coefficients and Z-width against closed forms (paper Table 2, docs/ERRATA.md item 3)."""
 
 import math
 
@@ -21,7 +21,7 @@ def test_table2_discretizations():
     np.testing.assert_allclose(zoh["den"], [1.0, -E], atol=1e-12)
     np.testing.assert_allclose(np.trim_zeros(zoh["num"], "f"), [1 - E], atol=1e-12)
     foh = hi.c2d(num, den, T, "foh")
-    # ((1+E)/2 z + (1-3E)/2)/(z - E): 0.56767 z + 0.29700 (SPEC 5)
+    # ((1+E)/2 z + (1-3E)/2)/(z - E): 0.56767 z + 0.29700 (paper Table 2)
     np.testing.assert_allclose(foh["num"], [(1 + E) / 2, (1 - 3 * E) / 2], atol=1e-12)
     np.testing.assert_allclose(foh["den"], [1.0, -E], atol=1e-12)
     tustin = hi.c2d(num, den, T, "tustin")
@@ -53,7 +53,7 @@ def test_hold_taylor_closed_forms():
     assert t["hsecond_s2"] == pytest.approx(T**2 / 3, rel=1e-9)
     assert abs(hi.hold_taylor(compensator="foh")["hprime_s"]) < 1e-15
     rounded = hi.hold_taylor(compensator="foh-rounded")
-    # Same H'(0) (per unit DC gain) as the ISS model uses (SPEC 8.3: -5.75e-3 T).
+    # Same H'(0) (per unit DC gain) as the ISS model uses (docs/ERRATA.md item 3: -5.75e-3 T).
     assert rounded["hprime_s"] / rounded["dc_gain"] == pytest.approx(
         hi.limits(compensator="foh-rounded")["hprime_s"], rel=1e-9
     )

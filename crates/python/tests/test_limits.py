@@ -1,4 +1,4 @@
-"""ISS limits and regions against SPEC section 7, closed forms, and the CLI."""
+"""ISS limits and regions against the values re-derived from Table 1, closed forms, and the CLI."""
 
 import json
 import math
@@ -24,17 +24,17 @@ def test_spec_section_7_reference_values():
 
 
 def test_exact_foh_boundary_closed_form():
-    # H'(0) = 0: A = b - m and h(k) = 2k - 1 - (1 + m^2)/(b - m) exactly (SPEC 7, eq 37).
+    # H'(0) = 0: A = b - m and h(k) = 2k - 1 - (1 + m^2)/(b - m) exactly (eq 37).
     k = np.array([0.0, 1000.0, 15000.0])
     h = hi.rate_boundary(k, compensator="foh")
     np.testing.assert_allclose(h, 2 * k - 1 - (1 + M**2) / (B - M), rtol=1e-12)
     r = hi.limits(compensator="foh")
-    assert r["alpha_n_per_m"] is None
-    assert r["condition2_limit_n_per_m"] is None
+    assert r["alpha_n_per_m"] == "unbounded"
+    assert r["condition2_limit_n_per_m"] == "unbounded"
 
 
 def test_rounded_compensator_hprime_and_condition2():
-    # SPEC 8.3: C'(1) = (0.30 + 0.57*0.13)/0.87^2, H'(0) = T (C'(1) - 1/2) = -5.75e-3 T.
+    # docs/ERRATA.md item 3: C'(1) = (0.30 + 0.57*0.13)/0.87^2, H'(0) = T (C'(1) - 1/2) = -5.75e-3 T.
     hprime = 0.002 * ((0.30 + 0.57 * 0.13) / 0.87**2 - 0.5)
     r = hi.limits(compensator="foh-rounded")
     assert r["hprime_s"] == pytest.approx(hprime, rel=1e-12)
@@ -90,15 +90,57 @@ CLI_CASES = [
 ]
 
 
+CLI_CASES += [
+    (["--certificate", "weighted"], {"certificate": "weighted"}),
+    (["--certificate", "weighted", "--lambda-per-s", "1.5", "--delay-samples", "1"],
+     {"certificate": "weighted", "lambda_per_s": 1.5, "delay_samples": 1}),
+    (["--delay-samples", "2", "--compensator", "foh"], {"delay_samples": 2, "compensator": "foh"}),
+    (["--certificate", "sampled", "--compensator", "foh", "--delay-samples", "1", "--stiffness-n-per-m", "100,300"],
+     {"certificate": "sampled", "compensator": "foh", "delay_samples": 1, "stiffness_n_per_m": [100.0, 300.0]}),
+]
+
+
+def cli_json(cli, *args):
+    return json.loads(subprocess.run([cli, *args, "--json"], check=True, capture_output=True, text=True).stdout)
+
+
 @pytest.mark.parametrize("flags,kwargs", CLI_CASES)
 def test_agrees_with_cli(cli, flags, kwargs):
-    out = subprocess.run([cli, "limits", "--json", *flags], check=True, capture_output=True, text=True).stdout
-    want = json.loads(out)
-    got = hi.limits(**kwargs)
-    # Same keys; numbers equal to the last printed digit (JSON round-trips f64 exactly).
-    for key in ["device", "period_s", "compensator", "hprime_s", "alpha_n_per_m",
-                "condition2_limit_n_per_m", "vc_limit_n_per_m", "rate_boundary"]:
-        assert got[key] == want[key], key
+    # The same record, key for key (JSON round-trips f64 exactly).
+    assert hi.limits(**kwargs) == cli_json(cli, "limits", *flags)
+
+
+ZWIDTH_CASES = [
+    ([], {}),
+    (["--controller", "c2", "--compensator", "foh", "--delay-samples", "1"],
+     {"controller": "c2", "compensator": "foh", "delay_samples": 1}),
+    (["--controller", "vc", "--mass-kg", "0.1", "--damping-ns-per-m", "2", "--period-s", "0.001"],
+     {"controller": "vc", "mass_kg": 0.1, "damping_ns_per_m": 2.0, "coulomb_n": 0.0, "period_s": 0.001}),
+    (["--controller", "c3", "--wall-damping-ns-per-m", "0.5", "--velocity-filter-hz", "100"],
+     {"controller": "c3", "wall_damping_ns_per_m": 0.5, "velocity_filter_hz": 100.0}),
+    (["--controller", "c4-foh", "--compensator", "foh-rounded"], {"controller": "c4-foh", "compensator": "foh-rounded"}),
+]
+
+
+@pytest.mark.parametrize("flags,kwargs", ZWIDTH_CASES)
+def test_zwidth_agrees_with_cli(cli, flags, kwargs):
+    assert hi.zwidth(**kwargs) == cli_json(cli, "zwidth", *flags)
+
+
+def test_the_issue_line_and_refusals():
+    w = hi.limits(certificate="weighted")
+    assert w["static_limit_n_per_m"] == pytest.approx(2 * B / 0.002, rel=1e-12)
+    z = hi.zwidth(controller="c2", compensator="foh", delay_samples=1)
+    assert z["schema_version"] == 1 and z["compensator"] == "foh"
+    # The VC stiffness is derived from the device, as the CLI does: 0.995 * 2 b_d / T.
+    v = hi.zwidth(controller="vc", damping_ns_per_m=2.0, mass_kg=0.1, period_s=0.001)
+    assert v["vc_stiffness_n_per_m"] == pytest.approx(0.995 * 2 * 2.0 / 0.001, rel=1e-12)
+    with pytest.raises(ValueError, match="compensator"):
+        hi.zwidth(controller="c1", compensator="foh")
+    with pytest.raises(ValueError, match="delay_samples"):
+        hi.limits(delay_samples=5)
+    with pytest.raises(ValueError, match="lambda_per_s"):
+        hi.limits(lambda_per_s=1.0)
 
 
 def test_sampled_certificate_static_limit_is_the_exact_zwidth():

@@ -1,5 +1,5 @@
 //! `haptic-iss c2d`: discretize a continuous transfer function (paper Table 2,
-//! SPEC §5). Default model: the Padé sampler/hold `1/(T/2·s + 1)`.
+//! paper Table 2). Default model: the Padé sampler/hold `1/(T/2·s + 1)`.
 
 use crate::args::PeriodArgs;
 use crate::error::InputError;

@@ -15,15 +15,26 @@ class BoundaryPoint(TypedDict):
     stiffness_n_per_m: float
     max_rate_n_per_m_s: Optional[float]
 
-class Limits(TypedDict):
+Limit = Any  # a float, the string "unbounded" (nothing bounds it) or None (does not exist / apply)
+
+class Limits(TypedDict, total=False):
+    """The record of `haptic-iss limits --json` (docs/SCHEMAS.md, `limits`); the sampled
+    certificate's record has `static_limit_n_per_m`, `zwidth_n_per_m`, `normalization`,
+    `decrease` and rate rows with `min_rate_n_per_m_s` instead of the paper's keys."""
+    schema_version: int
     device: Dict[str, float]
     period_s: float
     compensator: str
+    delay_samples: int
+    certificate: str
+    lambda_per_s: Optional[float]
     hprime_s: float
-    alpha_n_per_m: Optional[float]
-    condition2_limit_n_per_m: Optional[float]
+    alpha_n_per_m: Limit
+    condition2_limit_n_per_m: Limit
+    static_limit_n_per_m: Limit
+    condition_b_limit_n_per_m: Limit
     vc_limit_n_per_m: float
-    rate_boundary: List[BoundaryPoint]
+    rate_boundary: List[Dict[str, Any]]
 
 def limits(
     *,
@@ -33,11 +44,32 @@ def limits(
     period_s: float = 0.002,
     compensator: CompensatorName = "none",
     compensator_coefficients: Optional[Tuple[float, float, float]] = None,
-    stiffness_n_per_m: Sequence[float] = (0.0, 100.0, 200.0, 300.0, 400.0),
+    certificate: Literal["paper", "weighted", "sampled"] = "paper",
+    lambda_per_s: Optional[float] = None,
+    delay_samples: int = 0,
+    stiffness_n_per_m: Sequence[float] = (),
     boundary: BoundaryName = "exact",
+    normalization: Literal["energy", "energy-per-stiffness"] = "energy-per-stiffness",
 ) -> Limits:
-    """ISS limits: alpha (eq 25), condition-II limit (eq 22), VC bound (eq 43), H'(0) and
-    the rate boundary g/h at the given stiffnesses. Same dict as `haptic-iss limits --json`."""
+    """ISS limits of one loop (device, period, compensator, delay) under one certificate:
+    exactly the record of `haptic-iss limits --json` with the same flags."""
+
+def zwidth(
+    *,
+    controller: str = "passthrough",
+    compensator: Optional[Literal["none", "foh", "foh-rounded"]] = None,
+    mass_kg: float = 0.285,
+    damping_ns_per_m: float = 0.739,
+    coulomb_n: float = 0.243,
+    period_s: float = 0.002,
+    delay_samples: int = 0,
+    vc_stiffness_n_per_m: Optional[float] = None,
+    vc_damping_ns_per_m: Optional[float] = None,
+    wall_damping_ns_per_m: float = 0.0,
+    velocity_filter_hz: Optional[float] = None,
+) -> Dict[str, Any]:
+    """Exact Z-width of the loop `controller` renders a wall through, beside the ISS limits of
+    the same loop: exactly the record of `haptic-iss zwidth --json` with the same flags."""
 
 def rate_boundary(
     stiffness_n_per_m: FloatArray,
@@ -50,7 +82,7 @@ def rate_boundary(
     compensator_coefficients: Optional[Tuple[float, float, float]] = None,
     boundary: BoundaryName = "exact",
 ) -> FloatArray:
-    """g(k) (eq 24) or h(k) (eq 37), N/(m s), corrected per SPEC 8.1-8.2; NaN where none."""
+    """g(k) (eq 24) or h(k) (eq 37), N/(m s), corrected per docs/ERRATA.md items 1-2; NaN where none."""
 
 def region(
     stiffness_n_per_m: FloatArray,
@@ -196,7 +228,7 @@ def max_stable_stiffness(
     period_s: float = 0.002,
     compensator: CompensatorName = "foh",
     compensator_coefficients: Optional[Tuple[float, float, float]] = None,
-    vc_stiffness_n_per_m: float = 735.0,
+    vc_stiffness_n_per_m: Optional[float] = None,
     vc_damping_ns_per_m: float = 0.0,
     velocity_filter_hz: Optional[float] = None,
 ) -> Optional[float]:
