@@ -28,6 +28,7 @@
 
 pub mod budget;
 pub mod c2d;
+pub mod certificates;
 pub mod compensator;
 pub mod error;
 pub mod freq;

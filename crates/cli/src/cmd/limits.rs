@@ -10,8 +10,7 @@ pub use haptic_iss_analysis::limits::DeviceRecord as DeviceJson;
 pub use haptic_iss_analysis::limits::DEFAULT_STIFFNESSES_N_PER_M;
 use haptic_iss_analysis::limits::{limits, Certificate, IssLimits, LimitsRecord, LimitsRequest, SampledLimits};
 use haptic_iss_core::sampled::Normalization;
-use haptic_iss_core::weighted::{WeightedCertificate, WeightedEnvelope};
-use haptic_iss_core::{DeviceParams, IssModel, RateBoundaryForm, SamplingPeriod};
+use haptic_iss_core::{DeviceParams, RateBoundaryForm, SamplingPeriod};
 
 /// Which ISS certificate to evaluate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
@@ -255,85 +254,55 @@ fn cell(v: Option<f64>, decimals: usize) -> String {
     }
 }
 
-/// A markdown section comparing the paper's certificate, the weighted one (at C3's
-/// λ and as the envelope over λ) and the exact Z-width for `device` at `period`,
-/// with and without compensator; for the `reproduce` report (docs/CERTIFICATE.md).
+/// [`haptic_iss_analysis::certificates::certificate_comparison`] as a markdown section
+/// (for the `reproduce` report, docs/CERTIFICATE.md).
 pub fn certificate_report_markdown(device: DeviceParams, period: SamplingPeriod) -> String {
-    use haptic_iss_analysis::zwidth::{max_stable_stiffness_n_per_m, ZwidthLoop};
-    use haptic_iss_core::controllers::c3_lambda_per_s;
-    use haptic_iss_core::weighted::resonant_static_limit;
-    use haptic_iss_core::Compensator;
-
-    let t = period.seconds();
-    let lambda = c3_lambda_per_s(device);
-    let paper = IssModel::uncompensated(device, period);
-    let env = WeightedEnvelope::uncompensated(device, period);
-    let c3 = WeightedCertificate::uncompensated(device, period, lambda).ok();
-    let zw = |l: &ZwidthLoop| max_stable_stiffness_n_per_m(&device, period, l, 0.0, 0).ok().flatten();
-    let exact = zw(&ZwidthLoop::PassThrough);
-    let mut s = String::new();
-    s += "## ISS certificates: the paper's and the weighted one\n\n";
+    let c = haptic_iss_analysis::certificates::certificate_comparison(device, period);
+    let (bd, t) = (device.damping_ns_per_m(), period.seconds());
+    let mut s = String::from("## ISS certificates: the paper's and the weighted one\n\n");
     s += &format!(
-        "Device m_d = {} kg, b_d = {} N·s/m, T = {} s. Weighted certificate: V = ½m_d(x₂+λx₁)² + ½Px₁², \
+        "Device m_d = {} kg, b_d = {bd} N·s/m, T = {t} s. Weighted certificate: V = ½m_d(x₂+λx₁)² + ½Px₁², \
          P = k + λb_eff − m_dλ², rate boundary from 4βγ > H'(0)²k̇² (docs/CERTIFICATE.md); C3 uses λ = (1 − ρ)b_d/m_d = {:.4} 1/s (ρ = {}).\n\n",
         device.mass_kg(),
-        device.damping_ns_per_m(),
-        t,
-        lambda,
-        haptic_iss_core::controllers::C3_STATIC_FRACTION
+        c.c3_lambda_per_s,
+        c.c3_static_fraction
     );
     s += "| quantity, no compensator | paper (Table 1) | weighted, C3's λ | weighted envelope (sup over λ) | exact Z-width |\n";
     s += "|---|---|---|---|---|\n";
     s += &format!(
         "| static limit, N/m | {} | {} | {} | {} |\n",
-        cell(paper.alpha(), 2),
-        cell(c3.and_then(|c| c.static_limit()), 2),
-        cell(env.static_limit_sup(), 2),
-        cell(exact, 2)
+        cell(c.paper_alpha_n_per_m, 2),
+        cell(c.weighted_c3_static_limit_n_per_m, 2),
+        cell(c.envelope_static_limit_n_per_m, 2),
+        cell(c.zwidth_n_per_m, 2)
     );
-    for k in [100.0, 200.0, 300.0, 400.0] {
-        let e = env.rate_boundary(k);
+    for r in &c.rates {
         s += &format!(
-            "| rate boundary at k = {k} N/m, N/(m·s) | {} | {} | {} (λ = {}) | – |\n",
-            cell(paper.rate_boundary(k, RateBoundaryForm::Exact), 1),
-            cell(c3.and_then(|c| c.rate_boundary(k)), 1),
-            cell(e.map(|e| e.rate_n_per_m_s), 1),
-            cell(e.map(|e| e.lambda_per_s), 3),
+            "| rate boundary at k = {} N/m, N/(m·s) | {} | {} | {} (λ = {}) | – |\n",
+            r.stiffness_n_per_m,
+            cell(r.paper_n_per_m_s, 1),
+            cell(r.weighted_c3_n_per_m_s, 1),
+            cell(r.envelope_n_per_m_s, 1),
+            cell(r.envelope_lambda_per_s, 3),
         );
     }
     s += &format!(
         "\nThe envelope's static limit is the supremum 2b_d/T = {:.2} N/m, approached as λ → 0 (where the rate \
          boundary vanishes); it stays below the exact sampled-loop bound by {:.3} %.\n\n",
-        2.0 * device.damping_ns_per_m() / t,
-        exact.map_or(f64::NAN, |z| 100.0 * (1.0 - 2.0 * device.damping_ns_per_m() / t / z))
+        2.0 * bd / t,
+        c.zwidth_n_per_m.map_or(f64::NAN, |z| 100.0 * (1.0 - 2.0 * bd / t / z))
     );
     s += "| compensator | H'(0)/T | H''(0)/T² | first-order weighted static limit, N/m | resonant-damping estimate, N/m | exact Z-width, N/m |\n";
     s += "|---|---|---|---|---|---|\n";
-    for (name, c) in [
-        ("none", None),
-        ("exact FOH inverse", Some(Compensator::exact_foh_inverse())),
-        ("paper's rounded", Some(Compensator::paper_rounded())),
-    ] {
-        let h = c.map_or(-0.5 * t, |c| c.hprime_s(t));
-        // H''(0) of hold and compensator (eq 33), exactly: analysis::compensator::hold_taylor.
-        let hsecond = |c: Option<&Compensator>| {
-            let tf = c.and_then(|c| haptic_iss_analysis::DiscreteTf::from_core_compensator(c, t).ok());
-            haptic_iss_analysis::hold_taylor(tf.as_ref(), t).map_or(f64::NAN, |h| h.hsecond_s2)
-        };
-        let first = WeightedEnvelope::new(device, period, h)
-            .ok()
-            .and_then(|e| e.static_limit_sup());
-        let exact_c = match c {
-            Some(c) => zw(&ZwidthLoop::Compensated(c)),
-            None => exact,
-        };
+    for r in &c.compensators {
         s += &format!(
-            "| {name} | {:.4e} | {:.4} | {} | {} | {} |\n",
-            h / t,
-            hsecond(c.as_ref()) / (t * t),
-            cell(first, 1).replace("none", "none (unbounded)"),
-            cell(resonant_static_limit(device, period, c.as_ref()), 1),
-            cell(exact_c, 1)
+            "| {} | {:.4e} | {:.4} | {} | {} | {} |\n",
+            r.compensator,
+            r.hprime_over_t,
+            r.hsecond_over_t2,
+            cell(r.first_order_static_limit_n_per_m, 1).replace("unbounded", "none (unbounded)"),
+            cell(r.resonant_estimate_n_per_m, 1),
+            cell(r.zwidth_n_per_m, 1)
         );
     }
     s += "\nWith a compensator the first-order model (H(s) ≈ 1 + H'(0)s) misses the instability at the contact \
