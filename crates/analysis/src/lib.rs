@@ -28,6 +28,7 @@
 
 pub mod budget;
 pub mod c2d;
+pub mod c2d_report;
 pub mod certificates;
 pub mod compensator;
 pub mod error;

@@ -24,6 +24,7 @@ fn c2d_reproduces_table2_to_four_decimals() {
     ];
     for (method, num, den) in table {
         let v = json(&["c2d", "--method", method, "--json"]);
+        assert_schema(&v);
         assert_eq!(v["method"], method);
         assert_eq!(v["period_s"].as_f64().unwrap(), 0.002);
         let (n, d) = (floats(&v["num"]), floats(&v["den"]));
@@ -147,6 +148,7 @@ fn bode_writes_fig6_and_fig8() {
     assert!((last[2] + x.to_degrees()).abs() < 1e-9);
     // Summary: exact FOH inverse, H'(0) = 0, and Table 2 inside.
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("bode_summary.json")).unwrap()).unwrap();
+    assert_schema(&s);
     assert!(s["hprime_s"].as_f64().unwrap().abs() < 1e-15);
     assert_eq!(s["table2"].as_array().unwrap().len(), 5);
     // The rounded compensator: H'(0) = −5.75e-3·T (docs/ERRATA.md item 3).

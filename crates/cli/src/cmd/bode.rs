@@ -52,6 +52,8 @@ pub struct Table2Row {
 /// What `bode` computed and wrote.
 #[derive(Debug, Clone, Serialize)]
 pub struct BodeSummary {
+    /// `haptic_iss_core::SCHEMA_VERSION`.
+    pub schema_version: u32,
     pub period_s: f64,
     pub nyquist_hz: f64,
     /// `none`, `foh`, `foh-rounded` or `user`.
@@ -214,6 +216,7 @@ pub fn write_bode_outputs_with(dir: &Path, period: SamplingPeriod, label: &str, 
     let summary_path = dir.join("bode_summary.json");
     files.push(summary_path.clone());
     let summary = BodeSummary {
+        schema_version: haptic_iss_core::SCHEMA_VERSION,
         period_s: t,
         nyquist_hz,
         compensator: label.to_string(),

@@ -1,14 +1,12 @@
-//! `haptic-iss c2d`: discretize a continuous transfer function (paper Table 2,
-//! paper Table 2). Default model: the Padé sampler/hold `1/(T/2·s + 1)`.
+//! `haptic-iss c2d`: discretize a continuous transfer function (paper Table 2).
+//! The record is `haptic_iss_analysis::c2d_report::c2d_report`'s. Default model: the Padé sampler/hold `1/(T/2·s + 1)`.
 
 use crate::args::PeriodArgs;
 use crate::error::InputError;
 use anyhow::Result;
 use clap::ValueEnum;
-use haptic_iss_analysis::compensator::report;
-use haptic_iss_analysis::poly::C64;
-use haptic_iss_analysis::{c2d, AnalysisError, DiscreteTf, Method, TransferFunction};
-use serde::Serialize;
+pub use haptic_iss_analysis::c2d_report::{c2d_report, C2dReport, ComplexJson};
+use haptic_iss_analysis::{AnalysisError, Method, TransferFunction};
 
 /// Discretization method (as `scipy.signal.cont2discrete` / MATLAB `c2d`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -68,37 +66,6 @@ pub fn analysis_error(context: &str, e: AnalysisError) -> anyhow::Error {
     }
 }
 
-/// A pole or zero as `[re, im]`.
-pub type ComplexJson = [f64; 2];
-
-fn to_json(v: &[C64]) -> Vec<ComplexJson> {
-    v.iter().map(|c| [c.re, c.im]).collect()
-}
-
-/// The report of `c2d`: `num`/`den` in descending powers of z, den leading 1.
-#[derive(Debug, Clone, Serialize)]
-pub struct C2dReport {
-    pub method: &'static str,
-    pub period_s: f64,
-    pub num: Vec<f64>,
-    pub den: Vec<f64>,
-    pub prewarp_hz: Option<f64>,
-    /// The continuous model, normalised (den leading 1).
-    pub model_num: Vec<f64>,
-    pub model_den: Vec<f64>,
-    pub poles: Vec<ComplexJson>,
-    pub zeros: Vec<ComplexJson>,
-    pub dc_gain: f64,
-    /// Is `1/H(z)` causal, and is it stable (its poles, the zeros of H, inside the unit circle)?
-    pub inverse_causal: bool,
-    pub inverse_stable: Option<bool>,
-    /// `H(0)`, `H'(0)` (s) and `H''(0)` (s²) of `ZOH·sampler·C(e^{sT})` with `C = 1/H(z)` as the
-    /// compensator (eq 33), computed exactly; `null` when `C` has a pole at `z = 1`.
-    pub inverse_hold_dc_gain: Option<f64>,
-    pub inverse_hprime_s: Option<f64>,
-    pub inverse_hsecond_s2: Option<f64>,
-}
-
 /// Discretizes `model` (the Padé sampler/hold when `None`).
 pub fn compute(
     model: Option<(&[f64], &[f64])>,
@@ -112,34 +79,10 @@ pub fn compute(
         }
     }
     let tf = match model {
-        Some((num, den)) => TransferFunction::new(num, den).map_err(|e| analysis_error("--num/--den", e))?,
-        None => TransferFunction::pade_sampler_hold(period_s).map_err(|e| analysis_error("--period-s", e))?,
-    };
-    let m = method.method(prewarp_hz);
-    let h = c2d(&tf, period_s, m).map_err(|e| analysis_error("c2d", e))?;
-    let inv = h.inverse().ok();
-    let inverse = match &inv {
-        Some(c) => Some(report(c).map_err(|e| analysis_error("inverse", e))?),
+        Some((num, den)) => Some(TransferFunction::new(num, den).map_err(|e| analysis_error("--num/--den", e))?),
         None => None,
     };
-    let taylor = inverse.as_ref().and_then(|r| r.taylor);
-    Ok(C2dReport {
-        method: m.name(),
-        period_s,
-        num: h.num().to_vec(),
-        den: h.den().to_vec(),
-        prewarp_hz,
-        model_num: tf.num().to_vec(),
-        model_den: tf.den().to_vec(),
-        poles: to_json(&h.poles().map_err(|e| analysis_error("poles", e))?),
-        zeros: to_json(&h.zeros().map_err(|e| analysis_error("zeros", e))?),
-        dc_gain: h.dc_gain(),
-        inverse_causal: inv.as_ref().is_some_and(DiscreteTf::is_causal),
-        inverse_stable: inverse.as_ref().map(|r| r.stable),
-        inverse_hold_dc_gain: taylor.map(|h| h.dc_gain),
-        inverse_hprime_s: taylor.map(|h| h.hprime_s),
-        inverse_hsecond_s2: taylor.map(|h| h.hsecond_s2),
-    })
+    c2d_report(tf.as_ref(), period_s, method.method(prewarp_hz)).map_err(|e| analysis_error("c2d", e))
 }
 
 /// Runs `c2d`.
