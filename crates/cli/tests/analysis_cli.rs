@@ -1,36 +1,10 @@
 //! Integration tests of `c2d`, `bode` and `zwidth` through the real binary.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // tests may panic
 
+mod support;
+use support::*;
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_haptic-iss"))
-        .args(args)
-        .output()
-        .expect("run haptic-iss")
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = run(args);
-    assert!(
-        out.status.success(),
-        "{args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("valid JSON")
-}
-
-fn floats(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
-}
-
-fn fails_with_input_error(args: &[&str], needle: &str) {
-    let out = run(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert!(err.contains(needle), "{args:?}: expected '{needle}' in: {err}");
-}
 
 fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hiss-analysis-cli-{}-{name}", std::process::id()));
@@ -40,7 +14,7 @@ fn temp_dir(name: &str) -> PathBuf {
 
 #[test]
 fn c2d_reproduces_table2_to_four_decimals() {
-    // SPEC §5 (T = 2 ms, model 1/(T/2·s + 1)).
+    // paper Table 2 (T = 2 ms, model 1/(T/2·s + 1)).
     let table: [(&str, &[f64], &[f64]); 5] = [
         ("zoh", &[0.86466], &[1.0, -0.13534]),
         ("foh", &[0.56767, 0.29700], &[1.0, -0.13534]),
@@ -50,6 +24,7 @@ fn c2d_reproduces_table2_to_four_decimals() {
     ];
     for (method, num, den) in table {
         let v = json(&["c2d", "--method", method, "--json"]);
+        assert_schema(&v);
         assert_eq!(v["method"], method);
         assert_eq!(v["period_s"].as_f64().unwrap(), 0.002);
         let (n, d) = (floats(&v["num"]), floats(&v["den"]));
@@ -173,9 +148,10 @@ fn bode_writes_fig6_and_fig8() {
     assert!((last[2] + x.to_degrees()).abs() < 1e-9);
     // Summary: exact FOH inverse, H'(0) = 0, and Table 2 inside.
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("bode_summary.json")).unwrap()).unwrap();
+    assert_schema(&s);
     assert!(s["hprime_s"].as_f64().unwrap().abs() < 1e-15);
     assert_eq!(s["table2"].as_array().unwrap().len(), 5);
-    // The rounded compensator: H'(0) = −5.75e-3·T (SPEC §8.3).
+    // The rounded compensator: H'(0) = −5.75e-3·T (docs/ERRATA.md item 3).
     let dir2 = temp_dir("bode-rounded");
     let out = run(&["bode", "--compensator", "foh-rounded", "--out", dir2.to_str().unwrap()]);
     assert!(out.status.success());
@@ -206,9 +182,11 @@ fn zwidth_passthrough_json_beside_iss_limits() {
 fn zwidth_vc_and_c2() {
     // The core's default coupling (0.995 of 2b_d/T) is passive: stable for every wall, null.
     let v = json(&["zwidth", "--controller", "vc", "--json"]);
-    assert!(v["max_stiffness_n_per_m"].is_null());
+    assert_schema(&v);
+    assert_eq!(v["max_stiffness_n_per_m"], "unbounded");
+    assert_eq!(v["compensator"], "none");
     assert!((v["vc_stiffness_n_per_m"].as_f64().unwrap() - 0.995 * 739.0).abs() < 1e-6);
-    // Rounded C(z): H'(0) = −5.75e-3·T makes condition II bind near 39.5 kN/m (SPEC §8.3).
+    // Rounded C(z): H'(0) = −5.75e-3·T makes condition II bind near 39.5 kN/m (docs/ERRATA.md item 3).
     let v = json(&["zwidth", "--controller", "c2", "--compensator", "foh-rounded", "--json"]);
     let c2 = v["iss_condition2_limit_n_per_m"].as_f64().unwrap();
     assert!((c2 - 39_498.0).abs() < 1.0, "{c2}");
@@ -216,7 +194,8 @@ fn zwidth_vc_and_c2() {
     assert!(k > 739.0, "the compensator must widen the Z-width, got {k}");
     // Exact inverse: no ISS static limit.
     let v = json(&["zwidth", "--controller", "c2", "--json"]);
-    assert!(v["iss_alpha_n_per_m"].is_null());
+    assert_eq!(v["iss_alpha_n_per_m"], "unbounded");
+    assert_eq!(v["compensator"], "foh");
 }
 
 #[test]
@@ -256,7 +235,7 @@ fn zwidth_writes_the_boundary() {
 fn zwidth_rejects_bad_input_with_exit_2() {
     fails_with_input_error(
         &["zwidth", "--controller", "c2", "--compensator", "none"],
-        "--compensator none",
+        "--compensator = none",
     );
     fails_with_input_error(&["zwidth", "--delay-samples", "1000"], "--delay-samples = 1000");
     fails_with_input_error(
@@ -279,7 +258,7 @@ fn zwidth_rejects_bad_input_with_exit_2() {
 
 #[test]
 fn c2d_reports_the_inverse_as_a_compensator() {
-    // FOH inverse: causal, stable, H'(0) = 0 (SPEC §7); Tustin inverse: pole at z = −1, not stable.
+    // FOH inverse: causal, stable, H'(0) = 0 (the values re-derived from Table 1 for the Omega.7 at 2 ms); Tustin inverse: pole at z = −1, not stable.
     let v = json(&["c2d", "--method", "foh", "--json"]);
     assert_eq!(v["inverse_causal"], true);
     assert_eq!(v["inverse_stable"], true);
@@ -295,7 +274,7 @@ fn c2d_reports_the_inverse_as_a_compensator() {
 #[test]
 fn bode_with_user_coefficients() {
     // The paper's rounded coefficients typed in by hand give the same H'(0) as --compensator foh-rounded:
-    // T·((0.30 + 0.57·0.13)/0.87² − ½) (hand formula, SPEC §7).
+    // T·((0.30 + 0.57·0.13)/0.87² − ½) (hand formula, the values re-derived from Table 1 for the Omega.7 at 2 ms).
     let dir = temp_dir("bode-user");
     let out = run(&[
         "bode",
@@ -373,17 +352,32 @@ fn limits_sampled_certificate_is_the_exact_zwidth_for_every_compensator_and_dela
 }
 
 #[test]
-fn limits_delay_needs_the_sampled_certificate_and_at_most_four_samples() {
-    fails_with_input_error(
-        &["limits", "--delay-samples", "1"],
-        "--delay-samples = 1 is invalid with --certificate paper",
-    );
+fn limits_delay_is_a_loop_parameter_of_every_certificate() {
+    // Condition II (eq 22) with H'(0) = −T/2 − D·T: k < (b_d − m_d)/(T/2 + D·T).
+    for d in 0..=4 {
+        let v = json(&["limits", "--delay-samples", &d.to_string(), "--json"]);
+        assert_schema(&v);
+        let h = 0.001 + d as f64 * 0.002;
+        assert!(close(
+            v["condition2_limit_n_per_m"].as_f64().unwrap(),
+            (0.739 - 0.285) / h,
+            1e-12
+        ));
+        // The weighted envelope's static limit is b_d/|H'(0)|.
+        let w = json(&[
+            "limits",
+            "--certificate",
+            "weighted",
+            "--delay-samples",
+            &d.to_string(),
+            "--json",
+        ]);
+        assert!(close(w["static_limit_n_per_m"].as_f64().unwrap(), 0.739 / h, 1e-12));
+        assert!(w["alpha_n_per_m"].is_null());
+    }
     fails_with_input_error(
         &["limits", "--certificate", "sampled", "--delay-samples", "5"],
         "--delay-samples = 5 is invalid, expected at most 4",
     );
-    fails_with_input_error(
-        &["region", "--certificate", "sampled", "--out", "unused"],
-        "--certificate sampled is not drawn by region",
-    );
+    fails_with_input_error(&["limits", "--delay-samples", "5"], "--delay-samples = 5 is invalid");
 }

@@ -24,6 +24,7 @@
 pub mod cache;
 pub mod faults;
 pub mod hardware;
+pub mod limits_check;
 pub mod metrics;
 pub mod monitor;
 pub mod operator;
