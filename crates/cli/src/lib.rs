@@ -5,9 +5,6 @@
 // `!(x > y)` is deliberate in input checks: it is true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod analysis_plot;
 pub mod args;
 pub mod cmd;
 pub mod error;
-pub mod io;
-pub mod plot;

@@ -2,15 +2,15 @@
 //! model and each discretization of it) and Fig 8 (`H(s) = ZOH·sampler·C(e^{sT})`
 //! and its first-order approximation `H(0) + H'(0)s`), as CSV, PNG and SVG.
 
-use crate::analysis_plot::{bode_figure, BodeLine};
 use crate::args::{CompensatorChoice, PeriodArgs};
 use crate::cmd::c2d::analysis_error;
-use crate::io::{ensure_dir, write_csv, write_json};
 use anyhow::Result;
 use haptic_iss_analysis::compensator::report;
 use haptic_iss_analysis::freq::{fig6_curves, fig8_curves, logspace_hz, Curve};
 use haptic_iss_analysis::{c2d, hold_taylor, DiscreteTf, Method, TransferFunction};
 use haptic_iss_core::SamplingPeriod;
+use haptic_iss_report::bode::{bode_figure, BodeLine};
+use haptic_iss_report::io::{ensure_dir, write_csv, write_json};
 use plotters::style::{RGBColor, BLACK};
 use serde::Serialize;
 use std::path::{Path, PathBuf};

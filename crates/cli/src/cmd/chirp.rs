@@ -5,10 +5,10 @@
 
 use crate::args::DeviceArgs;
 use crate::error::InputError;
-use crate::io::write_atomic_with;
 use anyhow::Result;
 use clap::ValueEnum;
 use haptic_iss_identify::{chirp, ChirpReport, ChirpRequest, IdentifyError, LogNoise, Sweep};
+use haptic_iss_report::io::write_atomic_with;
 use std::path::PathBuf;
 
 /// Frequency sweep law.

@@ -5,10 +5,10 @@
 
 use crate::args::{flag_as_typed, parse_controllers, study_flag_error};
 use crate::cmd::simulate::load_scenario;
-use crate::io::{ensure_dir, write_atomic, write_json};
-use crate::plot::{heat_map, HeatMap};
 use anyhow::Result;
 use clap::ArgAction;
+use haptic_iss_report::chart::{heat_map, HeatMap};
+use haptic_iss_report::io::{ensure_dir, write_atomic, write_json};
 use haptic_iss_sim::faults::{run_fault_matrix, FaultSizes};
 use haptic_iss_sim::{study, Verdict};
 use std::path::{Path, PathBuf};

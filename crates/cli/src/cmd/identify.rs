@@ -4,8 +4,6 @@
 
 use crate::args::device_file_text;
 use crate::error::InputError;
-use crate::io::{ensure_dir, write_atomic};
-use crate::plot::{stacked_line_charts, LineChart, Series};
 use anyhow::Result;
 use clap::ValueEnum;
 use haptic_iss_core::DeviceParams;
@@ -13,6 +11,8 @@ use haptic_iss_identify::report::check_options;
 use haptic_iss_identify::{
     identify_report, Columns, Identification, IdentifyError, IdentifyReport, IdentifyRequest, Log, Method, Options,
 };
+use haptic_iss_report::chart::{stacked_line_charts, LineChart, Series};
+use haptic_iss_report::io::{ensure_dir, write_atomic};
 use std::path::{Path, PathBuf};
 
 /// Which fit to report.

@@ -7,12 +7,12 @@
 
 use crate::args::{library_error, CompensatorChoice, DeviceArgs, PeriodArgs};
 use crate::cmd::limits::{BoundaryFormArg, CertificateChoice};
-use crate::io::{ensure_dir, write_atomic_with, write_csv};
-use crate::plot::{heat_map, HeatMap, Series};
 pub use haptic_iss_analysis::region::{compute_region, Grid};
 use haptic_iss_analysis::region::{region, Curve, Mark, Region, RegionRequest, RegionSummary, WeightedRegion};
 use haptic_iss_core::iss::ConditionValues;
 use haptic_iss_core::{DeviceParams, RateBoundaryForm, SamplingPeriod};
+use haptic_iss_report::chart::{heat_map, HeatMap, Series};
+use haptic_iss_report::io::{ensure_dir, write_atomic_with, write_csv};
 use std::path::{Path, PathBuf};
 
 /// Flags of `region`.

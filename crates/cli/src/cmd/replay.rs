@@ -13,8 +13,8 @@
 
 use crate::args::{ControllerArgs, DeviceArgs, EnvironmentArgs, PeriodArgs};
 use crate::error::InputError;
-use crate::io::write_atomic_with;
 use anyhow::{Context, Result};
+use haptic_iss_report::io::write_atomic_with;
 use haptic_iss_sim::replay::{check_trajectory, replay, ReplayRequest, TrajectoryRow};
 use std::path::{Path, PathBuf};
 
@@ -137,7 +137,7 @@ pub fn run(args: &Args) -> Result<()> {
                 u8::from(r.in_contact[i]),
                 r.displayed_stiffness_n_per_m[i],
                 r.rendered_stiffness_n_per_m[i],
-                crate::io::format_number(max_k),
+                haptic_iss_report::io::format_number(max_k),
                 r.active_limit[i],
                 r.uncompensated_force_n[i],
                 r.observed_energy_j[i],

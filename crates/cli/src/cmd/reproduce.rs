@@ -6,13 +6,13 @@
 use crate::args::CompensatorChoice;
 use crate::cmd::simulate::{load_scenario, write_trace_plots};
 use crate::cmd::{bode, region, sweep, zwidth};
-use crate::io::{ensure_dir, write_atomic, write_csv, write_json};
-use crate::plot::{line_chart, LineChart, Series};
 use anyhow::Result;
 use haptic_iss_analysis::json::Limit;
 use haptic_iss_analysis::ZwidthLoop;
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::{Compensator, RateBoundaryForm};
+use haptic_iss_report::chart::{line_chart, LineChart, Series};
+use haptic_iss_report::io::{ensure_dir, write_atomic, write_csv, write_json};
 use haptic_iss_sim::paper::{reproduce, ReproduceRequest};
 use haptic_iss_sim::paper_markdown::{discussion, errata, hardware_section, lim, metrics_table, opt};
 use haptic_iss_sim::TraceRow;

@@ -6,10 +6,10 @@
 pub use crate::args::ReferenceArg;
 use crate::args::{parse_controller_kind, study_flag_error};
 use crate::error::InputError;
-use crate::io::{ensure_dir, write_csv, write_json};
-use crate::plot::{stacked_line_charts, LineChart, Series};
 use anyhow::Result;
 use haptic_iss_core::controllers::ControllerKind;
+use haptic_iss_report::chart::{stacked_line_charts, LineChart, Series};
+use haptic_iss_report::io::{ensure_dir, write_csv, write_json};
 use haptic_iss_sim::run::TRACE_HEADER;
 use haptic_iss_sim::study::{self, RunRecord};
 use haptic_iss_sim::{Metrics, MonitorReport, Outcome, TraceRow, ValidScenario};

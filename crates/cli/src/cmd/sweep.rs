@@ -5,11 +5,11 @@
 
 use crate::args::{flag_as_typed, parse_controllers, study_flag_error, ReferenceArg};
 use crate::cmd::simulate::{apply_overrides, load_scenario};
-use crate::io::{ensure_dir, write_atomic, write_json};
-use crate::plot::{line_chart, LineChart, Series};
 use anyhow::Result;
 use clap::ArgAction;
 use haptic_iss_core::controllers::ControllerKind;
+use haptic_iss_report::chart::{line_chart, LineChart, Series};
+use haptic_iss_report::io::{ensure_dir, write_atomic, write_json};
 use haptic_iss_sim::sweep::{run_sweep_with_progress, SweepRequest};
 use haptic_iss_sim::{study, ValidScenario, Verdict};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};

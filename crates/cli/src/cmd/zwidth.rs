@@ -3,9 +3,7 @@
 //! controller, beside the ISS limits α and condition II of the same loop (with its
 //! delay) and `2b_d/T`. The computation is `haptic_iss_analysis::zwidth_report`.
 
-use crate::analysis_plot::{log_y_chart, XyLine};
 use crate::args::{library_error, parse_controller_kind, CompensatorChoice, DeviceArgs, PeriodArgs};
-use crate::io::{ensure_dir, write_csv, write_json};
 use anyhow::Result;
 use haptic_iss_analysis::zwidth_report::{
     check_damping_boundary, damping_boundary, hprime_for, loop_name, resolve_loop, zwidth, ZwidthReport, ZwidthRequest,
@@ -13,6 +11,8 @@ use haptic_iss_analysis::zwidth_report::{
 use haptic_iss_analysis::{VelocityEstimate, Wall, ZwidthLoop};
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::{DeviceParams, IssModel, SamplingPeriod};
+use haptic_iss_report::bode::{log_y_chart, XyLine};
+use haptic_iss_report::io::{ensure_dir, write_csv, write_json};
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
 

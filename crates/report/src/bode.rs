@@ -186,7 +186,7 @@ fn save<F: Figure>(path: &Path, size: (u32, u32), figure: &F) -> Result<()> {
                 figure.draw_on(&root)?;
                 root.present().map_err(|e| anyhow!("{e}"))?;
             }
-            crate::plot::encode_png(&buf, size)?
+            crate::chart::encode_png(&buf, size)?
         }
         other => {
             return Err(anyhow!(
