@@ -210,3 +210,101 @@ mod tests {
         assert!(logspace_hz(1.0, 2.0, 1).is_err());
     }
 }
+
+/// Lowest frequency of `bode`'s figures, Hz.
+pub const BODE_START_HZ: f64 = 1.0;
+/// The figures end at this fraction of the Nyquist frequency `1/(2T)` (Tustin's zero sits at Nyquist).
+pub const BODE_STOP_FRACTION_OF_NYQUIST: f64 = 0.99;
+/// Frequencies per figure.
+pub const BODE_POINTS: usize = 400;
+
+/// One row of Table 2 in the summary.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Table2Row {
+    /// The discretization (`zoh`, `foh`, `tustin`, `impulse`, `matched`).
+    pub method: &'static str,
+    /// Numerator, descending powers of `z`.
+    pub num: Vec<f64>,
+    /// Denominator, descending powers of `z`, leading 1.
+    pub den: Vec<f64>,
+}
+
+/// What `bode` computes (`bode_summary.json`, docs/SCHEMAS.md).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BodeSummary {
+    /// `haptic_iss_core::SCHEMA_VERSION`.
+    pub schema_version: u32,
+    /// Sampling period `T`, s.
+    pub period_s: f64,
+    /// `1/(2T)`, Hz.
+    pub nyquist_hz: f64,
+    /// `none`, `foh`, `foh-rounded` or `user`.
+    pub compensator: String,
+    /// `C(z)` causal.
+    pub compensator_causal: bool,
+    /// `C(z)` stable (poles inside the unit circle).
+    pub compensator_stable: bool,
+    /// `C(z)` numerator (descending z).
+    pub compensator_num: Vec<f64>,
+    /// `C(z)` denominator (descending z, leading 1).
+    pub compensator_den: Vec<f64>,
+    /// `H(0)` of `ZOH·sampler·C(e^{sT})`, computed exactly.
+    pub dc_gain: f64,
+    /// `H'(0)`, s.
+    pub hprime_s: f64,
+    /// `H'(0)/T`.
+    pub hprime_over_t: f64,
+    /// `H''(0)`, s².
+    pub hsecond_s2: f64,
+    /// Discretizations of the Padé model (Table 2).
+    pub table2: Vec<Table2Row>,
+    /// Files written by the front-end (empty from the library).
+    pub files: Vec<std::path::PathBuf>,
+}
+
+/// The Bode data of paper Fig 6 (sampler + ZOH, its Padé model and each discretization)
+/// and Fig 8 (`H(s) = ZOH·sampler·C(e^{sT})` and `H(0) + H'(0)s`) at
+/// [`BODE_POINTS`] frequencies from [`BODE_START_HZ`] to 99 % of Nyquist, with the
+/// summary: `C(z)`'s causality and stability, `H(0)`, `H'(0)`, `H''(0)` and Table 2.
+pub fn bode_summary(
+    period: haptic_iss_core::SamplingPeriod,
+    label: &str,
+    c: &DiscreteTf,
+) -> Result<(BodeSummary, Vec<Curve>, Vec<Curve>), AnalysisError> {
+    let t = period.seconds();
+    let nyquist_hz = 0.5 / t;
+    let freqs = logspace_hz(BODE_START_HZ, BODE_STOP_FRACTION_OF_NYQUIST * nyquist_hz, BODE_POINTS)?;
+    let rep = crate::compensator::report(c)?;
+    let fig6 = fig6_curves(t, &freqs)?;
+    let fig8 = fig8_curves(t, c, &freqs)?;
+    let taylor = hold_taylor(Some(c), t)?;
+    let pade = TransferFunction::pade_sampler_hold(t)?;
+    let table2 = Method::ALL
+        .iter()
+        .map(|&m| {
+            let h = c2d(&pade, t, m)?;
+            Ok(Table2Row {
+                method: m.name(),
+                num: h.num().to_vec(),
+                den: h.den().to_vec(),
+            })
+        })
+        .collect::<Result<Vec<_>, AnalysisError>>()?;
+    let summary = BodeSummary {
+        schema_version: haptic_iss_core::SCHEMA_VERSION,
+        period_s: t,
+        nyquist_hz,
+        compensator: label.to_string(),
+        compensator_causal: rep.causal,
+        compensator_stable: rep.stable,
+        compensator_num: c.num().to_vec(),
+        compensator_den: c.den().to_vec(),
+        dc_gain: taylor.dc_gain,
+        hprime_s: taylor.hprime_s,
+        hprime_over_t: taylor.hprime_s / t,
+        hsecond_s2: taylor.hsecond_s2,
+        table2,
+        files: Vec::new(),
+    };
+    Ok((summary, fig6, fig8))
+}

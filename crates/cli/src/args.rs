@@ -433,23 +433,12 @@ pub fn parse_controllers(flag: &str, names: &[String]) -> Result<Vec<haptic_iss_
     })
 }
 
-/// The spelling of a flag the user typed: the first of `names` (canonical first, then
-/// its hidden aliases) found on the command line, else the canonical one.
-pub fn typed_flag(names: &[&str]) -> String {
-    let args: Vec<String> = std::env::args().collect();
-    let typed = names.iter().find(|n| {
-        args.iter()
-            .any(|a| a == *n || a.strip_prefix(**n).is_some_and(|rest| rest.starts_with('=')))
-    });
-    typed.or(names.first()).map_or_else(String::new, |n| n.to_string())
-}
-
 /// A library error as the CLI's: each request field of `fields` (`(field, [flag, aliases…])`)
 /// named by the flag the user typed; an input error (exit 2) unless a numerical failure.
-pub fn library_error(e: haptic_iss_analysis::AnalysisError, fields: &[(&str, &[&str])]) -> anyhow::Error {
+pub fn library_error(e: haptic_iss_analysis::AnalysisError, fields: &[(&str, &[&'static str])]) -> anyhow::Error {
     let mut msg = e.to_string();
     for (field, flags) in fields {
-        msg = msg.replace(field, &typed_flag(flags));
+        msg = msg.replace(field, flag_as_typed(flags));
     }
     match e {
         haptic_iss_analysis::AnalysisError::Numerical(_) => anyhow::anyhow!(msg),

@@ -3,11 +3,13 @@
 //! coinciding curves (ZOH and matched, exact and approximate) stay visible.
 //! PNG or SVG by extension; drawn in memory and written atomically.
 
+use crate::io::write_csv;
 use anyhow::{anyhow, Context, Result};
+use haptic_iss_analysis::freq::Curve;
 use haptic_iss_analysis::Bode;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Pixel size of a Bode figure.
 pub const BODE_SIZE: (u32, u32) = (1100, 850);
@@ -291,4 +293,116 @@ pub fn log_y_chart(path: &Path, title: &str, x_label: &str, y_label: &str, lines
             lines,
         },
     )
+}
+
+fn csv_rows(curves: &[Curve]) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut header = vec!["frequency_hz".to_string()];
+    for c in curves {
+        let key = slug(&c.name);
+        header.push(format!("{key}_magnitude_db"));
+        header.push(format!("{key}_phase_deg"));
+    }
+    let n = curves.first().map_or(0, |c| c.bode.frequency_hz.len());
+    let rows = (0..n)
+        .map(|i| {
+            let mut row = vec![curves
+                .first()
+                .and_then(|c| c.bode.frequency_hz.get(i))
+                .copied()
+                .unwrap_or(f64::NAN)];
+            for c in curves {
+                row.push(c.bode.magnitude_db.get(i).copied().unwrap_or(f64::NAN));
+                row.push(c.bode.phase_deg.get(i).copied().unwrap_or(f64::NAN));
+            }
+            row
+        })
+        .collect();
+    (header, rows)
+}
+
+/// A CSV-friendly key from a legend label.
+fn slug(name: &str) -> String {
+    if name.starts_with("first order") {
+        return "first_order_approx".into();
+    }
+    let ascii: String = name
+        .replace("Padé", "pade")
+        .replace('·', "_")
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    ascii.split('_').filter(|p| !p.is_empty()).collect::<Vec<_>>().join("_")
+}
+
+/// Line style per curve name: exact curves solid and thick, models and
+/// approximations dashed, and `matched` dashed because it coincides with `zoh`
+/// for this model.
+fn style(name: &str) -> (RGBColor, u32, bool) {
+    if name.contains("exact") || name == "ZOH(s)·sampler(s)" {
+        (BLACK, 4, false)
+    } else if name.starts_with("Padé") {
+        (RGBColor(120, 120, 120), 2, true)
+    } else if name.starts_with("zoh") {
+        (RGBColor(31, 119, 180), 3, false)
+    } else if name.starts_with("foh") {
+        (RGBColor(255, 127, 14), 3, false)
+    } else if name.starts_with("tustin") {
+        (RGBColor(148, 103, 189), 2, false)
+    } else if name.starts_with("impulse") {
+        (RGBColor(140, 86, 75), 2, false)
+    } else if name.starts_with("matched") {
+        (RGBColor(44, 160, 44), 2, true)
+    } else if name.starts_with("first order") {
+        (RGBColor(31, 119, 180), 3, true)
+    } else {
+        (RGBColor(214, 39, 40), 3, false)
+    }
+}
+
+/// Writes `curves` as `<stem>.csv` (magnitude and phase per curve) and as a Bode
+/// figure in PNG and SVG; returns the files written.
+pub fn write_bode_curves(dir: &Path, stem: &str, title: &str, curves: &[Curve]) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    let (header, rows) = csv_rows(curves);
+    let csv = dir.join(format!("{stem}.csv"));
+    let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
+    write_csv(&csv, &header_refs, rows)?;
+    files.push(csv);
+    let lines: Vec<BodeLine> = curves
+        .iter()
+        .map(|c| {
+            let (color, width, dashed) = style(&c.name);
+            BodeLine {
+                label: c.name.clone(),
+                bode: &c.bode,
+                color,
+                width,
+                dashed,
+            }
+        })
+        .collect();
+    for ext in ["png", "svg"] {
+        let p = dir.join(format!("{stem}.{ext}"));
+        bode_figure(&p, title, &lines)?;
+        files.push(p);
+    }
+    Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slugs_are_csv_friendly() {
+        assert_eq!(slug("ZOH(s)·sampler(s) exact"), "zoh_s_sampler_s_exact");
+        assert_eq!(slug("Padé 1/(T/2·s+1)"), "pade_1_t_2_s_1");
+        assert_eq!(slug("foh H(z)"), "foh_h_z");
+    }
 }

@@ -78,6 +78,20 @@ pub fn format_number(v: f64) -> String {
     }
 }
 
+/// Markdown links to written files, relative to `out`: PNGs as images, everything
+/// else as code spans.
+pub fn markdown_links(files: &[PathBuf], out: &Path) -> String {
+    let link = |f: &PathBuf| {
+        let r = f.strip_prefix(out).unwrap_or(f).display().to_string();
+        if r.ends_with(".png") {
+            format!("![{r}]({r})")
+        } else {
+            format!("`{r}`")
+        }
+    };
+    files.iter().map(link).collect::<Vec<_>>().join(" ")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -16,3 +16,7 @@
 pub mod bode;
 pub mod chart;
 pub mod io;
+pub mod region;
+pub mod study;
+pub mod trace;
+pub mod zwidth;

@@ -7,10 +7,8 @@ use crate::args::{flag_as_typed, parse_controllers, study_flag_error};
 use crate::cmd::simulate::load_scenario;
 use anyhow::Result;
 use clap::ArgAction;
-use haptic_iss_report::chart::{heat_map, HeatMap};
-use haptic_iss_report::io::{ensure_dir, write_atomic, write_json};
 use haptic_iss_sim::faults::{run_fault_matrix, FaultSizes};
-use haptic_iss_sim::{study, Verdict};
+use haptic_iss_sim::study;
 use std::path::{Path, PathBuf};
 
 pub use haptic_iss_sim::faults::{Fault, FaultMatrixReport, FaultMatrixRequest};
@@ -83,54 +81,7 @@ pub fn write_fault_outputs(dir: &Path, options: &FaultOptions) -> Result<String>
 
 /// Writes the files of a computed matrix; returns their paths.
 pub fn write_report(dir: &Path, r: &FaultMatrixReport) -> Result<Vec<PathBuf>> {
-    ensure_dir(dir)?;
-    let md = dir.join("faults.md");
-    write_atomic(&md, r.markdown().as_bytes())?;
-    let csv = dir.join("faults.csv");
-    write_atomic(&csv, r.csv().as_bytes())?;
-    let json = dir.join("faults.json");
-    write_json(&json, r)?;
-    let mut files = vec![md, csv, json];
-    let legend = |names: &[String], sep: &str| {
-        let items: Vec<String> = names.iter().enumerate().map(|(i, n)| format!("{i} {n}")).collect();
-        items.join(sep)
-    };
-    let x_label = format!("fault: {}", legend(&r.fault_codes, "  "));
-    let y_label = format!("controller: {}", legend(&r.controllers, ", "));
-    let nx = r.faults.len();
-    for &k in &r.stiffnesses {
-        // Colour: log10 of the RMSE ratio to the fault-free run; blank = not stable.
-        let values: Vec<Option<f64>> = r
-            .controllers
-            .iter()
-            .flat_map(|c| r.faults.iter().map(move |f| (c, f)))
-            .map(|(c, f)| {
-                let row = r.row(c, f, k).filter(|row| row.verdict == Verdict::Stable)?;
-                row.rmse_ratio.filter(|q| *q > 0.0).map(f64::log10)
-            })
-            .collect();
-        let title = format!(
-            "{} scenario, k_e = {k}: log10(RMSE / fault-free), blank = not stable",
-            r.scenario
-        );
-        let png = dir.join(format!("faults_k{k}.png"));
-        heat_map(
-            &png,
-            &HeatMap {
-                title: &title,
-                x_label: &x_label,
-                y_label: &y_label,
-                x_range: (-0.5, nx as f64 - 0.5),
-                y_range: (-0.5, r.controllers.len() as f64 - 0.5),
-                values: &values,
-                nx,
-                overlays: &[],
-                color_label: "log10 RMSE ratio",
-            },
-        )?;
-        files.push(png);
-    }
-    Ok(files)
+    haptic_iss_report::study::write_fault_files(dir, r)
 }
 
 /// Fields of the library's requests and their flags (as typed).

@@ -11,8 +11,7 @@ use haptic_iss_identify::report::check_options;
 use haptic_iss_identify::{
     identify_report, Columns, Identification, IdentifyError, IdentifyReport, IdentifyRequest, Log, Method, Options,
 };
-use haptic_iss_report::chart::{stacked_line_charts, LineChart, Series};
-use haptic_iss_report::io::{ensure_dir, write_atomic};
+use haptic_iss_report::io::write_atomic;
 use std::path::{Path, PathBuf};
 
 /// Which fit to report.
@@ -236,72 +235,6 @@ pub fn render_text(r: &IdentifyReport) -> String {
     s
 }
 
-/// Writes `DIR/identify_force.png`: measured vs predicted force (whole log and the last
-/// second), and the residual.
-pub fn write_plots(dir: &Path, id: &Identification) -> Result<PathBuf> {
-    ensure_dir(dir)?;
-    let ser = &id.series;
-    let points = |v: &[f64]| -> Vec<(f64, f64)> { ser.time_s.iter().copied().zip(v.iter().copied()).collect() };
-    let residual: Vec<f64> = ser
-        .measured_force_n
-        .iter()
-        .zip(&ser.predicted_force_n)
-        .map(|(m, p)| m - p)
-        .collect();
-    let t_end = ser.time_s.last().copied().unwrap_or(0.0);
-    let tail = |v: &[f64]| -> Vec<(f64, f64)> {
-        ser.time_s
-            .iter()
-            .copied()
-            .zip(v.iter().copied())
-            .filter(|(t, _)| *t >= t_end - 1.0)
-            .collect()
-    };
-    let whole = [
-        Series::new("measured F (aligned)", points(&ser.measured_force_n), 0),
-        Series::new("predicted F (model)", points(&ser.predicted_force_n), 1),
-    ];
-    let zoom = [
-        Series::new("measured F (aligned)", tail(&ser.measured_force_n), 0),
-        Series::new("predicted F (model)", tail(&ser.predicted_force_n), 1),
-    ];
-    let res = [Series::new("measured − predicted", points(&residual), 2)];
-    let title_whole = format!(
-        "{}: m_d = {:.4} kg, b_d = {:.4} N·s/m, f_c = {:.4} N, relative error {:.2} %",
-        id.method.as_str(),
-        id.params.mass_kg,
-        id.params.damping_ns_per_m,
-        id.params.coulomb_n,
-        100.0 * id.relative_error
-    );
-    let charts = [
-        LineChart {
-            title: &title_whole,
-            x_label: "time [s]",
-            y_label: "force [N]",
-            log_x: false,
-            series: &whole,
-        },
-        LineChart {
-            title: "last second (highest chirp frequencies)",
-            x_label: "time [s]",
-            y_label: "force [N]",
-            log_x: false,
-            series: &zoom,
-        },
-        LineChart {
-            title: "residual",
-            x_label: "time [s]",
-            y_label: "force [N]",
-            log_x: false,
-            series: &res,
-        },
-    ];
-    let path = dir.join("identify_force.png");
-    stacked_line_charts(&path, &charts)?;
-    Ok(path)
-}
-
 /// Runs `identify`.
 pub fn run(args: &Args) -> Result<()> {
     let (report, id) = compute(args)?;
@@ -311,7 +244,7 @@ pub fn run(args: &Args) -> Result<()> {
         None => None,
     };
     if let Some(dir) = &args.plot {
-        write_plots(dir, &id)?;
+        haptic_iss_report::trace::write_identification_plots(dir, &id)?;
     }
     if let (Some(path), Some(text)) = (&args.save_device, device_text) {
         write_atomic(path, text.as_bytes())?;

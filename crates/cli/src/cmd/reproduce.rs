@@ -4,20 +4,20 @@
 //! commands (simulated Z-width, ISS maps, Bode plots, the weighted certificate, faults).
 
 use crate::args::CompensatorChoice;
-use crate::cmd::simulate::{load_scenario, write_trace_plots};
+use crate::cmd::simulate::load_scenario;
 use crate::cmd::{bode, region, sweep, zwidth};
 use anyhow::Result;
 use haptic_iss_analysis::json::Limit;
 use haptic_iss_analysis::ZwidthLoop;
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::{Compensator, RateBoundaryForm};
-use haptic_iss_report::chart::{line_chart, LineChart, Series};
 use haptic_iss_report::io::{ensure_dir, write_atomic, write_csv, write_json};
+use haptic_iss_report::trace::write_trace_plots;
 use haptic_iss_sim::paper::{reproduce, ReproduceRequest};
 use haptic_iss_sim::paper_markdown::{discussion, errata, hardware_section, lim, metrics_table, opt};
 use haptic_iss_sim::TraceRow;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Flags of `reproduce`.
 #[derive(Debug, Clone, clap::Args)]
@@ -31,45 +31,6 @@ pub struct Args {
     /// Cells per axis of the ISS maps (2 to 4000)
     #[arg(long, default_value_t = 240)]
     pub region_resolution: usize,
-}
-
-fn force_figure(path: &Path, title: &str, traces: &[(&str, &[TraceRow])]) -> Result<()> {
-    let series: Vec<Series> = traces
-        .iter()
-        .enumerate()
-        .map(|(i, (name, tr))| {
-            let e = |r: &TraceRow| {
-                if r.position_m > 0.0 {
-                    r.applied_force_n - r.true_env_force_n
-                } else {
-                    f64::NAN
-                }
-            };
-            Series::new(*name, tr.iter().map(|r| (r.t_s, e(r))).collect(), i)
-        })
-        .collect();
-    let t = format!("{title}: rendered minus environment force in contact, per controller");
-    let chart = LineChart {
-        title: &t,
-        x_label: "time (s)",
-        y_label: "F_r − F_e (N)",
-        log_x: false,
-        series: &series,
-    };
-    line_chart(path, &chart)
-}
-
-/// Links to written files: PNGs as images, everything else as code spans.
-fn file_links(files: &[PathBuf], out: &Path) -> String {
-    let link = |f: &PathBuf| {
-        let r = f.strip_prefix(out).unwrap_or(f).display().to_string();
-        if r.ends_with(".png") {
-            format!("![{r}]({r})")
-        } else {
-            format!("`{r}`")
-        }
-    };
-    files.iter().map(link).collect::<Vec<_>>().join(" ")
 }
 
 /// Runs `reproduce`.
@@ -119,7 +80,7 @@ pub fn run(args: &Args) -> Result<()> {
             .filter(|t| t.0 == section)
             .map(|t| (t.1, t.2.as_slice()))
             .collect();
-        force_figure(&out.join(file), title, &of)?;
+        haptic_iss_report::trace::force_error_figure(&out.join(file), title, &of)?;
     }
 
     let mut md = String::new();
@@ -235,7 +196,7 @@ pub fn run(args: &Args) -> Result<()> {
     let _ = writeln!(
         md,
         "\n{}\n\nExact (analysis crate), linear wall without damping:\n",
-        file_links(&pngs, out)
+        haptic_iss_report::io::markdown_links(&pngs, out)
     );
     for z in &r.exact_zwidth {
         let _ = writeln!(
@@ -256,7 +217,7 @@ pub fn run(args: &Args) -> Result<()> {
                 let _ = writeln!(
                     md,
                     "- Z-width against wall damping, {name}: {}",
-                    file_links(&z.files, out)
+                    haptic_iss_report::io::markdown_links(&z.files, out)
                 );
             }
             Err(e) => missing.push(format!("zwidth {name}: {e:#}")),
@@ -298,7 +259,7 @@ pub fn run(args: &Args) -> Result<()> {
                 100.0 * sum.iss_fraction,
                 opt(sum.alpha_n_per_m, 2),
                 opt(sum.condition2_limit_n_per_m, 1),
-                file_links(&sum.files, out)
+                haptic_iss_report::io::markdown_links(&sum.files, out)
             ),
             Err(e) => {
                 missing.push(format!("region ({fig}): {e:#}"));
@@ -315,7 +276,7 @@ pub fn run(args: &Args) -> Result<()> {
             b.hprime_s,
             b.hprime_over_t,
             b.hsecond_s2,
-            file_links(&b.files, out)
+            haptic_iss_report::io::markdown_links(&b.files, out)
         ),
         Err(e) => {
             missing.push(format!("bode: {e:#}"));

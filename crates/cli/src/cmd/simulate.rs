@@ -8,8 +8,8 @@ use crate::args::{parse_controller_kind, study_flag_error};
 use crate::error::InputError;
 use anyhow::Result;
 use haptic_iss_core::controllers::ControllerKind;
-use haptic_iss_report::chart::{stacked_line_charts, LineChart, Series};
 use haptic_iss_report::io::{ensure_dir, write_csv, write_json};
+use haptic_iss_report::trace::write_trace_plots;
 use haptic_iss_sim::run::TRACE_HEADER;
 use haptic_iss_sim::study::{self, RunRecord};
 use haptic_iss_sim::{Metrics, MonitorReport, Outcome, TraceRow, ValidScenario};
@@ -74,89 +74,6 @@ pub fn run_report(
 /// Writes a trace CSV.
 pub fn write_trace(path: &Path, trace: &[TraceRow]) -> Result<()> {
     write_csv(path, &TRACE_HEADER, trace.iter().map(|r| r.values()))
-}
-
-fn series(trace: &[TraceRow], f: impl Fn(&TraceRow) -> f64, label: &str, color: usize) -> Series {
-    Series::new(label, trace.iter().map(|r| (r.t_s, f(r))).collect(), color)
-}
-
-fn chart<'a>(title: &'a str, y_label: &'a str, series: &'a [Series]) -> LineChart<'a> {
-    LineChart {
-        title,
-        x_label: "time (s)",
-        y_label,
-        log_x: false,
-        series,
-    }
-}
-
-/// Writes the three trace figures: `<stem>_position.png`, `<stem>_forces.png`, `<stem>_stiffness.png`.
-pub fn write_trace_plots(dir: &Path, stem: &str, title: &str, trace: &[TraceRow]) -> Result<Vec<PathBuf>> {
-    let in_contact = |f: fn(&TraceRow) -> f64| move |r: &TraceRow| if r.position_m > 0.0 { f(r) } else { f64::NAN };
-    let pos = [
-        series(trace, |r| r.position_m * 1e3, "device penetration x (mm)", 0),
-        series(trace, |r| r.intent_m * 1e3, "hand intent x_i (mm)", 1).dashed(),
-    ];
-    let vel = [series(trace, |r| r.velocity_m_per_s * 1e3, "device velocity (mm/s)", 2)];
-    let forces = [
-        series(
-            trace,
-            |r| r.true_env_force_n,
-            "environment force F_e at the device (N)",
-            0,
-        ),
-        series(trace, |r| r.applied_force_n, "rendered force F_r (held) (N)", 1),
-        series(trace, |r| r.operator_force_n, "operator force on the device (N)", 2).dashed(),
-    ];
-    let err = [series(
-        trace,
-        in_contact(|r| r.applied_force_n - r.true_env_force_n),
-        "F_r − F_e in contact (N)",
-        3,
-    )];
-    let ks = [
-        series(
-            trace,
-            in_contact(|r| r.displayed_stiffness_n_per_m),
-            "measured k_dis (N/m)",
-            0,
-        ),
-        series(
-            trace,
-            in_contact(|r| r.rendered_stiffness_n_per_m),
-            "rendered k_c (N/m)",
-            1,
-        ),
-    ];
-    let (t1, t2, t3) = (
-        format!("{title}: position"),
-        format!("{title}: forces"),
-        format!("{title}: stiffness"),
-    );
-    let figures = [
-        (
-            "position",
-            vec![
-                chart(&t1, "position (mm)", &pos),
-                chart("velocity", "velocity (mm/s)", &vel),
-            ],
-        ),
-        (
-            "forces",
-            vec![
-                chart(&t2, "force (N)", &forces),
-                chart("force error", "error (N)", &err),
-            ],
-        ),
-        ("stiffness", vec![chart(&t3, "stiffness (N/m)", &ks)]),
-    ];
-    let mut files = Vec::new();
-    for (name, charts) in figures {
-        let p = dir.join(format!("{stem}_{name}.png"));
-        stacked_line_charts(&p, &charts)?;
-        files.push(p);
-    }
-    Ok(files)
 }
 
 /// Applies the overrides of the flags to a scenario.

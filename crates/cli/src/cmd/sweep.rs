@@ -8,10 +8,8 @@ use crate::cmd::simulate::{apply_overrides, load_scenario};
 use anyhow::Result;
 use clap::ArgAction;
 use haptic_iss_core::controllers::ControllerKind;
-use haptic_iss_report::chart::{line_chart, LineChart, Series};
-use haptic_iss_report::io::{ensure_dir, write_atomic, write_json};
 use haptic_iss_sim::sweep::{run_sweep_with_progress, SweepRequest};
-use haptic_iss_sim::{study, ValidScenario, Verdict};
+use haptic_iss_sim::{study, ValidScenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -92,53 +90,7 @@ fn run_with_bar(request: &SweepRequest, progress: bool, flags: &[(&str, &str)]) 
 
 /// Writes `sweep.csv`, `sweep.json` and `sweep.png` into `dir`.
 pub fn write_outputs(dir: &Path, report: &SweepReport) -> Result<Vec<PathBuf>> {
-    ensure_dir(dir)?;
-    let csv = dir.join("sweep.csv");
-    write_atomic(&csv, report.csv().as_bytes())?;
-    let json = dir.join("sweep.json");
-    write_json(&json, report)?;
-    let series: Vec<Series> = report
-        .zwidth
-        .iter()
-        .enumerate()
-        .map(|(i, row)| {
-            let pts = report
-                .cells
-                .iter()
-                .filter(|c| {
-                    c.controller == row.controller
-                        && c.initial_velocity_m_per_s.to_bits() == row.initial_velocity_m_per_s.to_bits()
-                })
-                .map(|c| {
-                    (
-                        c.stiffness_n_per_m,
-                        f64::from(u8::from(c.verdict != Verdict::Stable)) + 0.03 * i as f64,
-                    )
-                })
-                .collect();
-            let label = format!(
-                "{}, v0 = {} m/s (1 = unstable)",
-                row.controller, row.initial_velocity_m_per_s
-            );
-            Series::new(label, pts, i)
-        })
-        .collect();
-    let png = dir.join("sweep.png");
-    let title = format!(
-        "Simulated Z-width: {} with a linear wall, b = {} N·s/m",
-        report.scenario, report.wall_damping_ns_per_m
-    );
-    line_chart(
-        &png,
-        &LineChart {
-            title: &title,
-            x_label: "wall stiffness k_e (N/m)",
-            y_label: "verdict (0 stable, 1 unstable; offset per controller)",
-            log_x: true,
-            series: &series,
-        },
-    )?;
-    Ok(vec![csv, json, png])
+    haptic_iss_report::study::write_sweep_files(dir, report)
 }
 
 /// Markdown table of the Z-width rows.

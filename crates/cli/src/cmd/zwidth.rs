@@ -11,9 +11,7 @@ use haptic_iss_analysis::zwidth_report::{
 use haptic_iss_analysis::{VelocityEstimate, Wall, ZwidthLoop};
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::{DeviceParams, IssModel, SamplingPeriod};
-use haptic_iss_report::bode::{log_y_chart, XyLine};
-use haptic_iss_report::io::{ensure_dir, write_csv, write_json};
-use plotters::style::RGBColor;
+use haptic_iss_report::io::write_json;
 use std::path::{Path, PathBuf};
 
 /// Flags of `zwidth`.
@@ -130,72 +128,17 @@ pub fn write_zwidth_outputs(
         damping_points,
     )
     .map_err(|e| library_error(e, &FLAGS))?;
-    ensure_dir(dir)?;
-    let finite = |k: f64| if k.is_finite() { k } else { f64::NAN };
-    let points: Vec<(f64, f64)> = b
-        .wall_damping_ns_per_m
-        .iter()
-        .zip(&b.max_stiffness_n_per_m)
-        .map(|(b, k)| (*b, finite(*k)))
-        .collect();
-    let csv = dir.join(format!("zwidth_{name}.csv"));
-    write_csv(
-        &csv,
-        &["wall_damping_ns_per_m", "max_stiffness_n_per_m"],
-        points.iter().map(|(b, k)| vec![*b, *k]),
-    )?;
-    let mut files = vec![csv];
     let iss = IssModel::new(*device, period, hprime_for(loop_kind, period, delay_samples))?;
-    let line = |label: String, points: Vec<(f64, f64)>, color: RGBColor, dashed: bool| XyLine {
-        label,
-        points,
-        color,
-        width: if dashed { 2 } else { 3 },
-        dashed,
-    };
-    let hline = |v: f64| vec![(0.0, v), (max_damping_ns_per_m, v)];
-    let mut lines = vec![line(
-        format!("exact Z-width ({name}, delay {delay_samples})"),
-        points,
-        RGBColor(31, 119, 180),
-        false,
-    )];
-    if let Some(a) = iss.alpha() {
-        lines.push(line(
-            format!("ISS α at b = 0 ({a:.0} N/m)"),
-            hline(a),
-            RGBColor(214, 39, 40),
-            true,
-        ));
-    }
-    if let Some(c) = iss.condition2_limit() {
-        lines.push(line(
-            format!("ISS condition II at b = 0 ({c:.0} N/m)"),
-            hline(c),
-            RGBColor(44, 160, 44),
-            true,
-        ));
-    }
-    let two_bd_t = 2.0 * device.damping_ns_per_m() / period.seconds();
-    lines.push(line(
-        format!("2b_d/T ({two_bd_t:.0} N/m)"),
-        hline(two_bd_t),
-        RGBColor(255, 127, 14),
-        true,
-    ));
-    let (m, bd, ms) = (device.mass_kg(), device.damping_ns_per_m(), period.seconds() * 1e3);
-    let title = format!("Z-width: {name}, m_d = {m} kg, b_d = {bd} N·s/m, T = {ms} ms");
-    for ext in ["png", "svg"] {
-        let p = dir.join(format!("zwidth_{name}.{ext}"));
-        log_y_chart(
-            &p,
-            &title,
-            "wall damping b [N·s/m]",
-            "max stable stiffness k [N/m] (log)",
-            &lines,
-        )?;
-        files.push(p);
-    }
+    let files = haptic_iss_report::zwidth::write_boundary_files(
+        dir,
+        name,
+        device,
+        period,
+        &iss,
+        &b,
+        delay_samples,
+        max_damping_ns_per_m,
+    )?;
     Ok(BoundaryOutputs {
         max_stiffness_n_per_m: b
             .max_stiffness_n_per_m
