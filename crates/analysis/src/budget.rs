@@ -292,7 +292,7 @@ pub fn stiffness_budget(input: &BudgetInput) -> Result<Budget, AnalysisError> {
             criterion: "sampled-loop-c4-cap",
             kind: CriterionKind::Certificate,
             max_stiffness_n_per_m: Some(ladder.cap_n_per_m()),
-            condition: "top of C4's certified ladder, 5 % inside the sampled loop's static limit (varying k)",
+            condition: "top of C4's certified ladder: 5 % inside the static limit of the weakest device within +-5 % of m_d and b_d (varying k)",
             source: "docs/CERTIFICATE.md, section 10",
             ignores: vec!["Coulomb friction", "quantization"],
         });

@@ -246,7 +246,10 @@ fn zwidth_rejects_bad_input_with_exit_2() {
         &["zwidth", "--controller", "vc", "--vc-damping-ns-per-m", "1.0"],
         "b_vc < b_d",
     );
-    fails_with_input_error(&["zwidth", "--mass-kg", "0", "--damping-ns-per-m", "1"], "mass_kg");
+    fails_with_input_error(
+        &["zwidth", "--mass-kg", "0", "--damping-ns-per-m", "1"],
+        "--mass-kg = 0",
+    );
     fails_with_input_error(&["zwidth", "--period-s", "nan"], "--period-s");
     let dir = temp_dir("zwidth-bad");
     fails_with_input_error(

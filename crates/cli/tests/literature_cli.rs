@@ -196,13 +196,15 @@ fn budget_lists_every_criterion_with_its_source_for_the_omega7() {
     close(&v, "exact-zwidth", independent_k_max(M, BD, T, 0.0, 0), 1e-6);
     close(&v, "iss-alpha", 452.80, 5e-4);
     // The sampled-loop certificate's static limit is the exact boundary; the recommended
-    // cap is C4's ladder top, 5 % inside it.
+    // cap is C4's ladder top, 5 % inside the exact limit of the weakest device of its
+    // default model margin (m_d + 5 %, b_d − 5 %).
     let sampled = criterion(&v, "sampled-loop")["max_stiffness_n_per_m"].as_f64().unwrap();
     let exact = independent_k_max(M, BD, T, 0.0, 0);
     assert!(sampled <= exact * (1.0 + 1e-9) && sampled >= 0.995 * exact, "{sampled}");
     assert_eq!(v["recommended"]["criterion"], "sampled-loop-c4-cap");
     let margin = v["recommended"]["margin_to_exact_zwidth"].as_f64().unwrap();
-    assert!((margin - (1.0 / 0.95 - 1.0)).abs() < 1e-6, "{margin}");
+    let weakest = independent_k_max(1.05 * M, 0.95 * BD, T, 0.0, 0);
+    assert!((margin - (exact / (0.95 * weakest) - 1.0)).abs() < 1e-5, "{margin}");
 }
 
 #[test]
@@ -258,10 +260,11 @@ fn budget_text_names_the_recommended_cap() {
     let out = run(&["budget"]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        text.contains("recommended cap: 702.66 N/m (sampled-loop-c4-cap)"),
-        "{text}"
-    );
+    let cap = json(&["budget", "--json"])["recommended"]["max_stiffness_n_per_m"]
+        .as_f64()
+        .unwrap();
+    let line = format!("recommended cap: {cap:.2} N/m (sampled-loop-c4-cap)");
+    assert!(text.contains(&line), "{line} not in {text}");
     assert!(text.contains("abbott-okamura"), "{text}");
 }
 

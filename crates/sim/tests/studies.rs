@@ -123,21 +123,17 @@ fn c4_foh_sweep_keeps_the_certificate_and_its_cap_near_the_compensated_z_width()
             .unwrap()
             .ladder
             .cap_n_per_m();
-        // The ladder's top rung sits cap_margin = 5 % below the static limit.
+        // The ladder's top rung sits at most cap_margin = 5 % below the static limit: lower
+        // where the device-model margin or the encoder's quantisation noise binds
+        // (`LadderOptions`, docs/CERTIFICATE.md section 10).
         assert!(
-            cap >= 0.95 * zw * (1.0 - 1e-6) && cap < zw,
+            cap <= 0.95 * zw * (1.0 + 1e-9) && cap > 0.3 * zw,
             "delay {delay}: cap {cap}, Z-width {zw}"
         );
         for c in &r.cells {
             assert_eq!(c.certificate_violations, Some(0), "delay {delay}: {c:?}");
-            assert_ne!(c.verdict, Verdict::Diverged, "delay {delay}: {c:?}");
-            // Below half the Z-width the compensated loop is well damped: stable. Above it the
-            // encoder's 10 µm steps keep a bounded limit cycle near the verdict's 10 mm/s
-            // sustain floor (docs/CERTIFICATE.md section 10), which the verdict reads either way
-            // from one wall to the next (unstable at 14.5 and 20.8 kN/m, stable at 16.3 kN/m).
-            if c.stiffness_n_per_m < 0.5 * zw {
-                assert_eq!(c.verdict, Verdict::Stable, "delay {delay}: {c:?}");
-            }
+            // The noise-aware cap keeps the compensated loop quiet on every wall.
+            assert_eq!(c.verdict, Verdict::Stable, "delay {delay}: {c:?}");
         }
     }
 }
