@@ -8,7 +8,7 @@
 //!
 //! `fig12` is the grid without compensator (k 0–600 N/m, k̇ ±2000 N/(m·s)), `fig13` the
 //! grid with the paper's rounded C(z) (k 0–15 kN/m, k̇ ±40 kN/(m·s), `H'(0) = −5.75e-3·T`,
-//! SPEC §8.3); `threads_1` runs the same map on a one-thread rayon pool, to show how the
+//! docs/ERRATA.md §3); `threads_1` runs the same map on a one-thread rayon pool, to show how the
 //! work scales.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing)]
 

@@ -229,7 +229,7 @@ impl EnvironmentArgs {
     }
 }
 
-/// Which previous stiffness the ISS rate limit starts from (SPEC §8.7).
+/// Which previous stiffness the ISS rate limit starts from (docs/ERRATA.md §7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
 pub enum ReferenceArg {
     /// The measured k_dis(n−1) (the paper's reading)
