@@ -103,3 +103,73 @@ fn bad_flags_are_named_and_exit_2() {
         assert!(err.contains(needle), "{flags:?}: {err}");
     }
 }
+
+/// `run --device c`: the example plugin (examples/c/device_plugin.c, built here as a
+/// shared library) drives the loop; its hand of 2 N comes to rest on the paper's
+/// Hunt–Crossley wall (k_e = 5000 N/m^1.5) at x = (2/5000)^(2/3) = 5.43 mm.
+#[test]
+fn run_on_a_device_plugin_rests_at_the_walls_equilibrium() {
+    let dir = tmp("plugin");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let lib = dir.join("libdevice_plugin.so");
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let built = std::process::Command::new(&cc)
+        .args([
+            "-std=c99", "-Wall", "-Wextra", "-Werror", "-O1", "-shared", "-fPIC", "-I",
+        ])
+        .arg(root.join("crates/ffi/include"))
+        .arg(root.join("examples/c/device_plugin.c"))
+        .args(["-lm", "-o"])
+        .arg(&lib)
+        .status()
+        .unwrap();
+    assert!(built.success(), "C compilation of the plugin failed");
+    let log = dir.join("log.csv");
+    let args = [
+        "run",
+        "--device",
+        "c",
+        "--device-lib",
+        s(&lib),
+        "--device-args",
+        "hand_force_n=2.0",
+        "--controller",
+        "c2",
+        "--rate-hz",
+        "1000",
+        "--duration-s",
+        "1.5",
+        "--realtime-priority",
+        "0",
+        "--watchdog-periods",
+        "1000",
+        "--log",
+        s(&log),
+        "--json",
+    ];
+    let v = json_of(&run(&args));
+    assert_schema(&v);
+    assert_eq!(v["device"], "c");
+    assert_eq!(v["samples"], 1500);
+    assert_eq!(v["watchdog_trips"], 0);
+    let text = std::fs::read_to_string(&log).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "measured_position_m").unwrap();
+    let last: f64 = lines.last().unwrap().split(',').nth(col).unwrap().parse().unwrap();
+    let rest = (2.0f64 / 5000.0).powf(2.0 / 3.0);
+    assert!((last - rest).abs() < 2e-5, "{last} vs {rest}");
+    // A library that is not a plugin, and a missing --device-lib, are refused by name.
+    let e = usage_error(&["run", "--device", "c", "--duration-s", "0.1"]);
+    assert!(e.contains("--device-lib"), "{e}");
+    let e = usage_error(&[
+        "run",
+        "--device",
+        "c",
+        "--device-lib",
+        s(&dir.join("missing.so")),
+        "--duration-s",
+        "0.1",
+    ]);
+    assert!(e.contains("--device-lib") && e.contains("missing.so"), "{e}");
+}

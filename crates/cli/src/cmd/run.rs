@@ -24,6 +24,9 @@ pub enum DeviceArg {
     Sim,
     /// A device bridge or external simulator over UDP (--peer)
     Udp,
+    /// A device plugin: a shared library exporting `hiss_device_plugin` (--device-lib;
+    /// examples/c/device_plugin.c)
+    C,
 }
 
 /// Flags of `run`.
@@ -57,6 +60,12 @@ pub struct Args {
     /// Position of the wall's surface on the device axis, m
     #[arg(long, default_value_t = 0.0)]
     pub wall_position_m: f64,
+    /// C: the device plugin, a shared library exporting hiss_device_plugin
+    #[arg(long, value_name = "FILE")]
+    pub device_lib: Option<PathBuf>,
+    /// C: the string handed to the plugin's entry point
+    #[arg(long, default_value = "")]
+    pub device_args: String,
     /// UDP: the bridge's address (host:port)
     #[arg(long)]
     pub peer: Option<SocketAddr>,
@@ -148,6 +157,18 @@ pub fn run(args: &Args) -> Result<()> {
             udp.stale_periods = args.stale_periods;
             udp.timeout_s = args.timeout_s;
             let device = UdpDevice::new(udp).map_err(|e| input(e.replace("invalid ", "invalid --")))?;
+            let done = drive(args, cfg, device, &spec, wall)?;
+            render(args, &RunSummary::new(&done, None))
+        }
+        DeviceArg::C => {
+            let Some(lib) = &args.device_lib else {
+                return Err(input(
+                    "--device c needs --device-lib FILE (a plugin exporting hiss_device_plugin)",
+                ));
+            };
+            // SAFETY: the user names the plugin to run; it is built against haptic_iss.h.
+            let device = unsafe { haptic_iss_ffi::load_device_plugin(lib, &args.device_args) }
+                .map_err(|e| input(format!("--device-lib: {e}")))?;
             let done = drive(args, cfg, device, &spec, wall)?;
             render(args, &RunSummary::new(&done, None))
         }
