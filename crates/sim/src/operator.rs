@@ -98,9 +98,30 @@ impl Profile {
     #[cold]
     #[inline(never)]
     fn at_cursor_search(&self, t_s: f64, cursor: &mut ProfileCursor) -> f64 {
+        // The segment after the cursor's first: where a run goes when it leaves the
+        // cursor's, every sample for a trajectory with a point per sample. If it serves
+        // `t_s`, it is the one `at_from` finds (every earlier segment ends at or before
+        // its start, which is < t), so the value is the same.
+        if cursor.segment.is_some() {
+            if let Some(segment) = self.segment_serving(cursor.hint + 1, t_s) {
+                cursor.hint += 1;
+                cursor.segment = Some(segment);
+                return segment.value(t_s);
+            }
+        }
         let v = self.at_from(t_s, &mut cursor.hint);
-        let i = cursor.hint;
-        cursor.segment = match (self.points.get(i), self.points.get(i + 1), self.points.last()) {
+        cursor.segment = self.segment_serving(cursor.hint, t_s);
+        v
+    }
+
+    /// Segment `i` (from point `i` to `i + 1`) when [`Segment::serves`] holds for `t_s`.
+    #[inline(always)]
+    fn segment_serving(&self, i: usize, t_s: f64) -> Option<Segment> {
+        match (
+            self.points.get(i),
+            self.points.get(i.wrapping_add(1)),
+            self.points.last(),
+        ) {
             (Some(&a), Some(&b), Some(&end)) if a.0 < t_s && t_s <= b.0 && t_s < end.0 => Some(Segment {
                 t_lo_s: a.0,
                 t_hi_s: b.0,
@@ -110,8 +131,7 @@ impl Profile {
                 span_s: b.0 - a.0,
             }),
             _ => None,
-        };
-        v
+        }
     }
 
     /// Largest value.
@@ -420,6 +440,18 @@ mod tests {
             vec![(0.0, 0.0), (0.5, 0.0), (3.0, 10.0), (15.0, 10.0), (17.0, 0.0)],
             // A step (repeated time) and a flat end.
             vec![(0.0, 1.0), (1.0, 2.0), (1.0, 5.0), (2.0, 5.0), (2.0, -1.0), (4.0, -1.0)],
+            // A point per sample (and some per half sample, and repeated times): the cursor
+            // steps to the next segment nearly every call.
+            (0..3000)
+                .map(|i| {
+                    let t = if i % 97 == 0 {
+                        (i - 1) as f64 * 0.001
+                    } else {
+                        i as f64 * 0.001
+                    };
+                    (t, (i as f64 * 0.37).sin())
+                })
+                .collect(),
         ];
         for pts in profiles {
             let p = Profile::new(pts.clone());
