@@ -65,18 +65,9 @@ pub fn write_csv(path: &Path, header: &[&str], rows: impl IntoIterator<Item = Ve
     })
 }
 
-/// Shortest round-trip text of a number (`NaN`/`inf` as `nan`/`inf`).
-pub fn format_number(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v}")
-    } else if v.is_nan() {
-        "nan".into()
-    } else if v > 0.0 {
-        "inf".into()
-    } else {
-        "-inf".into()
-    }
-}
+/// Shortest round-trip text of a number (`NaN`/`inf` as `nan`/`inf`): the simulator's
+/// CSV numbers, one spelling for every file.
+pub use haptic_iss_sim::study::csv_number as format_number;
 
 /// Markdown links to written files, relative to `out`: PNGs as images, everything
 /// else as code spans.
