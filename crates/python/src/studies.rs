@@ -147,6 +147,7 @@ fn sweep<'py>(
         wall_damping_ns_per_m,
         initial_velocities_m_per_s: initial_velocities_m_per_s.unwrap_or_default(),
         scenario: sc,
+        monitor_every_iss: false,
     };
     let report = py.allow_threads(|| run_sweep(&request)).map_err(study_error)?;
     record(py, &report)
@@ -159,7 +160,7 @@ fn sweep<'py>(
 #[pyfunction]
 #[pyo3(signature = (controllers = None, *, scenario = "paper", scenario_toml = None, stiffness = None,
     jitter_fraction = 0.1, missed_probability = 0.05, delay_samples = 1, noise_m = 5e-6,
-    encoder_resolution_m = 1e-4, force_limit_n = 8.0, model_error = 0.3, c4_model_tolerance = 0.0,
+    encoder_resolution_m = 1e-4, force_limit_n = 8.0, model_error = 0.3, c4_model_tolerance = 0.05,
     duration_s = None, seed = None))]
 #[allow(clippy::too_many_arguments)]
 fn faults<'py>(

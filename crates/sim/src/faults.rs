@@ -272,8 +272,13 @@ pub struct FaultMatrixRequest {
     /// Faults, the first being [`Fault::None`] (the reference of the ratios).
     pub faults: Vec<Fault>,
     /// `LadderOptions::model_tolerance` of C4 and `c4-foh` (the relative error of `m_d`
-    /// and `b_d` their ladder covers; 0 = the device they are designed for).
+    /// and `b_d` their ladder covers; 0 = the device they are designed for; default the
+    /// ladder's default, 5 %).
     pub c4_model_tolerance: f64,
+    /// Monitor every ISS controller's runs against the sampled-loop certificate; by
+    /// default only C4's, whose guarantee it is (the monitor solves a Lyapunov equation
+    /// for every new rendered stiffness, which C1–C3 produce every sample).
+    pub monitor_every_iss: bool,
 }
 
 impl FaultMatrixRequest {
@@ -286,7 +291,8 @@ impl FaultMatrixRequest {
             controllers: ControllerKind::ALL.to_vec(),
             stiffnesses: vec![0.4 * k, k, 4.0 * k],
             faults: sizes.faults()?,
-            c4_model_tolerance: 0.0,
+            c4_model_tolerance: haptic_iss_core::sampled::LadderOptions::default().model_tolerance,
+            monitor_every_iss: false,
         })
     }
 
@@ -417,7 +423,7 @@ pub fn run_fault_matrix(request: &FaultMatrixRequest) -> Result<FaultMatrixRepor
     let outcomes: Vec<_> = jobs
         .into_par_iter()
         .map(|(kind, fault, k, s, spec, c)| {
-            let (out, certificate) = run_monitored(&s, kind, &spec, c, false);
+            let (out, certificate) = run_monitored(&s, kind, &spec, c, false, request.monitor_every_iss);
             (kind, fault, k, out.metrics, certificate)
         })
         .collect();

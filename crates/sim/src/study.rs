@@ -68,16 +68,18 @@ pub fn controller_spec(scenario: &ValidScenario, kind: ControllerKind) -> Result
 
 /// Runs `controller` (built from `spec`) in `scenario`, under the sampled-loop
 /// certificate's monitor when `kind` has an ISS certificate (C1–C4 and their
-/// compensated forms, [`certificate_loop`]); the monitor only watches, so the run is the
-/// same to the bit as without it.
+/// compensated forms, [`certificate_loop`]; with `every_iss` false only C4 and
+/// `c4-foh`); the monitor only watches, so the run is the same to the bit as without it.
 pub fn run_monitored(
     scenario: &ValidScenario,
     kind: ControllerKind,
     spec: &ControllerSpec,
     controller: AnyController,
     record: bool,
+    every_iss: bool,
 ) -> (Outcome, Option<MonitorReport>) {
-    match certificate_loop(scenario, kind, spec) {
+    let watched = every_iss || matches!(kind, ControllerKind::C4 | ControllerKind::C4Compensated);
+    match certificate_loop(scenario, kind, spec).filter(|_| watched) {
         Some(lp) => {
             let mut monitored = CertificateMonitor::new(controller, lp, spec);
             let outcome = simulate(&scenario.setup, &mut monitored, record);
@@ -152,7 +154,7 @@ pub fn simulate_kind(
     let spec = controller_spec(scenario, kind)?;
     let controller = AnyController::from_spec(&spec)
         .map_err(|e| StudyError::Failed(format!("controller {}: {e}", kind.as_str())))?;
-    let (outcome, certificate) = run_monitored(scenario, kind, &spec, controller, record);
+    let (outcome, certificate) = run_monitored(scenario, kind, &spec, controller, record, true);
     Ok((
         RunRecord::new(scenario, kind, &outcome.metrics, certificate),
         outcome.trace,

@@ -39,6 +39,9 @@ pub struct SweepRequest {
     pub wall_damping_ns_per_m: f64,
     /// Initial velocity perturbations, m/s: one sweep per value (empty: the scenario's).
     pub initial_velocities_m_per_s: Vec<f64>,
+    /// Monitor every ISS controller's runs against the sampled-loop certificate; by
+    /// default only C4's, whose guarantee it is.
+    pub monitor_every_iss: bool,
 }
 
 impl SweepRequest {
@@ -51,6 +54,7 @@ impl SweepRequest {
             stiffnesses_n_per_m: geometric_grid(100.0, 20_000.0, 40),
             wall_damping_ns_per_m: 0.0,
             initial_velocities_m_per_s: Vec::new(),
+            monitor_every_iss: false,
         }
     }
 }
@@ -165,7 +169,7 @@ pub fn run_sweep_with_progress(request: &SweepRequest, tick: &(dyn Fn() + Sync))
     let cells: Vec<Cell> = runs
         .into_par_iter()
         .map(|(kind, v0, k, sc, spec, controller)| {
-            let (out, certificate) = run_monitored(&sc, kind, &spec, controller, false);
+            let (out, certificate) = run_monitored(&sc, kind, &spec, controller, false, request.monitor_every_iss);
             tick();
             let m = out.metrics;
             Cell {

@@ -145,6 +145,7 @@ fn matrix(scenario: &str, kinds: &[ControllerKind], ks: &[f64], faults: &[Fault]
         stiffnesses: ks.to_vec(),
         faults: faults.to_vec(),
         c4_model_tolerance: 0.0,
+        monitor_every_iss: true,
     };
     run_fault_matrix(&request).unwrap()
 }

@@ -51,8 +51,11 @@ pub struct Args {
     #[arg(long, default_value_t = 0.3, allow_negative_numbers = true)]
     pub model_error: f64,
     /// Relative error of m_d and b_d that C4's ladder is built to cover (0 ≤ δ < 0.5)
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     pub c4_model_tolerance: f64,
+    /// Check every ISS controller's run against the sampled-loop certificate, not only C4's
+    #[arg(long)]
+    pub monitor_every_iss: bool,
     /// Override the scenario's duration, s (the stability window is clipped to it)
     #[arg(long, allow_negative_numbers = true)]
     pub duration_s: Option<f64>,
@@ -122,6 +125,7 @@ pub fn options_from_args(args: &Args) -> Result<FaultOptions> {
     let mut request = FaultMatrixRequest::new(scenario, &sizes).map_err(|e| study_flag_error(e, &flags()))?;
     request.controllers = parse_controllers(flag_as_typed(&["--controller", "--controllers"]), &args.controllers)?;
     request.c4_model_tolerance = args.c4_model_tolerance;
+    request.monitor_every_iss = args.monitor_every_iss;
     if !args.stiffness_n_per_m.is_empty() {
         request.stiffnesses.clear();
         for &k in &args.stiffness_n_per_m {

@@ -55,6 +55,9 @@ pub struct Args {
     /// Print the sweep.json record on stdout instead of the table (files are still written)
     #[arg(long)]
     pub json: bool,
+    /// Check every ISS controller's run against the sampled-loop certificate, not only C4's
+    #[arg(long)]
+    pub monitor_every_iss: bool,
 }
 
 /// Runs the sweep with the scenario's own initial velocity (no files).
@@ -135,6 +138,7 @@ pub fn run(args: &Args) -> Result<()> {
         wall_damping_ns_per_m: args.wall_damping_ns_per_m,
         initial_velocities_m_per_s: args.initial_velocities_m_per_s.clone(),
         scenario,
+        monitor_every_iss: args.monitor_every_iss,
     };
     let flags = [
         ("wall_damping_ns_per_m", "--wall-damping-ns-per-m"),
