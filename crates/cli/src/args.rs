@@ -193,11 +193,21 @@ pub struct EnvironmentArgs {
     /// Environment model
     #[arg(long = "environment", value_enum, default_value_t = EnvironmentKind::HuntCrossley)]
     pub kind: EnvironmentKind,
-    /// Environment stiffness: k_e of Hunt–Crossley (N/m^n) or of the linear wall (N/m)
-    #[arg(long, default_value_t = 5000.0, allow_negative_numbers = true)]
+    /// Environment stiffness: k_e of the linear wall, N/m (of Hunt–Crossley, N/m^n)
+    #[arg(
+        long = "env-stiffness-n-per-m",
+        alias = "env-stiffness",
+        default_value_t = 5000.0,
+        allow_negative_numbers = true
+    )]
     pub env_stiffness: f64,
-    /// Environment damping: b_e of Hunt–Crossley (N·s/m^(n+1)) or of the linear wall (N·s/m)
-    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    /// Environment damping: b_e of the linear wall, N·s/m (of Hunt–Crossley, N·s/m^(n+1))
+    #[arg(
+        long = "env-damping-ns-per-m",
+        alias = "env-damping",
+        default_value_t = 100.0,
+        allow_negative_numbers = true
+    )]
     pub env_damping: f64,
     /// Hunt–Crossley exponent n
     #[arg(long, default_value_t = 1.5, allow_negative_numbers = true)]
@@ -217,7 +227,19 @@ impl EnvironmentArgs {
     /// The validated environment.
     pub fn resolve(&self) -> Result<haptic_iss_core::AnyEnvironment> {
         use haptic_iss_core::{AnyEnvironment, HuntCrossley, LinearWall};
-        let bad = |e: haptic_iss_core::ParamError| InputError::new(format!("environment: {}", flag_error(e)));
+        let bad = |e: haptic_iss_core::ParamError| {
+            let flag = if e.field.contains("stiffness") {
+                flag_as_typed(&["--env-stiffness-n-per-m", "--env-stiffness"])
+            } else if e.field.contains("damping") {
+                flag_as_typed(&["--env-damping-ns-per-m", "--env-damping"])
+            } else if e.field.contains("exponent") {
+                "--env-exponent"
+            } else {
+                "--environment"
+            };
+            let value = haptic_iss_core::error::ShortFloat(e.value);
+            InputError::new(format!("{flag} = {value} is invalid, expected {}", e.expected))
+        };
         Ok(match self.kind {
             EnvironmentKind::HuntCrossley => AnyEnvironment::HuntCrossley(
                 HuntCrossley::new(self.env_stiffness, self.env_damping, self.env_exponent).map_err(bad)?,
@@ -348,8 +370,20 @@ impl ControllerArgs {
             spec.fba_damping_scale = beta;
         }
         spec.tdpa_variant = self.tdpa_variant.variant();
-        haptic_iss_core::controllers::AnyController::from_spec(&spec)
-            .map_err(|e| InputError::new(format!("controller {}: {}", self.controller.as_str(), flag_error(e))))?;
+        haptic_iss_core::controllers::AnyController::from_spec(&spec).map_err(|e| {
+            // A field that is one of the controller's options is named by its flag.
+            let option = haptic_iss_core::registry::ControllerOption::parse(&e.field.replace('_', "-"));
+            let what = match option {
+                Some(o) => format!(
+                    "--{} = {} is invalid, expected {}",
+                    o.as_str(),
+                    haptic_iss_core::error::ShortFloat(e.value),
+                    e.expected
+                ),
+                None => flag_error(e),
+            };
+            InputError::new(format!("controller {}: {what}", self.controller.as_str()))
+        })?;
         Ok(spec)
     }
 }

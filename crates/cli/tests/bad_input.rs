@@ -336,14 +336,21 @@ fn cases() -> Vec<Case> {
             "vc-damping-above-device",
             "replay --controller vc --vc-damping-ns-per-m 5 --in traj.csv --out {out}/o.csv",
             2,
-            &["vc_damping_ns_per_m = 5", "expected"],
+            &["--vc-damping-ns-per-m = 5", "expected"],
         )
         .with_file("traj.csv", ok_traj.clone()),
         case(
             "env-stiffness-negative",
             &replay("--env-stiffness -1"),
             2,
-            &["stiffness = -1", "expected"],
+            &["--env-stiffness = -1", "expected"],
+        )
+        .with_file("traj.csv", ok_traj.clone()),
+        case(
+            "env-damping-negative",
+            &replay("--env-damping-ns-per-m -2"),
+            2,
+            &["--env-damping-ns-per-m = -2", "expected"],
         )
         .with_file("traj.csv", ok_traj.clone()),
         case(
