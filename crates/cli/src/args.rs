@@ -237,8 +237,7 @@ impl EnvironmentArgs {
             } else {
                 "--environment"
             };
-            let value = haptic_iss_core::error::ShortFloat(e.value);
-            InputError::new(format!("{flag} = {value} is invalid, expected {}", e.expected))
+            InputError::new(flag_value_error(flag, e.value, e.expected))
         };
         Ok(match self.kind {
             EnvironmentKind::HuntCrossley => AnyEnvironment::HuntCrossley(
@@ -374,12 +373,7 @@ impl ControllerArgs {
             // A field that is one of the controller's options is named by its flag.
             let option = haptic_iss_core::registry::ControllerOption::parse(&e.field.replace('_', "-"));
             let what = match option {
-                Some(o) => format!(
-                    "--{} = {} is invalid, expected {}",
-                    o.as_str(),
-                    haptic_iss_core::error::ShortFloat(e.value),
-                    e.expected
-                ),
+                Some(o) => flag_value_error(&format!("--{}", o.as_str()), e.value, e.expected),
                 None => flag_error(e),
             };
             InputError::new(format!("controller {}: {what}", self.controller.as_str()))
@@ -399,9 +393,14 @@ fn typed_flag_error(e: haptic_iss_core::ParamError) -> String {
         "period_s" => ("--period-s", "a sampling period in seconds with 0 < T < 2 s"),
         other => (other, e.expected),
     };
+    flag_value_error(flag, e.value, expected)
+}
+
+/// `FLAG = VALUE is invalid, expected WHAT`: the one shape of a rejected flag.
+fn flag_value_error(flag: &str, value: f64, expected: &str) -> String {
     format!(
         "{flag} = {} is invalid, expected {expected}",
-        haptic_iss_core::error::ShortFloat(e.value)
+        haptic_iss_core::error::ShortFloat(value)
     )
 }
 

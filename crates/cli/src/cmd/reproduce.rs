@@ -188,7 +188,7 @@ pub fn run(args: &Args) -> Result<()> {
         ks.len(),
         2.0 * r.damping_ns_per_m / r.period_s
     );
-    md += &sweep::zwidth_markdown(&sweep_report);
+    md += &sweep_report.zwidth_markdown();
     let pngs: Vec<PathBuf> = sweep_files
         .into_iter()
         .filter(|f| f.extension().is_some_and(|e| e == "png"))

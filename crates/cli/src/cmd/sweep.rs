@@ -95,12 +95,6 @@ fn run_with_bar(request: &SweepRequest, progress: bool, flags: &[(&str, &str)]) 
 pub fn write_outputs(dir: &Path, report: &SweepReport) -> Result<Vec<PathBuf>> {
     haptic_iss_report::study::write_sweep_files(dir, report)
 }
-
-/// Markdown table of the Z-width rows.
-pub fn zwidth_markdown(report: &SweepReport) -> String {
-    report.zwidth_markdown()
-}
-
 /// Runs `sweep`.
 pub fn run(args: &Args) -> Result<()> {
     let (kmin_flag, kmax_flag) = (
