@@ -95,6 +95,7 @@ fn run_with_bar(request: &SweepRequest, progress: bool, flags: &[(&str, &str)]) 
 pub fn write_outputs(dir: &Path, report: &SweepReport) -> Result<Vec<PathBuf>> {
     haptic_iss_report::study::write_sweep_files(dir, report)
 }
+
 /// Runs `sweep`.
 pub fn run(args: &Args) -> Result<()> {
     let (kmin_flag, kmax_flag) = (
