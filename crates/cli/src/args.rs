@@ -84,30 +84,19 @@ pub enum CompensatorChoice {
 }
 
 impl CompensatorChoice {
-    /// The compensator, or `None`.
+    /// The compensator, or `None` (the registry's, [`Self::kind`]).
     pub fn compensator(self) -> Option<Compensator> {
-        match self {
-            CompensatorChoice::None => None,
-            CompensatorChoice::Foh => Some(Compensator::exact_foh_inverse()),
-            CompensatorChoice::FohRounded => Some(Compensator::paper_rounded()),
-        }
+        self.kind().compensator()
     }
 
-    /// `H'(0)` in seconds for this choice at period `T`.
+    /// `H'(0)` in seconds for this choice at period `T`, without delay.
     pub fn hprime_s(self, period: SamplingPeriod) -> f64 {
-        match self.compensator() {
-            Some(c) => c.hprime_s(period.seconds()),
-            None => -0.5 * period.seconds(),
-        }
+        self.kind().hprime_s(period.seconds(), 0)
     }
 
     /// The name as typed on the command line.
     pub fn as_str(self) -> &'static str {
-        match self {
-            CompensatorChoice::None => "none",
-            CompensatorChoice::Foh => "foh",
-            CompensatorChoice::FohRounded => "foh-rounded",
-        }
+        self.kind().as_str()
     }
 }
 

@@ -195,15 +195,20 @@ fn controller_kinds() -> Vec<&'static str> {
     ControllerKind::ALL.iter().map(|k| k.as_str()).collect()
 }
 
-/// The keyword options `kind` reads (from the registry), as Python keywords.
-#[pyfunction]
-fn controller_options(kind: &str) -> PyResult<Vec<String>> {
-    let k = ControllerKind::parse(kind).ok_or_else(|| {
+/// A controller kind by name or alias (the registry's), or a ValueError listing them.
+fn parse_kind(kind: &str) -> PyResult<ControllerKind> {
+    ControllerKind::parse(kind).ok_or_else(|| {
         PyValueError::new_err(format!(
             "kind = '{kind}' is unknown, expected one of {}",
             controller_kinds().join(", ")
         ))
-    })?;
+    })
+}
+
+/// The keyword options `kind` reads (from the registry), as Python keywords.
+#[pyfunction]
+fn controller_options(kind: &str) -> PyResult<Vec<String>> {
+    let k = parse_kind(kind)?;
     Ok(k.options().iter().map(|o| o.as_str().replace('-', "_")).collect())
 }
 
@@ -214,12 +219,7 @@ const SPEC_OPTIONS: &str = "mass_kg, damping_ns_per_m, coulomb_n, period_s, comp
 
 /// A controller spec from a kind name and keyword options (defaults: the paper's).
 fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<ControllerSpec> {
-    let k = ControllerKind::parse(kind).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "kind = '{kind}' is unknown, expected one of {}",
-            controller_kinds().join(", ")
-        ))
-    })?;
+    let k = parse_kind(kind)?;
     let mut spec = ControllerSpec::paper(k);
     let (mut m, mut b, mut fc) = (
         spec.device.mass_kg(),
