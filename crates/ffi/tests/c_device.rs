@@ -4,56 +4,13 @@
 //! the main thread swapped in during the run, x = 2 mm. Timing is not asserted.
 #![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test helpers
 
-use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+mod common;
+use common::fields;
 use std::process::Command;
-
-fn profile_dir() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    exe.parent().and_then(Path::parent).unwrap().to_path_buf()
-}
-
-/// `key=value` pairs separated by spaces (`message=` runs to the end of the line).
-fn fields(line: &str) -> HashMap<String, String> {
-    let mut out = HashMap::new();
-    let mut rest = line;
-    while let Some(eq) = rest.find('=') {
-        let key = rest[..eq].rsplit(' ').next().unwrap().to_string();
-        let after = &rest[eq + 1..];
-        let (value, next) = if key == "message" {
-            (after.to_string(), "")
-        } else {
-            let end = after.find(' ').unwrap_or(after.len());
-            (after[..end].to_string(), &after[end..])
-        };
-        out.insert(key, value);
-        rest = next;
-    }
-    out
-}
 
 #[test]
 fn a_c_device_runs_through_the_abi_and_takes_a_live_wall_change() {
-    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let root = manifest.parent().and_then(Path::parent).unwrap();
-    let candidates = [
-        profile_dir().join("deps/libhaptic_iss_ffi.a"),
-        profile_dir().join("libhaptic_iss_ffi.a"),
-    ];
-    let lib = candidates.iter().find(|p| p.exists()).cloned().unwrap();
-    let exe = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("runtime_device");
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-    let status = Command::new(&cc)
-        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1"])
-        .arg("-I")
-        .arg(manifest.join("include"))
-        .arg(root.join("examples/c/runtime_device.c"))
-        .arg(&lib)
-        .args(["-lm", "-lpthread", "-ldl", "-o"])
-        .arg(&exe)
-        .status()
-        .unwrap_or_else(|e| panic!("cannot run the C compiler {cc}: {e}"));
-    assert!(status.success(), "C compilation failed");
+    let exe = common::compile_program("examples/c/runtime_device.c", "runtime_device");
     let run = Command::new(&exe).output().unwrap();
     let stdout = String::from_utf8(run.stdout).unwrap();
     assert!(run.status.success(), "example failed: {stdout}");

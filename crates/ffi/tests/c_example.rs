@@ -4,36 +4,11 @@
 //! Hunt–Crossley wall, the ISS limits re-derived from Table 1 (α of eq 25, the condition-II limit of eq 22), and the error paths.
 #![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test helpers
 
+mod common;
+use common::fields;
 use haptic_iss_core::controllers::ControllerKind;
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
 use std::process::Command;
-
-/// `target/<profile>` of this test binary (`target/<profile>/deps/c_example-…`).
-fn profile_dir() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    exe.parent().and_then(Path::parent).unwrap().to_path_buf()
-}
-
-/// `key=value` pairs separated by spaces.
-fn fields(line: &str) -> HashMap<String, String> {
-    let mut out = HashMap::new();
-    let mut rest = line;
-    while let Some(eq) = rest.find('=') {
-        let key = rest[..eq].rsplit(' ').next().unwrap().to_string();
-        let after = &rest[eq + 1..];
-        // `message=` is always last and runs to the end of the line.
-        let (value, next) = if key == "message" {
-            (after.to_string(), "")
-        } else {
-            let end = after.find(' ').unwrap_or(after.len());
-            (after[..end].to_string(), &after[end..])
-        };
-        out.insert(key, value);
-        rest = next;
-    }
-    out
-}
 
 fn num(f: &HashMap<String, String>, key: &str) -> f64 {
     f.get(key)
@@ -44,35 +19,7 @@ fn num(f: &HashMap<String, String>, key: &str) -> f64 {
 
 #[test]
 fn c_loop_builds_runs_and_settles_on_the_wall() {
-    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let root = manifest.parent().and_then(Path::parent).unwrap();
-    // `cargo test` leaves the static library of this build in deps/; only `cargo build`
-    // copies it up to the profile directory. Prefer the one of this build.
-    let candidates = [
-        profile_dir().join("deps/libhaptic_iss_ffi.a"),
-        profile_dir().join("libhaptic_iss_ffi.a"),
-    ];
-    let lib = candidates.iter().find(|p| p.exists()).cloned().unwrap_or_else(|| {
-        panic!(
-            "static library not found at {} or {}",
-            candidates[0].display(),
-            candidates[1].display()
-        )
-    });
-    let out_dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
-    let exe = out_dir.join("haptic_loop");
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-    let status = Command::new(&cc)
-        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1"])
-        .arg("-I")
-        .arg(manifest.join("include"))
-        .arg(root.join("examples/c/haptic_loop.c"))
-        .arg(&lib)
-        .args(["-lm", "-lpthread", "-ldl", "-o"])
-        .arg(&exe)
-        .status()
-        .unwrap_or_else(|e| panic!("cannot run the C compiler {cc}: {e}"));
-    assert!(status.success(), "C compilation failed");
+    let exe = common::compile_program("examples/c/haptic_loop.c", "haptic_loop");
     let run = Command::new(&exe).output().unwrap();
     let stdout = String::from_utf8(run.stdout).unwrap();
     assert!(

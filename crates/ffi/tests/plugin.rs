@@ -9,40 +9,12 @@ use haptic_iss_core::{AnyEnvironment, LinearWall, SamplingPeriod};
 use haptic_iss_ffi::load_device_plugin;
 use haptic_iss_runtime::{LogConfig, LoopHandle, RuntimeConfig, StopReason, Wall};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
+mod common;
+
+/// A shared library `lib<name>.so` from `source` (a file or C text).
 fn compile(source: &str, name: &str) -> PathBuf {
-    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let root = manifest.parent().and_then(Path::parent).unwrap();
-    let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("lib{name}.so"));
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-    let src = if source.ends_with(".c") {
-        root.join(source)
-    } else {
-        let p = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}.c"));
-        std::fs::write(&p, source).unwrap();
-        p
-    };
-    let status = Command::new(&cc)
-        .args([
-            "-std=c99",
-            "-Wall",
-            "-Wextra",
-            "-Werror",
-            "-pedantic",
-            "-O1",
-            "-shared",
-            "-fPIC",
-        ])
-        .arg("-I")
-        .arg(manifest.join("include"))
-        .arg(&src)
-        .args(["-lm", "-o"])
-        .arg(&out)
-        .status()
-        .unwrap_or_else(|e| panic!("cannot run the C compiler {cc}: {e}"));
-    assert!(status.success(), "C compilation of {source} failed");
-    out
+    common::compile(source, &format!("lib{name}.so"), &["-shared", "-fPIC", "-lm"])
 }
 
 #[test]

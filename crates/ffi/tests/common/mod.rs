@@ -1,0 +1,89 @@
+//! Shared by the tests that build the C examples: the static library of this build,
+//! the C compiler (`cc`, or `$CC`) with the examples' strict flags, and the
+//! `key=value` lines the examples print.
+#![allow(dead_code, clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)]
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The repository's root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// `target/<profile>` of this test binary (`target/<profile>/deps/<test>-…`).
+fn profile_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    exe.parent().and_then(Path::parent).unwrap().to_path_buf()
+}
+
+/// The static library of this build: `cargo test` leaves it in deps/; only `cargo
+/// build` copies it up to the profile directory. The one of this build is preferred.
+pub fn static_lib() -> PathBuf {
+    let candidates = [
+        profile_dir().join("deps/libhaptic_iss_ffi.a"),
+        profile_dir().join("libhaptic_iss_ffi.a"),
+    ];
+    candidates.iter().find(|p| p.exists()).cloned().unwrap_or_else(|| {
+        panic!(
+            "static library not found at {} or {}",
+            candidates[0].display(),
+            candidates[1].display()
+        )
+    })
+}
+
+/// Compiles `source` (a path under the repository root, or C text when it does not end
+/// in `.c`) with `-std=c99 -Wall -Wextra -Werror -pedantic -O1` and the header, plus
+/// `extra` arguments before `-o`, into `CARGO_TARGET_TMPDIR/<output>`.
+pub fn compile(source: &str, output: &str, extra: &[&str]) -> PathBuf {
+    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let src = if source.ends_with(".c") {
+        root().join(source)
+    } else {
+        let p = tmp.join(format!("{output}.c"));
+        std::fs::write(&p, source).unwrap();
+        p
+    };
+    let out = tmp.join(output);
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let status = Command::new(&cc)
+        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1", "-I"])
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("include"))
+        .arg(&src)
+        .args(extra)
+        .arg("-o")
+        .arg(&out)
+        .status()
+        .unwrap_or_else(|e| panic!("cannot run the C compiler {cc}: {e}"));
+    assert!(status.success(), "C compilation of {source} failed");
+    out
+}
+
+/// A C example linked against the static library of this build.
+pub fn compile_program(source: &str, output: &str) -> PathBuf {
+    let lib = static_lib();
+    let lib = lib.to_str().unwrap();
+    compile(source, output, &[lib, "-lm", "-lpthread", "-ldl"])
+}
+
+/// `key=value` pairs separated by spaces (`message=` is always last and runs to the end
+/// of the line).
+pub fn fields(line: &str) -> HashMap<String, String> {
+    let mut out = HashMap::new();
+    let mut rest = line;
+    while let Some(eq) = rest.find('=') {
+        let key = rest[..eq].rsplit(' ').next().unwrap().to_string();
+        let after = &rest[eq + 1..];
+        let (value, next) = if key == "message" {
+            (after.to_string(), "")
+        } else {
+            let end = after.find(' ').unwrap_or(after.len());
+            (after[..end].to_string(), &after[end..])
+        };
+        out.insert(key, value);
+        rest = next;
+    }
+    out
+}
