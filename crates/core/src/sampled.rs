@@ -71,6 +71,22 @@ type Mat = [[f64; N]; N];
 
 const ZERO: Mat = [[0.0; N]; N];
 
+/// Calls `f::<D>(args)` with `D = dim` as a constant (`dim ≤ N`): the small matrix
+/// kernels below then work on arrays of the size used, with loops the compiler unrolls.
+macro_rules! by_dim {
+    ($dim:expr, $f:ident($($arg:expr),*)) => {
+        match $dim {
+            1 => $f::<1>($($arg),*),
+            2 => $f::<2>($($arg),*),
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            _ => $f::<N>($($arg),*),
+        }
+    };
+}
+
 /// Upper end of every stiffness search, N/m (as the Z-width search).
 const SEARCH_CAP_N_PER_M: f64 = 1e8;
 
@@ -228,6 +244,20 @@ impl SampledLoop {
             }
         }
         Some((p, q))
+    }
+
+    /// `P(k)` alone, from `a = A(k)` already formed (what [`lyapunov_at`](Self::lyapunov_at)
+    /// gives first, to the bit).
+    fn lyapunov_of(&self, a: &Mat, stiffness_n_per_m: f64, normalization: Normalization) -> Option<Mat> {
+        let scale = self.stiffness_scale_n_per_m();
+        let mut p = lyapunov(a, &self.energy_weight(stiffness_n_per_m), self.dim)?;
+        let factor = libm::pow(stiffness_n_per_m / scale, -normalization.exponent());
+        for row in p.iter_mut().take(self.dim) {
+            for v in row.iter_mut().take(self.dim) {
+                *v *= factor;
+            }
+        }
+        Some(p)
     }
 
     /// True when the transition `k → k'` from one sample to the next is certified with
@@ -421,7 +451,7 @@ impl SampledLoop {
                 bb[i][j] = (a[i][0] - free[i][0]) * (a[j][0] - free[j][0]);
             }
         }
-        let w = lyapunov_series(&at, &bb, self.dim)?;
+        let w = lyapunov_solve(&at, &bb, self.dim)?;
         Some(encoder_resolution_m / libm::sqrt(12.0) * libm::sqrt(w[1][1].max(0.0)) / self.period_s)
     }
 
@@ -499,6 +529,7 @@ impl SampledLoop {
 }
 
 /// `C = AB` on the leading `dim × dim` block.
+#[cfg(test)]
 fn mul(a: &Mat, b: &Mat, dim: usize) -> Mat {
     let mut c = ZERO;
     for i in 0..dim {
@@ -516,12 +547,25 @@ fn mul(a: &Mat, b: &Mat, dim: usize) -> Mat {
 
 /// `AᵀPA` on the leading `dim × dim` block, symmetrised.
 fn congruence(a: &Mat, p: &Mat, dim: usize) -> Mat {
-    let pa = mul(p, a, dim);
+    by_dim!(dim, congruence_of(a, p))
+}
+
+/// [`congruence`] with `dim = D`.
+fn congruence_of<const D: usize>(a: &Mat, p: &Mat) -> Mat {
+    let mut pa = [[0.0; D]; D];
+    for i in 0..D {
+        for k in 0..D {
+            let pik = p[i][k];
+            for j in 0..D {
+                pa[i][j] += pik * a[k][j];
+            }
+        }
+    }
     let mut c = ZERO;
-    for i in 0..dim {
-        for j in i..dim {
+    for i in 0..D {
+        for j in i..D {
             let mut s = 0.0;
-            for k in 0..dim {
+            for k in 0..D {
                 s += a[k][i] * pa[k][j];
             }
             c[i][j] = s;
@@ -531,14 +575,102 @@ fn congruence(a: &Mat, p: &Mat, dim: usize) -> Mat {
     c
 }
 
-/// The solution of `AᵀPA − P = −Q` by doubling, `P = Σ (Aᵀ)ʲQAʲ`, or `None` when the
-/// series does not converge (`ρ(A) ≥ 1`, to the precision of 64 doublings) or `P` is
-/// not positive definite.
+/// The solution `P ≻ 0` of `AᵀPA − P = −Q` ([`lyapunov_solve`]), or `None` when there
+/// is none: for `Q ≻ 0` exactly when `ρ(A) ≥ 1` (Lyapunov's theorem).
 fn lyapunov(a: &Mat, q: &Mat, dim: usize) -> Option<Mat> {
-    lyapunov_series(a, q, dim).filter(|p| positive_definite(p, dim))
+    lyapunov_solve(a, q, dim).filter(|p| positive_definite(p, dim))
 }
 
-/// `Σ (Aᵀ)ʲQAʲ` by doubling, for any `Q ⪰ 0`; `None` when it does not converge.
+/// Unknowns of a symmetric `dim × dim` matrix, at most.
+const PACKED: usize = N * (N + 1) / 2;
+
+/// The symmetric solution of `AᵀPA − P = −Q` (`Q` symmetric), `P = Σ (Aᵀ)ʲQAʲ` when
+/// `ρ(A) < 1`: the linear system of the `dim(dim+1)/2` entries `p_ij, i ≤ j`, solved by
+/// Gaussian elimination with partial pivoting. `None` when the system is singular to
+/// working precision (an eigenvalue product `λ_iλ_j = 1`) or the result is not finite.
+fn lyapunov_solve(a: &Mat, q: &Mat, dim: usize) -> Option<Mat> {
+    // The system's size follows `dim` (work arrays of the size used, not of `N`).
+    match dim {
+        1 => lyapunov_solve_packed::<1, 1>(a, q),
+        2 => lyapunov_solve_packed::<2, 3>(a, q),
+        3 => lyapunov_solve_packed::<3, 6>(a, q),
+        4 => lyapunov_solve_packed::<4, 10>(a, q),
+        5 => lyapunov_solve_packed::<5, 15>(a, q),
+        6 => lyapunov_solve_packed::<6, 21>(a, q),
+        _ => lyapunov_solve_packed::<N, PACKED>(a, q),
+    }
+}
+
+/// [`lyapunov_solve`] with `dim = D` and `U = D(D+1)/2` unknowns.
+fn lyapunov_solve_packed<const D: usize, const U: usize>(a: &Mat, q: &Mat) -> Option<Mat> {
+    let mut pairs = [(0usize, 0usize); U];
+    let mut n = 0;
+    for i in 0..D {
+        for j in i..D {
+            pairs[n] = (i, j);
+            n += 1;
+        }
+    }
+    // Row (r, s): Σ_ij A_ir p_ij A_js − p_rs = −q_rs; the unknown p_ij (i ≤ j) stands
+    // for p_ji as well, so its coefficient is A_ir·A_js + A_jr·A_is for i ≠ j.
+    let mut m = [[0.0; U]; U];
+    let mut rhs = [0.0; U];
+    for (row, &(r, s)) in pairs.iter().enumerate() {
+        for (col, &(i, j)) in pairs.iter().enumerate() {
+            let mut v = a[i][r] * a[j][s];
+            if i != j {
+                v += a[j][r] * a[i][s];
+            }
+            m[row][col] = v;
+        }
+        m[row][row] -= 1.0;
+        rhs[row] = -q[r][s];
+    }
+    for col in 0..U {
+        let mut pivot = col;
+        for row in col + 1..U {
+            if libm::fabs(m[row][col]) > libm::fabs(m[pivot][col]) {
+                pivot = row;
+            }
+        }
+        if !(libm::fabs(m[pivot][col]) > 0.0) {
+            return None;
+        }
+        m.swap(col, pivot);
+        rhs.swap(col, pivot);
+        let inv = 1.0 / m[col][col];
+        for row in col + 1..U {
+            let f = m[row][col] * inv;
+            if f != 0.0 {
+                for k in col..U {
+                    m[row][k] -= f * m[col][k];
+                }
+                rhs[row] -= f * rhs[col];
+            }
+        }
+    }
+    let mut x = [0.0; U];
+    for row in (0..U).rev() {
+        let mut v = rhs[row];
+        for k in row + 1..U {
+            v -= m[row][k] * x[k];
+        }
+        x[row] = v / m[row][row];
+    }
+    let mut p = ZERO;
+    for (k, &(i, j)) in pairs.iter().enumerate() {
+        if !x[k].is_finite() {
+            return None;
+        }
+        p[i][j] = x[k];
+        p[j][i] = x[k];
+    }
+    Some(p)
+}
+
+/// `Σ (Aᵀ)ʲQAʲ` by doubling, for any `Q ⪰ 0`; `None` when it does not converge (the
+/// tests' independent check of [`lyapunov_solve`]).
+#[cfg(test)]
 fn lyapunov_series(a: &Mat, q: &Mat, dim: usize) -> Option<Mat> {
     let mut p = *q;
     let mut power = *a;
@@ -565,18 +697,60 @@ fn lyapunov_series(a: &Mat, q: &Mat, dim: usize) -> Option<Mat> {
 }
 
 /// The smallest `c` with `c·P − M ⪰ 0` (`P ≻ 0`, `M ⪰ 0`), i.e. the largest
-/// generalised eigenvalue of `(M, P)`, bracketed by Cholesky tests to a relative
-/// width of `10⁻⁹` and returned from the side where the test passes (an upper bound).
+/// generalised eigenvalue `λ` of `(M, P)`, as an upper bound within `2·10⁻⁹` of it.
+///
+/// `λ` is the largest eigenvalue of `S = L⁻¹ M L⁻ᵀ` with `P = LLᵀ` (Cholesky): in
+/// closed form for `dim ≤ 3`, else (or when the closed form's estimate fails the test
+/// below) by cyclic Jacobi rotations. `c = λ(1 + 2·10⁻⁹)` is returned once a Cholesky
+/// test of `cP − M` passes, so the bound never rests on the eigenvalue's own rounding;
+/// where no estimate passes (an ill-conditioned `P`) the bracket search
+/// ([`smallest_factor_bisection`]) decides.
 fn smallest_factor(p: &Mat, m: &Mat, dim: usize) -> f64 {
-    let passes = |c: f64| {
-        let mut t = ZERO;
-        for i in 0..dim {
-            for j in 0..dim {
-                t[i][j] = c * p[i][j] - m[i][j];
-            }
-        }
-        positive_definite(&t, dim)
+    match dim {
+        1 => pencil_factor::<1>(p, m),
+        2 => pencil_factor::<2>(p, m),
+        3 => pencil_factor::<3>(p, m),
+        4 => pencil_factor::<4>(p, m),
+        5 => pencil_factor::<5>(p, m),
+        6 => pencil_factor::<6>(p, m),
+        _ => pencil_factor::<N>(p, m),
+    }
+    .unwrap_or_else(|| smallest_factor_bisection(p, m, dim))
+}
+
+/// [`smallest_factor`] on the leading `D × D` block, `None` when no estimate passes.
+fn pencil_factor<const D: usize>(p: &Mat, m: &Mat) -> Option<f64> {
+    let s = pencil_matrix::<D>(p, m)?;
+    let verified = |lambda: f64| {
+        let c = lambda * (1.0 + 2e-9);
+        (c > 0.0 && c < 1e300 && shifted_positive_definite(p, m, c, D)).then_some(c)
     };
+    closed_form_max_eigenvalue::<D>(&s)
+        .and_then(verified)
+        .or_else(|| jacobi_max_eigenvalue::<D>(s).and_then(verified))
+}
+
+/// True when `c·P − M` is positive definite.
+fn shifted_positive_definite(p: &Mat, m: &Mat, c: f64, dim: usize) -> bool {
+    by_dim!(dim, shifted_positive_definite_of(p, m, c))
+}
+
+/// [`shifted_positive_definite`] with `dim = D`.
+fn shifted_positive_definite_of<const D: usize>(p: &Mat, m: &Mat, c: f64) -> bool {
+    let mut t = [[0.0; D]; D];
+    for i in 0..D {
+        for j in 0..D {
+            t[i][j] = c * p[i][j] - m[i][j];
+        }
+    }
+    cholesky_of::<D, D>(&t).is_some()
+}
+
+/// [`smallest_factor`] by Cholesky tests alone: bracketed by doubling and halving,
+/// bisected to a relative width of `10⁻⁹` and returned from the side where the test
+/// passes (an upper bound).
+fn smallest_factor_bisection(p: &Mat, m: &Mat, dim: usize) -> f64 {
+    let passes = |c: f64| shifted_positive_definite(p, m, c, dim);
     let mut hi = 1.0;
     while !passes(hi) {
         hi *= 2.0;
@@ -600,20 +774,21 @@ fn smallest_factor(p: &Mat, m: &Mat, dim: usize) -> f64 {
     hi
 }
 
-/// True when the symmetric leading block of `m` is positive definite (Cholesky).
-fn positive_definite(m: &Mat, dim: usize) -> bool {
-    let mut l = ZERO;
-    for j in 0..dim {
+/// The Cholesky factor `L` of a symmetric `D × D` matrix (`m = LLᵀ`, the leading block
+/// of `m` when it is larger), or `None` when it is not positive definite.
+fn cholesky_of<const D: usize, const M: usize>(m: &[[f64; M]; M]) -> Option<[[f64; D]; D]> {
+    let mut l = [[0.0; D]; D];
+    for j in 0..D {
         let mut d = m[j][j];
         for k in 0..j {
             d -= l[j][k] * l[j][k];
         }
         if !(d > 0.0) {
-            return false;
+            return None;
         }
         let djj = libm::sqrt(d);
         l[j][j] = djj;
-        for i in j + 1..dim {
+        for i in j + 1..D {
             let mut s = m[i][j];
             for k in 0..j {
                 s -= l[i][k] * l[j][k];
@@ -621,7 +796,141 @@ fn positive_definite(m: &Mat, dim: usize) -> bool {
             l[i][j] = s / djj;
         }
     }
-    true
+    Some(l)
+}
+
+/// `S = L⁻¹ M L⁻ᵀ` (`P = LLᵀ`, Cholesky) on the leading `D × D` block, symmetrised: the
+/// pencil `(M, P)` as one symmetric matrix with the same eigenvalues. `None` when `P`
+/// is not positive definite.
+fn pencil_matrix<const D: usize>(p: &Mat, m: &Mat) -> Option<[[f64; D]; D]> {
+    let l: [[f64; D]; D] = cholesky_of(p)?;
+    // X = L⁻¹M (forward substitution, column by column), then S = L⁻¹Xᵀ = L⁻¹ML⁻ᵀ.
+    let forward = |b: &dyn Fn(usize, usize) -> f64| {
+        let mut x = [[0.0; D]; D];
+        for col in 0..D {
+            for i in 0..D {
+                let mut s = b(i, col);
+                for k in 0..i {
+                    s -= l[i][k] * x[k][col];
+                }
+                x[i][col] = s / l[i][i];
+            }
+        }
+        x
+    };
+    let x = forward(&|i, j| m[i][j]);
+    let mut s = forward(&|i, j| x[j][i]);
+    for i in 0..D {
+        for j in i + 1..D {
+            let v = 0.5 * (s[i][j] + s[j][i]);
+            s[i][j] = v;
+            s[j][i] = v;
+        }
+    }
+    Some(s)
+}
+
+/// The largest eigenvalue of a symmetric matrix in closed form for `D = 2` and `D = 3`
+/// (for three, the trigonometric solution of the characteristic cubic: O. K. Smith,
+/// Comm. ACM 4(4), 1961), `None` for other sizes or a non-finite result. Its error is a
+/// small multiple of `ε·|S|` except where the two largest eigenvalues nearly coincide;
+/// [`pencil_factor`] tests every estimate.
+fn closed_form_max_eigenvalue<const D: usize>(s: &[[f64; D]; D]) -> Option<f64> {
+    let lambda = match D {
+        1 => s[0][0],
+        2 => {
+            let (a, b, d) = (s[0][0], s[0][1], s[1][1]);
+            let half = 0.5 * (a - d);
+            0.5 * (a + d) + libm::sqrt(half * half + b * b)
+        }
+        3 => {
+            let off = s[0][1] * s[0][1] + s[0][2] * s[0][2] + s[1][2] * s[1][2];
+            let q = (s[0][0] + s[1][1] + s[2][2]) / 3.0;
+            let (d0, d1, d2) = (s[0][0] - q, s[1][1] - q, s[2][2] - q);
+            let p2 = d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * off;
+            if !(p2 > 0.0) {
+                return q.is_finite().then_some(q);
+            }
+            let p = libm::sqrt(p2 / 6.0);
+            // det((S − qI)/p) / 2, the cosine of three times the angle of the largest root.
+            let (b00, b11, b22) = (d0 / p, d1 / p, d2 / p);
+            let (b01, b02, b12) = (s[0][1] / p, s[0][2] / p, s[1][2] / p);
+            let det = b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02) + b02 * (b01 * b12 - b11 * b02);
+            let r = (0.5 * det).clamp(-1.0, 1.0);
+            q + 2.0 * p * libm::cos(libm::acos(r) / 3.0)
+        }
+        _ => return None,
+    };
+    lambda.is_finite().then_some(lambda)
+}
+
+/// The largest eigenvalue of a symmetric `D × D` matrix by cyclic Jacobi rotations
+/// (Golub & Van Loan, *Matrix Computations*, section 8.5); `None` when the iteration
+/// does not settle.
+fn jacobi_max_eigenvalue<const D: usize>(mut s: [[f64; D]; D]) -> Option<f64> {
+    for _ in 0..32 {
+        let mut off = 0.0;
+        let mut diag = 0.0;
+        for i in 0..D {
+            diag += s[i][i] * s[i][i];
+            for j in i + 1..D {
+                off += s[i][j] * s[i][j];
+            }
+        }
+        if !(off.is_finite() && diag.is_finite()) {
+            return None;
+        }
+        if off <= 1e-30 * diag {
+            let mut max = f64::NEG_INFINITY;
+            for i in 0..D {
+                max = max.max(s[i][i]);
+            }
+            return Some(max);
+        }
+        for pi in 0..D {
+            for qi in pi + 1..D {
+                let apq = s[pi][qi];
+                if apq == 0.0 {
+                    continue;
+                }
+                // The rotation that zeroes s[p][q]: t = tan θ, the smaller root.
+                let theta = (s[qi][qi] - s[pi][pi]) / (2.0 * apq);
+                let t = if theta >= 0.0 {
+                    1.0 / (theta + libm::sqrt(theta * theta + 1.0))
+                } else {
+                    -1.0 / (-theta + libm::sqrt(theta * theta + 1.0))
+                };
+                let c = 1.0 / libm::sqrt(t * t + 1.0);
+                let sn = t * c;
+                for k in 0..D {
+                    let skp = s[k][pi];
+                    let skq = s[k][qi];
+                    s[k][pi] = c * skp - sn * skq;
+                    s[k][qi] = sn * skp + c * skq;
+                }
+                for k in 0..D {
+                    let spk = s[pi][k];
+                    let sqk = s[qi][k];
+                    s[pi][k] = c * spk - sn * sqk;
+                    s[qi][k] = sn * spk + c * sqk;
+                }
+                // Zero in exact arithmetic: set so, or rounding keeps the sweep going.
+                s[pi][qi] = 0.0;
+                s[qi][pi] = 0.0;
+            }
+        }
+    }
+    None
+}
+
+/// True when the symmetric leading block of `m` is positive definite (Cholesky).
+fn positive_definite(m: &Mat, dim: usize) -> bool {
+    by_dim!(dim, positive_definite_of(m))
+}
+
+/// [`positive_definite`] with `dim = D`.
+fn positive_definite_of<const D: usize>(m: &Mat) -> bool {
+    cholesky_of::<D, N>(m).is_some()
 }
 
 /// One matrix `P(k)` of the Lyapunov family of a [`SampledLoop`].
@@ -913,36 +1222,39 @@ impl StiffnessLadder {
         let dim = nominal.dim;
         // Each device of the set in its own Lyapunov family: the budget then bounds that
         // device's own V along its trajectory, whichever of the set the device is.
-        let mut previous: Option<(f64, [Mat; 5])> = None;
+        // `a[slot][c]`, `p[slot][c]`: device c's A(k) and P(k) at this rung and the one
+        // below, in alternating slots.
+        let mut a = [[ZERO; 5]; 2];
+        let mut p = [[ZERO; 5]; 2];
+        let mut k_prev = None;
         'rungs: for i in 0..rungs {
             let k = if i + 1 == rungs {
                 cap
             } else {
                 (k0 * libm::exp(ratio_log * i as f64)).min(cap)
             };
-            let mut ps = [ZERO; 5];
+            let (now, before) = (i % 2, 1 - i % 2);
             let mut sigma2: f64 = 0.0;
             for (c, lp) in loops.iter().enumerate() {
-                let Some((p, _)) = lp.lyapunov_at(k, options.normalization) else {
+                a[now][c] = lp.matrix(k, lp.stiffness_scale_n_per_m());
+                let Some(pc) = lp.lyapunov_of(&a[now][c], k, options.normalization) else {
                     // A device of the set is not certified here: the ladder ends below.
                     break 'rungs;
                 };
-                sigma2 = sigma2.max(lp.decay_of(k, &p));
-                ps[c] = p;
+                p[now][c] = pc;
+                sigma2 = sigma2.max(smallest_factor(&pc, &congruence(&a[now][c], &pc, dim), dim));
             }
             if !(sigma2 < 1.0) {
                 break;
             }
-            if let Some((k_prev, prev)) = previous {
+            if k_prev.is_some() {
                 let (mut up, mut down, mut c_up, mut c_down) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-                for (c, lp) in loops.iter().enumerate() {
-                    let scale = lp.stiffness_scale_n_per_m();
-                    let a_prev = lp.matrix(k_prev, scale);
-                    let a = lp.matrix(k, scale);
-                    up = up.max(smallest_factor(&prev[c], &congruence(&a_prev, &ps[c], dim), dim));
-                    down = down.max(smallest_factor(&ps[c], &congruence(&a, &prev[c], dim), dim));
-                    c_up = c_up.max(smallest_factor(&prev[c], &ps[c], dim));
-                    c_down = c_down.max(smallest_factor(&ps[c], &prev[c], dim));
+                for c in 0..loops.len() {
+                    let (p_now, p_before) = (&p[now][c], &p[before][c]);
+                    up = up.max(smallest_factor(p_before, &congruence(&a[before][c], p_now, dim), dim));
+                    down = down.max(smallest_factor(p_now, &congruence(&a[now][c], p_before, dim), dim));
+                    c_up = c_up.max(smallest_factor(p_before, p_now, dim));
+                    c_down = c_down.max(smallest_factor(p_now, p_before, dim));
                 }
                 ladder.step_up[i - 1] = libm::log(up);
                 ladder.step_down[i - 1] = libm::log(down);
@@ -952,7 +1264,7 @@ impl StiffnessLadder {
             ladder.stiffness_n_per_m[i] = k;
             ladder.stay[i] = libm::log(sigma2);
             ladder.rungs = i + 1;
-            previous = Some((k, ps));
+            k_prev = Some(k);
         }
         if ladder.rungs < 2 {
             return Err(ParamError::new(
@@ -1049,5 +1361,165 @@ impl StiffnessLadder {
         } else {
             lo
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::device::{DeviceParams, SamplingPeriod};
+
+    /// A small deterministic generator in [−1, 1).
+    fn uniform(z: &mut u64) -> f64 {
+        *z ^= *z << 13;
+        *z ^= *z >> 7;
+        *z ^= *z << 17;
+        (*z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    /// A random symmetric positive definite matrix `BBᵀ + εI` on the leading block.
+    fn spd(z: &mut u64, dim: usize, eps: f64) -> Mat {
+        let mut b = ZERO;
+        for row in b.iter_mut().take(dim) {
+            for v in row.iter_mut().take(dim) {
+                *v = uniform(z);
+            }
+        }
+        let mut m = ZERO;
+        for i in 0..dim {
+            for j in 0..dim {
+                m[i][j] = (0..dim).map(|k| b[i][k] * b[j][k]).sum::<f64>();
+            }
+            m[i][i] += eps;
+        }
+        m
+    }
+
+    /// The loops C4 builds ladders for: plain and compensated, delay 0 to the largest.
+    fn loops() -> impl Iterator<Item = SampledLoop> {
+        let d = DeviceParams::omega7();
+        let t = SamplingPeriod::new(0.002).unwrap();
+        [None, Some(Compensator::paper_rounded())]
+            .into_iter()
+            .flat_map(move |comp| {
+                (0..=MAX_CERTIFIED_DELAY_SAMPLES).map(move |delay| SampledLoop::new(d, t, comp, delay).unwrap())
+            })
+    }
+
+    /// The direct Lyapunov solve equals the doubling series `Σ (Aᵀ)ʲQAʲ` (an independent
+    /// computation) and satisfies its equation, from low stiffness to next to the
+    /// static limit of every loop dimension; beyond the limit there is no solution ≻ 0.
+    #[test]
+    fn direct_lyapunov_solution_equals_the_series() {
+        for lp in loops() {
+            let limit = lp.static_limit_n_per_m().unwrap();
+            let scale = lp.stiffness_scale_n_per_m();
+            for fraction in [0.01f64, 0.1, 0.5, 0.9, 0.99, 0.999] {
+                let k = fraction * limit;
+                let a = lp.matrix(k, scale);
+                let q = lp.energy_weight(k);
+                let direct = lyapunov(&a, &q, lp.dim).expect("certified below the limit");
+                let series = lyapunov_series(&a, &q, lp.dim).unwrap();
+                let apa = congruence(&a, &direct, lp.dim);
+                let size = direct.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+                for i in 0..lp.dim {
+                    for j in 0..lp.dim {
+                        let tol = 1e-9 * size / (1.0 - fraction).max(1e-3);
+                        assert!(
+                            (direct[i][j] - series[i][j]).abs() <= tol,
+                            "dim {} k {k}: {i},{j}",
+                            lp.dim
+                        );
+                        let residual = apa[i][j] - direct[i][j] + q[i][j];
+                        assert!(residual.abs() <= 1e-10 * size, "residual {residual:e}");
+                    }
+                }
+            }
+            let beyond = lp.matrix(1.01 * limit, scale);
+            assert!(lyapunov(&beyond, &lp.energy_weight(1.01 * limit), lp.dim).is_none());
+        }
+    }
+
+    /// The eigenvalue route of `smallest_factor` is an upper bound on the generalised
+    /// eigenvalue within `3·10⁻⁹` of the Cholesky bisection's (which brackets it to
+    /// `10⁻⁹`), for random pencils of every size, nearly equal pairs (all eigenvalues
+    /// close, the closed form's hard case) and `M = 0`.
+    #[test]
+    fn pencil_factor_agrees_with_the_bisection() {
+        let mut z = 0x9E37_79B9_7F4A_7C15u64;
+        for dim in 1..=N {
+            for case in 0..200 {
+                let p = spd(&mut z, dim, 0.05);
+                let m = match case % 4 {
+                    0 => spd(&mut z, dim, 1e-3),
+                    1 => {
+                        // P scaled and slightly perturbed: S ≈ 1.3·I.
+                        let e = spd(&mut z, dim, 0.0);
+                        let mut m = p;
+                        for i in 0..dim {
+                            for j in 0..dim {
+                                m[i][j] = 1.3 * p[i][j] + 1e-7 * e[i][j];
+                            }
+                        }
+                        m
+                    }
+                    2 => {
+                        let mut m = p;
+                        for row in m.iter_mut() {
+                            for v in row.iter_mut() {
+                                *v *= 0.97;
+                            }
+                        }
+                        m
+                    }
+                    _ => ZERO,
+                };
+                let fast = smallest_factor(&p, &m, dim);
+                let slow = smallest_factor_bisection(&p, &m, dim);
+                assert!(shifted_positive_definite(&p, &m, fast, dim), "dim {dim} case {case}");
+                if case % 4 == 3 {
+                    // M = 0: every c > 0 passes; both return a tiny positive bound.
+                    assert!(fast > 0.0 && slow > 0.0 && fast <= 1e-250 && slow <= 1e-250);
+                } else {
+                    assert!(
+                        (fast - slow).abs() <= 3e-9 * slow,
+                        "dim {dim} case {case}: {fast} vs {slow}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The 2×2 and 3×3 closed forms equal the Jacobi iteration on random symmetric
+    /// matrices, including ones with a repeated eigenvalue.
+    #[test]
+    fn closed_form_eigenvalues_equal_jacobi() {
+        let mut z = 0x2545_F491_4F6C_DD1Du64;
+        for _ in 0..500 {
+            let mut s2 = [[0.0; 2]; 2];
+            let mut s3 = [[0.0; 3]; 3];
+            for i in 0..3 {
+                for j in i..3 {
+                    let v = uniform(&mut z);
+                    s3[i][j] = v;
+                    s3[j][i] = v;
+                    if i < 2 && j < 2 {
+                        s2[i][j] = v;
+                        s2[j][i] = v;
+                    }
+                }
+            }
+            for (closed, jacobi, size) in [
+                (closed_form_max_eigenvalue(&s2), jacobi_max_eigenvalue(s2), 2.0),
+                (closed_form_max_eigenvalue(&s3), jacobi_max_eigenvalue(s3), 3.0),
+            ] {
+                let (c, j) = (closed.unwrap(), jacobi.unwrap());
+                assert!((c - j).abs() <= 1e-12 * size, "{c} vs {j}");
+            }
+        }
+        // diag(2, 2, −1): the two largest coincide.
+        let s = [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, -1.0]];
+        assert!((closed_form_max_eigenvalue(&s).unwrap() - 2.0).abs() <= 1e-7);
+        assert_eq!(jacobi_max_eigenvalue(s), Some(2.0));
     }
 }
