@@ -31,13 +31,26 @@ impl ControllerCache {
     /// for every other kind specs that differ in the environment alone share one entry:
     /// a sweep over wall stiffnesses builds each of those controllers once.
     pub fn controller(&mut self, spec: &ControllerSpec) -> Result<AnyController, ParamError> {
+        let i = self.index(spec)?;
+        Ok(self.built[i].1)
+    }
+
+    /// Where [`controller`](Self::controller)'s entry for `spec` is kept, built if new: a
+    /// run list holds the index and [`get`](Self::get) lends the controller, so the
+    /// controller (C4's ladder is tens of kB) is copied once, into its run.
+    pub fn index(&mut self, spec: &ControllerSpec) -> Result<usize, ParamError> {
         let key = configuration(spec);
-        if let Some((_, c)) = self.built.iter().find(|(k, _)| *k == key) {
-            return Ok(*c);
+        if let Some(i) = self.built.iter().position(|(k, _)| *k == key) {
+            return Ok(i);
         }
         let c = AnyController::from_spec(&key)?;
         self.built.push((key, c));
-        Ok(c)
+        Ok(self.built.len() - 1)
+    }
+
+    /// The controller at `index` (from [`index`](Self::index)).
+    pub fn get(&self, index: usize) -> Option<&AnyController> {
+        self.built.get(index).map(|(_, c)| c)
     }
 
     /// Controllers built so far (distinct configurations).

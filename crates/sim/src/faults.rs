@@ -414,7 +414,7 @@ pub fn run_fault_matrix(request: &FaultMatrixRequest) -> Result<FaultMatrixRepor
                     spec.ladder.model_tolerance = tolerance;
                 }
                 let controller = cache
-                    .controller(&spec)
+                    .index(&spec)
                     .map_err(|e| StudyError::Failed(format!("controller {}", what(&e))))?;
                 jobs.push((kind, *fault, k, s, spec, controller));
             }
@@ -423,6 +423,7 @@ pub fn run_fault_matrix(request: &FaultMatrixRequest) -> Result<FaultMatrixRepor
     let outcomes: Vec<_> = jobs
         .into_par_iter()
         .map(|(kind, fault, k, s, spec, c)| {
+            let c = cache.get(c).expect("an index the cache gave");
             let (out, certificate) = run_monitored(&s, kind, &spec, c, false, request.monitor_every_iss);
             (kind, fault, k, out.metrics, certificate)
         })

@@ -74,19 +74,19 @@ pub fn run_monitored(
     scenario: &ValidScenario,
     kind: ControllerKind,
     spec: &ControllerSpec,
-    controller: AnyController,
+    controller: &AnyController,
     record: bool,
     every_iss: bool,
 ) -> (Outcome, Option<MonitorReport>) {
     let watched = every_iss || matches!(kind, ControllerKind::C4 | ControllerKind::C4Compensated);
     match certificate_loop(scenario, kind, spec).filter(|_| watched) {
         Some(lp) => {
-            let mut monitored = CertificateMonitor::new(controller, lp, spec);
+            let mut monitored = CertificateMonitor::new(*controller, lp, spec);
             let outcome = simulate(&scenario.setup, &mut monitored, record);
             (outcome, Some(monitored.report()))
         }
         None => {
-            let mut controller = controller;
+            let mut controller = *controller;
             (simulate(&scenario.setup, &mut controller, record), None)
         }
     }
@@ -154,7 +154,7 @@ pub fn simulate_kind(
     let spec = controller_spec(scenario, kind)?;
     let controller = AnyController::from_spec(&spec)
         .map_err(|e| StudyError::Failed(format!("controller {}: {e}", kind.as_str())))?;
-    let (outcome, certificate) = run_monitored(scenario, kind, &spec, controller, record, true);
+    let (outcome, certificate) = run_monitored(scenario, kind, &spec, &controller, record, true);
     Ok((
         RunRecord::new(scenario, kind, &outcome.metrics, certificate),
         outcome.trace,

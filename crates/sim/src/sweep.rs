@@ -160,7 +160,7 @@ pub fn run_sweep_with_progress(request: &SweepRequest, tick: &(dyn Fn() + Sync))
                 }
                 let spec = controller_spec(&sc, kind)?;
                 let controller = cache
-                    .controller(&spec)
+                    .index(&spec)
                     .map_err(|e| StudyError::Failed(format!("controller {}: {e}", kind.as_str())))?;
                 runs.push((kind, v0, k, sc, spec, controller));
             }
@@ -169,6 +169,7 @@ pub fn run_sweep_with_progress(request: &SweepRequest, tick: &(dyn Fn() + Sync))
     let cells: Vec<Cell> = runs
         .into_par_iter()
         .map(|(kind, v0, k, sc, spec, controller)| {
+            let controller = cache.get(controller).expect("an index the cache gave");
             let (out, certificate) = run_monitored(&sc, kind, &spec, controller, false, request.monitor_every_iss);
             tick();
             let m = out.metrics;

@@ -58,7 +58,7 @@ pub fn run_controller_monitored(
     let spec = study::controller_spec(scenario, kind).map_err(|e| study_flag_error(e, &[]))?;
     let controller = haptic_iss_core::controllers::AnyController::from_spec(&spec)
         .map_err(|e| anyhow::anyhow!("controller {}: {e}", kind.as_str()))?;
-    Ok(study::run_monitored(scenario, kind, &spec, controller, record, true))
+    Ok(study::run_monitored(scenario, kind, &spec, &controller, record, true))
 }
 
 /// The record of a run (`metrics.json`).

@@ -100,6 +100,16 @@ impl C4 {
         }
     }
 
+    /// The initial state, the configuration kept in place (it holds the ladder, tens of
+    /// kB: a free-space sample must not copy it).
+    fn clear_state(&mut self) {
+        self.rung = 0;
+        self.budget = 0.0;
+        self.in_contact = false;
+        self.compensator_state = CompensatorState::default();
+        self.diag = Diagnostics::default();
+    }
+
     /// The configuration.
     pub fn config(&self) -> &C4Config {
         &self.config
@@ -150,7 +160,7 @@ impl Controller for C4 {
         let f_e = sample.env_force_n;
         if !(x > 0.0 && f_e > 0.0) {
             let count = self.diag.nonfinite_inputs;
-            *self = Self::new(self.config);
+            self.clear_state();
             self.diag.nonfinite_inputs = count;
             return 0.0;
         }
@@ -194,7 +204,7 @@ impl Controller for C4 {
     }
 
     fn reset(&mut self) {
-        *self = Self::new(self.config);
+        self.clear_state();
     }
 
     fn diagnostics(&self) -> Diagnostics {
