@@ -14,7 +14,9 @@
 //! on the closed-form velocity, then the stick check runs — the device stays stuck
 //! while the non-friction force `|f₀ + f₁τ − Kx|` is ≤ `f_c` (breakaway time solved
 //! exactly, it is affine in τ) and otherwise moves off in the direction of that force.
-//! There is no integration error, and one call per sample suffices.
+//! Without friction (`f_c = 0`, the Z-width sweep's device) there are no events: every
+//! interval is the linear response. There is no integration error, and one call per
+//! sample suffices.
 //!
 //! [`Rk4`] integrates the same model (and nonlinear hand springs) with fixed
 //! sub-steps and the same event logic; tests check both paths agree to 1e-9.
@@ -395,6 +397,10 @@ impl ExactPropagator {
         if !ordinary(forcing, h) {
             return self.step_general(s0, forcing, h);
         }
+        if self.plant.coulomb_n == 0.0 {
+            // No friction, no events: the general path's first case.
+            return self.response(s0, forcing.f0_n, forcing.f1_n_per_s, h);
+        }
         if v0 != 0.0 && h == self.nominal.h {
             let p = &self.plant;
             let sign = if v0 > 0.0 { 1.0 } else { -1.0 };
@@ -518,6 +524,11 @@ impl ExactPropagator {
     #[inline(never)]
     fn step_general(&mut self, s0: State, forcing: Forcing, h: f64) -> State {
         let fc = self.plant.coulomb_n;
+        if fc == 0.0 && h > 0.0 {
+            // Without friction the motion is linear over the whole interval: a velocity
+            // zero crossing changes nothing, so none is located.
+            return self.response(s0, forcing.f0_n, forcing.f1_n_per_s, h);
+        }
         let mut s = s0;
         let mut tau = 0.0;
         for _ in 0..MAX_EVENTS {
@@ -804,6 +815,49 @@ impl Rk4 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Without friction a step is the linear response over the whole interval (the
+    /// closed form of `M ẍ + B ẋ + K x = g₀ + g₁τ`), also when the velocity changes
+    /// sign inside it, and no event is counted; with friction the same motion stops at
+    /// the zero crossing.
+    #[test]
+    fn frictionless_steps_are_the_linear_response() {
+        let plant = Plant {
+            mass_kg: 0.285,
+            damping_ns_per_m: 0.739,
+            spring_n_per_m: 0.0,
+            coulomb_n: 0.0,
+        };
+        let h = 0.002;
+        // Moving out at 20 mm/s against 30 N: v changes sign about 0.19 ms in.
+        let s0 = State {
+            position_m: 0.005,
+            velocity_m_per_s: 0.02,
+        };
+        let f = Forcing {
+            f0_n: -30.0,
+            f1_n_per_s: 100.0,
+        };
+        for hi in [h, 0.7 * h] {
+            let mut p = ExactPropagator::new(plant, h);
+            let end = p.step(s0, f, hi);
+            let exact = linear_response(&plant, s0, f.f0_n, f.f1_n_per_s, hi);
+            // The nominal interval takes the precomputed map: equal to rounding.
+            assert!((end.position_m - exact.position_m).abs() <= 1e-12 * exact.position_m.abs());
+            assert!((end.velocity_m_per_s - exact.velocity_m_per_s).abs() <= 1e-12 * exact.velocity_m_per_s.abs());
+            assert!(end.velocity_m_per_s < 0.0);
+            assert_eq!(p.events, EventCounts::default());
+            let mut with_friction = ExactPropagator::new(
+                Plant {
+                    coulomb_n: 0.1,
+                    ..plant
+                },
+                h,
+            );
+            with_friction.step(s0, f, hi);
+            assert_eq!(with_friction.events.zero_crossings, 1);
+        }
+    }
 
     /// `step` and the general path from `s`: the same state to the bit and the same event
     /// counts.
