@@ -30,6 +30,13 @@ pub struct MonitorReport {
     pub certificate_violations: u64,
 }
 
+/// The last sample's stiffness: its Lyapunov matrix and `ln σ²`.
+#[derive(Debug, Clone, Copy)]
+struct Previous {
+    p: LyapunovSolution,
+    ln_sigma2: f64,
+}
+
 /// A controller whose rendered stiffness is checked against the sampled-loop certificate.
 #[derive(Debug, Clone)]
 pub struct CertificateMonitor<C> {
@@ -38,7 +45,7 @@ pub struct CertificateMonitor<C> {
     normalization: Normalization,
     guaranteed_fraction: f64,
     budget_max: f64,
-    previous: Option<(LyapunovSolution, f64)>,
+    previous: Option<Previous>,
     budget: f64,
     report: MonitorReport,
 }
@@ -76,36 +83,41 @@ impl<C: Controller> CertificateMonitor<C> {
         }
         self.report.checked_samples += 1;
         let k = d.rendered_stiffness_n_per_m;
-        let current = match &self.previous {
-            Some((p, sigma2)) if p.stiffness_n_per_m() == k => Some((*p, *sigma2)),
-            _ => self.lp.lyapunov_solution(k, self.normalization).map(|p| {
-                let sigma2 = self.lp.transition_factor(&p, &p);
-                (p, sigma2)
-            }),
-        };
-        let Some((p, sigma2)) = current else {
+        // The same stiffness as the last sample (most samples): the stay factor σ², kept
+        // with its logarithm.
+        if let Some(prev) = &self.previous {
+            if prev.p.stiffness_n_per_m() == k {
+                let b = self.budget - self.guaranteed_fraction * -prev.ln_sigma2 - prev.ln_sigma2;
+                self.budget = self.checked_budget(b);
+                return;
+            }
+        }
+        let Some(p) = self.lp.lyapunov_solution(k, self.normalization) else {
             self.report.certificate_violations += 1;
             self.previous = None;
             return;
         };
+        let ln_sigma2 = self.lp.transition_factor(&p, &p).ln();
         self.budget = match &self.previous {
             None => self.budget_max,
-            Some((prev, prev_sigma2)) => {
-                let s = if prev.stiffness_n_per_m() == k {
-                    *prev_sigma2
-                } else {
-                    self.lp.transition_factor(prev, &p)
-                };
-                let b = (self.budget - self.guaranteed_fraction * -prev_sigma2.ln() - s.ln()).min(self.budget_max);
-                if b < -BUDGET_SLACK {
-                    self.report.certificate_violations += 1;
-                    0.0
-                } else {
-                    b.max(0.0)
-                }
+            Some(prev) => {
+                let s = self.lp.transition_factor(&prev.p, &p);
+                let b = self.budget - self.guaranteed_fraction * -prev.ln_sigma2 - s.ln();
+                self.checked_budget(b)
             }
         };
-        self.previous = Some((p, sigma2));
+        self.previous = Some(Previous { p, ln_sigma2 });
+    }
+
+    /// `min(b_max, b)`, counting a violation (and restarting at 0) below 0.
+    fn checked_budget(&mut self, b: f64) -> f64 {
+        let b = b.min(self.budget_max);
+        if b < -BUDGET_SLACK {
+            self.report.certificate_violations += 1;
+            0.0
+        } else {
+            b.max(0.0)
+        }
     }
 }
 

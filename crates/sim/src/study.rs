@@ -79,9 +79,11 @@ pub fn run_monitored(
     every_iss: bool,
 ) -> (Outcome, Option<MonitorReport>) {
     let watched = every_iss || matches!(kind, ControllerKind::C4 | ControllerKind::C4Compensated);
-    match certificate_loop(scenario, kind, spec).filter(|_| watched) {
+    match watched.then(|| certificate_loop(scenario, kind, spec)).flatten() {
         Some(lp) => {
-            let mut monitored = CertificateMonitor::new(*controller, lp, spec);
+            // One copy of the controller (C4's holds its ladder), lent to the monitor.
+            let mut controller = *controller;
+            let mut monitored = CertificateMonitor::new(&mut controller, lp, spec);
             let outcome = simulate(&scenario.setup, &mut monitored, record);
             (outcome, Some(monitored.report()))
         }
