@@ -336,6 +336,9 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
         Integrator::Exact => Propagator::Exact(ExactPropagator::new(plant, t_nom)),
         Integrator::Rk4 { substeps } => Propagator::Rk4(Rk4::new(plant, substeps)),
     };
+    // The device rests (and the encoder and environment see repeated inputs) only
+    // where friction holds it: without friction the look-ups would never hit.
+    let reuse = reuse && plant.coulomb_n > 0.0;
     controller.reset();
     let mut rng = Rng::new(cfg.seed);
     let mut acc = MetricsAccumulator::new(setup.verdict);
