@@ -42,7 +42,7 @@ pub use cache::ControllerCache;
 pub use faults::{run_fault_matrix, Fault, FaultMatrixReport, FaultMatrixRequest, FaultSizes};
 pub use metrics::{Metrics, Verdict};
 pub use monitor::{certificate_loop, CertificateMonitor, MonitorReport};
-pub use run::{simulate, simulate_reference, LoopConfig, Outcome, Setup, TraceRow};
+pub use run::{simulate, simulate_any, simulate_reference, LoopConfig, Outcome, Setup, TraceRow};
 pub use scenario::{Scenario, ScenarioError, ValidScenario};
 
 /// The README's Rust examples, compiled and run as doctests so they cannot rot.

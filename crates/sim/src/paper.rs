@@ -12,8 +12,8 @@
 //! Key table: docs/SCHEMAS.md, `reproduce`.
 
 use crate::hardware::{best, best_combined, hypotheses, Hypothesis};
-use crate::monitor::{certificate_loop, CertificateMonitor, MonitorReport};
-use crate::run::{simulate, Outcome, TraceRow};
+use crate::monitor::MonitorReport;
+use crate::run::{Outcome, TraceRow};
 use crate::scenario::{ReferenceToml, ScenarioError, ValidScenario};
 use crate::{Metrics, Verdict};
 use haptic_iss_analysis::json::Limit;
@@ -329,17 +329,14 @@ pub fn run_monitored(
     let spec = scenario.controller_spec(kind)?;
     let controller =
         AnyController::from_spec(&spec).map_err(|e| ScenarioError(format!("controller {}: {e}", kind.as_str())))?;
-    Ok(match certificate_loop(scenario, kind, &spec) {
-        Some(lp) => {
-            let mut monitored = CertificateMonitor::new(controller, lp, &spec);
-            let outcome = simulate(&scenario.setup, &mut monitored, record);
-            (outcome, Some(monitored.report()))
-        }
-        None => {
-            let mut controller = controller;
-            (simulate(&scenario.setup, &mut controller, record), None)
-        }
-    })
+    Ok(crate::study::run_monitored(
+        scenario,
+        kind,
+        &spec,
+        &controller,
+        record,
+        true,
+    ))
 }
 
 fn run_all(

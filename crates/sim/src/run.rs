@@ -10,6 +10,7 @@ use crate::metrics::{Metrics, MetricsAccumulator, VerdictConfig};
 use crate::operator::Operator;
 use crate::plant::{ExactPropagator, NonlinearForcing, Plant, Rk4, State};
 use crate::rng::Rng;
+use haptic_iss_core::controllers::{AnyController, WithController};
 use haptic_iss_core::{Controller, DeviceParams, Environment, Sample, SamplingPeriod};
 use serde::Serialize;
 
@@ -305,6 +306,23 @@ pub fn simulate<C: Controller, E: Environment>(setup: &Setup<E>, controller: &mu
     } else {
         run_loop::<C, E, false>(setup, controller, record, true)
     }
+}
+
+/// [`simulate`] with the concrete controller inside `controller`: the loop is compiled
+/// for it (its step inlined) rather than for the enum's choice at every sample. The
+/// same outcome to the bit.
+pub fn simulate_any<E: Environment>(setup: &Setup<E>, controller: &mut AnyController, record: bool) -> Outcome {
+    struct Run<'a, E> {
+        setup: &'a Setup<E>,
+        record: bool,
+    }
+    impl<E: Environment> WithController for Run<'_, E> {
+        type Output = Outcome;
+        fn run<C: Controller>(self, controller: &mut C) -> Outcome {
+            simulate(self.setup, controller, self.record)
+        }
+    }
+    controller.with_concrete(Run { setup, record })
 }
 
 /// [`simulate`] through the general loop, every knob read at run time and every

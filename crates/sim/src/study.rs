@@ -6,7 +6,9 @@ use crate::monitor::{certificate_loop, CertificateMonitor, MonitorReport};
 use crate::run::{simulate, Outcome, TraceRow};
 use crate::scenario::{ValidScenario, BUILTIN};
 use crate::Metrics;
-use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec};
+use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec, WithController};
+use haptic_iss_core::sampled::SampledLoop;
+use haptic_iss_core::Controller;
 use haptic_iss_core::SCHEMA_VERSION;
 use serde::Serialize;
 use std::fmt;
@@ -79,17 +81,37 @@ pub fn run_monitored(
     every_iss: bool,
 ) -> (Outcome, Option<MonitorReport>) {
     let watched = every_iss || matches!(kind, ControllerKind::C4 | ControllerKind::C4Compensated);
-    match watched.then(|| certificate_loop(scenario, kind, spec)).flatten() {
-        Some(lp) => {
-            // One copy of the controller (C4's holds its ladder), lent to the monitor.
-            let mut controller = *controller;
-            let mut monitored = CertificateMonitor::new(&mut controller, lp, spec);
-            let outcome = simulate(&scenario.setup, &mut monitored, record);
-            (outcome, Some(monitored.report()))
-        }
-        None => {
-            let mut controller = *controller;
-            (simulate(&scenario.setup, &mut controller, record), None)
+    let run = MonitoredRun {
+        scenario,
+        spec,
+        certificate: watched.then(|| certificate_loop(scenario, kind, spec)).flatten(),
+        record,
+    };
+    // One copy of the controller (C4's holds its ladder); the loop is compiled for the
+    // concrete controller, not for the enum.
+    let mut controller = *controller;
+    controller.with_concrete(run)
+}
+
+/// [`run_monitored`]'s work for the concrete controller.
+struct MonitoredRun<'a> {
+    scenario: &'a ValidScenario,
+    spec: &'a ControllerSpec,
+    certificate: Option<SampledLoop>,
+    record: bool,
+}
+
+impl WithController for MonitoredRun<'_> {
+    type Output = (Outcome, Option<MonitorReport>);
+
+    fn run<C: Controller>(self, controller: &mut C) -> Self::Output {
+        match self.certificate {
+            Some(lp) => {
+                let mut monitored = CertificateMonitor::new(controller, lp, self.spec);
+                let outcome = simulate(&self.scenario.setup, &mut monitored, self.record);
+                (outcome, Some(monitored.report()))
+            }
+            None => (simulate(&self.scenario.setup, controller, self.record), None),
         }
     }
 }

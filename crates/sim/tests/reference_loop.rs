@@ -1,14 +1,15 @@
 //! The simulator's specialisations change nothing: `simulate` (the loop compiled without
 //! the fault knobs where they are off, repeated encoder and environment evaluations
 //! reused) and `simulate_reference` (the general loop, every evaluation made) give the
-//! same metrics, trace and final controller state, to the bit, for every built-in
+//! same metrics, trace and final controller state, to the bit (and so does `simulate_any`,
+//! the loop compiled for the concrete controller inside an `AnyController`), for every built-in
 //! scenario and controller, with and without the fault knobs, the velocity filter, RK4,
 //! saturation, a windowed TDPA, and numbers past validation (non-finite readings, 1/T = ∞).
 use haptic_iss_core::controllers::{AnyController, ControllerKind, Tdpa, TdpaConfig};
 use haptic_iss_core::{Controller, DeviceParams, SamplingPeriod};
 use haptic_iss_sim::run::Integrator;
 use haptic_iss_sim::scenario::BUILTIN;
-use haptic_iss_sim::{simulate, simulate_reference, Outcome, ValidScenario};
+use haptic_iss_sim::{simulate, simulate_any, simulate_reference, Outcome, ValidScenario};
 
 /// A controller's whole state, exactly: `Debug` prints every float in its shortest
 /// round-trip form, so equal strings are equal bits (up to NaN payloads).
@@ -73,10 +74,13 @@ fn specialised_loop_and_reuse_equal_the_reference_loop_to_the_bit() {
                 .unwrap();
             controllers.push(AnyController::Tdpa(Tdpa::new(windowed)));
             for c in controllers {
-                let (mut fast, mut every) = (c, c);
+                let (mut fast, mut every, mut concrete) = (c, c, c);
                 for record in [true, false] {
                     let a = simulate(&sc.setup, &mut fast, record);
                     let b = simulate_reference(&sc.setup, &mut every, record);
+                    let d = simulate_any(&sc.setup, &mut concrete, record);
+                    assert_eq!(bits(&a), bits(&d), "{name}, variant {variant}, {}", c.name());
+                    assert_eq!(state(&fast), state(&concrete));
                     let (what, ta) = bits(&a);
                     let (what_every, tb) = bits(&b);
                     let at = format!("{name}, variant {variant}, {}, record {record}", c.name());

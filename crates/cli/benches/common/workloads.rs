@@ -7,7 +7,7 @@
 use haptic_iss::cmd::faults::{self, FaultOptions};
 use haptic_iss::cmd::sweep;
 use haptic_iss_core::controllers::{AnyController, ControllerKind};
-use haptic_iss_sim::{simulate, ValidScenario};
+use haptic_iss_sim::{simulate_any, ValidScenario};
 
 /// One workload: what it simulates and how to run it once.
 pub struct Workload {
@@ -69,7 +69,7 @@ fn single(name: String, scenario: ValidScenario, kind: ControllerKind) -> Worklo
         simulated_s: lc.duration_s,
         run: Box::new(move || {
             let mut c = controller;
-            simulate(&scenario.setup, &mut c, false).metrics.force_rmse_n
+            simulate_any(&scenario.setup, &mut c, false).metrics.force_rmse_n
         }),
     }
 }

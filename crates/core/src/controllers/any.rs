@@ -245,6 +245,25 @@ macro_rules! dispatch {
     };
 }
 
+/// Work to do with the concrete controller inside an [`AnyController`]:
+/// [`AnyController::with_concrete`] chooses the variant once and calls
+/// [`run`](Self::run) with it, so a loop of many steps is compiled for that controller
+/// (its step inlined, no choice per sample) instead of for the enum.
+pub trait WithController {
+    /// What the work returns.
+    type Output;
+    /// Does the work with `controller`.
+    fn run<C: Controller>(self, controller: &mut C) -> Self::Output;
+}
+
+impl AnyController {
+    /// Calls `work` with the concrete controller (see [`WithController`]).
+    #[inline]
+    pub fn with_concrete<W: WithController>(&mut self, work: W) -> W::Output {
+        dispatch!(self, c => work.run(c))
+    }
+}
+
 impl Controller for AnyController {
     #[inline]
     fn step(&mut self, sample: &Sample) -> f64 {

@@ -19,7 +19,7 @@ mod passthrough;
 mod tdpa;
 mod virtual_coupling;
 
-pub use any::{AnyController, ControllerKind, ControllerSpec};
+pub use any::{AnyController, ControllerKind, ControllerSpec, WithController};
 pub use c3::{c3_lambda_per_s, C3_STATIC_FRACTION};
 pub use c4::{C4Config, C4, C4_MAX_RUNGS_PER_STEP};
 pub use fba::{Fba, FbaConfig, FbaMemory, PAPER_DAMPING_SCALE};
