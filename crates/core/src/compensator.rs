@@ -101,6 +101,18 @@ impl Compensator {
         period_s * (self.derivative_at_one() / g - 0.5)
     }
 
+    /// `H'(0)` of a loop with `compensator` (or none) and `delay_samples` samples of
+    /// computation delay, s: `−T/2 − D·T` without a compensator, the compensator's own
+    /// [`hprime_s`](Self::hprime_s) `− D·T` with one (a delay of `D` samples adds `−D·T`
+    /// to the slope at 0).
+    pub fn loop_hprime_s(compensator: Option<&Compensator>, period_s: f64, delay_samples: usize) -> f64 {
+        let base = match compensator {
+            Some(c) => c.hprime_s(period_s),
+            None => -0.5 * period_s,
+        };
+        base - delay_samples as f64 * period_s
+    }
+
     /// One step of the filter with state `s`.
     #[inline]
     pub fn step(&self, state: &mut CompensatorState, input: f64) -> f64 {

@@ -215,11 +215,7 @@ impl CompensatorKind {
     /// computation delay, s: `−T/2 − D·T` without a compensator, the compensator's own
     /// `H'(0) − D·T` with one (a delay of `D` samples adds `−D·T` to the slope at 0).
     pub fn hprime_s(self, period_s: f64, delay_samples: usize) -> f64 {
-        let base = match self.compensator() {
-            Some(c) => c.hprime_s(period_s),
-            None => -0.5 * period_s,
-        };
-        base - delay_samples as f64 * period_s
+        Compensator::loop_hprime_s(self.compensator().as_ref(), period_s, delay_samples)
     }
 }
 

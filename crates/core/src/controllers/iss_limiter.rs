@@ -248,12 +248,7 @@ pub(crate) fn delayed_hprime_s(
             "at most 4 samples of computation delay",
         ));
     }
-    let t = period.seconds();
-    let base = match compensator {
-        Some(c) => c.hprime_s(t),
-        None => -0.5 * t,
-    };
-    Ok(base - delay_samples as f64 * t)
+    Ok(Compensator::loop_hprime_s(compensator, period.seconds(), delay_samples))
 }
 
 /// C1 or C2 with its state. See the module docs for the algorithm.
