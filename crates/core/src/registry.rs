@@ -129,6 +129,13 @@ impl ControllerKind {
         )
     }
 
+    /// Whether this controller renders on the sampled-loop certificate's ladder (C4 and
+    /// `c4-foh`): its rendered force is guaranteed by construction, so studies monitor
+    /// these runs by default (the other ISS controllers on request).
+    pub const fn sampled_loop_certified(self) -> bool {
+        matches!(self, ControllerKind::C4 | ControllerKind::C4Compensated)
+    }
+
     /// The options this controller reads; a front-end refuses any other.
     pub const fn options(self) -> &'static [ControllerOption] {
         use ControllerOption as O;
@@ -251,6 +258,8 @@ mod tests {
             }
             assert!(k.accepts(ControllerOption::ForceLimit));
             assert_eq!(k.accepts(ControllerOption::Compensator), k.uses_compensator());
+            // The ladder's options belong to the certified kinds alone.
+            assert_eq!(k.accepts(ControllerOption::ModelTolerance), k.sampled_loop_certified());
         }
         assert_eq!(ControllerKind::parse("c4_foh"), Some(ControllerKind::C4Compensated));
         for o in ControllerOption::ALL {

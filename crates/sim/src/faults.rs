@@ -410,7 +410,7 @@ pub fn run_fault_matrix(request: &FaultMatrixRequest) -> Result<FaultMatrixRepor
                 let s = fault.apply(&sk);
                 let what = |e: &dyn std::fmt::Display| format!("{} with {}: {e}", kind.as_str(), fault.label());
                 let mut spec = controller_spec(&s, kind).map_err(|e| StudyError::Input(what(&e)))?;
-                if matches!(kind, ControllerKind::C4 | ControllerKind::C4Compensated) {
+                if kind.sampled_loop_certified() {
                     spec.ladder.model_tolerance = tolerance;
                 }
                 let controller = cache

@@ -80,7 +80,7 @@ pub fn run_monitored(
     record: bool,
     every_iss: bool,
 ) -> (Outcome, Option<MonitorReport>) {
-    let watched = every_iss || matches!(kind, ControllerKind::C4 | ControllerKind::C4Compensated);
+    let watched = every_iss || kind.sampled_loop_certified();
     let run = MonitoredRun {
         scenario,
         spec,
