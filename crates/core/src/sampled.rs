@@ -375,7 +375,7 @@ impl SampledLoop {
     }
 
     /// The frozen decay `σ²(k) = max zᵀAᵀP(k)Az / zᵀP(k)z` of `V` over one sample at `k`
-    /// (`< 1`), to `10⁻⁹`, rounded up; `None` where `k` is not frozen-certified.
+    /// (`< 1`), to `4·10⁻⁹`, rounded up; `None` where `k` is not frozen-certified.
     pub fn decay_factor(&self, stiffness_n_per_m: f64, normalization: Normalization) -> Option<f64> {
         if !(stiffness_n_per_m > 0.0) {
             return None;
@@ -697,14 +697,15 @@ fn lyapunov_series(a: &Mat, q: &Mat, dim: usize) -> Option<Mat> {
 }
 
 /// The smallest `c` with `c·P − M ⪰ 0` (`P ≻ 0`, `M ⪰ 0`), i.e. the largest
-/// generalised eigenvalue `λ` of `(M, P)`, as an upper bound within `2·10⁻⁹` of it.
+/// generalised eigenvalue `λ` of `(M, P)`, as an upper bound within `4·10⁻⁹` of it.
 ///
-/// `λ` is the largest eigenvalue of `S = L⁻¹ M L⁻ᵀ` with `P = LLᵀ` (Cholesky): in
-/// closed form for `dim ≤ 3`, else (or when the closed form's estimate fails the test
-/// below) by cyclic Jacobi rotations. `c = λ(1 + 2·10⁻⁹)` is returned once a Cholesky
-/// test of `cP − M` passes, so the bound never rests on the eigenvalue's own rounding;
-/// where no estimate passes (an ill-conditioned `P`) the bracket search
-/// ([`smallest_factor_bisection`]) decides.
+/// `λ` is estimated as the largest eigenvalue of `S = L⁻¹ M L⁻ᵀ` with `P = LLᵀ`
+/// (Cholesky): in closed form for `dim ≤ 3`, else (or when the closed form's estimate
+/// fails the tests below) by cyclic Jacobi rotations. `c = λ(1 + 2·10⁻⁹)` is returned
+/// when Cholesky tests find `cP − M` positive definite and `λ(1 − 2·10⁻⁹)P − M` not,
+/// so neither the bound nor its tightness rests on the estimate's rounding; where no
+/// estimate passes (two nearly equal largest eigenvalues, an ill-conditioned `P`) the
+/// bracket search ([`smallest_factor_bisection`]) decides.
 fn smallest_factor(p: &Mat, m: &Mat, dim: usize) -> f64 {
     match dim {
         1 => pencil_factor::<1>(p, m),
@@ -721,9 +722,13 @@ fn smallest_factor(p: &Mat, m: &Mat, dim: usize) -> f64 {
 /// [`smallest_factor`] on the leading `D × D` block, `None` when no estimate passes.
 fn pencil_factor<const D: usize>(p: &Mat, m: &Mat) -> Option<f64> {
     let s = pencil_matrix::<D>(p, m)?;
+    // Kept when `λ(1 + 2·10⁻⁹)` passes and `λ(1 − 2·10⁻⁹)` fails: the true value lies
+    // between, so the bound is an upper one within 4·10⁻⁹ whatever the estimate's error.
     let verified = |lambda: f64| {
         let c = lambda * (1.0 + 2e-9);
-        (c > 0.0 && c < 1e300 && shifted_positive_definite(p, m, c, D)).then_some(c)
+        let below = lambda * (1.0 - 2e-9);
+        (c > 0.0 && c < 1e300 && shifted_positive_definite(p, m, c, D) && !shifted_positive_definite(p, m, below, D))
+            .then_some(c)
     };
     closed_form_max_eigenvalue::<D>(&s)
         .and_then(verified)
@@ -1226,7 +1231,6 @@ impl StiffnessLadder {
         // below, in alternating slots.
         let mut a = [[ZERO; 5]; 2];
         let mut p = [[ZERO; 5]; 2];
-        let mut k_prev = None;
         'rungs: for i in 0..rungs {
             let k = if i + 1 == rungs {
                 cap
@@ -1247,7 +1251,7 @@ impl StiffnessLadder {
             if !(sigma2 < 1.0) {
                 break;
             }
-            if k_prev.is_some() {
+            if i > 0 {
                 let (mut up, mut down, mut c_up, mut c_down) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
                 for c in 0..loops.len() {
                     let (p_now, p_before) = (&p[now][c], &p[before][c]);
@@ -1264,7 +1268,6 @@ impl StiffnessLadder {
             ladder.stiffness_n_per_m[i] = k;
             ladder.stay[i] = libm::log(sigma2);
             ladder.rungs = i + 1;
-            k_prev = Some(k);
         }
         if ladder.rungs < 2 {
             return Err(ParamError::new(
@@ -1441,16 +1444,17 @@ mod tests {
     }
 
     /// The eigenvalue route of `smallest_factor` is an upper bound on the generalised
-    /// eigenvalue within `3·10⁻⁹` of the Cholesky bisection's (which brackets it to
-    /// `10⁻⁹`), for random pencils of every size, nearly equal pairs (all eigenvalues
-    /// close, the closed form's hard case) and `M = 0`.
+    /// eigenvalue within `5·10⁻⁹` of the Cholesky bisection's (which brackets it to
+    /// `10⁻⁹`), for random pencils of every size, nearly equal pencils (`S ≈ 1.3·I`),
+    /// two equal largest eigenvalues (the closed form's hard case, `acos` near −1)
+    /// and `M = 0`.
     #[test]
     fn pencil_factor_agrees_with_the_bisection() {
         let mut z = 0x9E37_79B9_7F4A_7C15u64;
         for dim in 1..=N {
-            for case in 0..200 {
-                let p = spd(&mut z, dim, 0.05);
-                let m = match case % 4 {
+            for case in 0..250 {
+                let mut p = spd(&mut z, dim, 0.05);
+                let m = match case % 5 {
                     0 => spd(&mut z, dim, 1e-3),
                     1 => {
                         // P scaled and slightly perturbed: S ≈ 1.3·I.
@@ -1472,17 +1476,41 @@ mod tests {
                         }
                         m
                     }
+                    3 => {
+                        // P = I, M = H·diag(1, 1, 0.3, …)·H with H a random Householder
+                        // reflection: the two largest eigenvalues equal.
+                        let mut v = [0.0; N];
+                        for vi in v.iter_mut().take(dim) {
+                            *vi = uniform(&mut z);
+                        }
+                        let norm2: f64 = v.iter().map(|x| x * x).sum();
+                        let mut h = ZERO;
+                        for i in 0..dim {
+                            for j in 0..dim {
+                                h[i][j] = f64::from(u8::from(i == j)) - 2.0 * v[i] * v[j] / norm2;
+                            }
+                        }
+                        let mut d = ZERO;
+                        for (i, row) in d.iter_mut().enumerate().take(dim) {
+                            row[i] = if i < 2 { 1.0 } else { 0.3 };
+                        }
+                        p = ZERO;
+                        for (i, row) in p.iter_mut().enumerate().take(dim) {
+                            row[i] = 1.0;
+                        }
+                        congruence(&h, &d, dim)
+                    }
                     _ => ZERO,
                 };
                 let fast = smallest_factor(&p, &m, dim);
                 let slow = smallest_factor_bisection(&p, &m, dim);
                 assert!(shifted_positive_definite(&p, &m, fast, dim), "dim {dim} case {case}");
-                if case % 4 == 3 {
+                if case % 5 == 4 {
                     // M = 0: every c > 0 passes; both return a tiny positive bound.
                     assert!(fast > 0.0 && slow > 0.0 && fast <= 1e-250 && slow <= 1e-250);
                 } else {
                     assert!(
-                        (fast - slow).abs() <= 3e-9 * slow,
+                        (fast - slow).abs() <= 5e-9 * slow,
                         "dim {dim} case {case}: {fast} vs {slow}"
                     );
                 }

@@ -103,11 +103,20 @@ impl C4 {
     /// The initial state, the configuration kept in place (it holds the ladder, tens of
     /// kB: a free-space sample must not copy it).
     fn clear_state(&mut self) {
-        self.rung = 0;
-        self.budget = 0.0;
-        self.in_contact = false;
-        self.compensator_state = CompensatorState::default();
-        self.diag = Diagnostics::default();
+        // Every field named: a new one must be cleared here too (or it does not compile).
+        let Self {
+            config: _,
+            rung,
+            budget,
+            in_contact,
+            compensator_state,
+            diag,
+        } = self;
+        *rung = 0;
+        *budget = 0.0;
+        *in_contact = false;
+        *compensator_state = CompensatorState::default();
+        *diag = Diagnostics::default();
     }
 
     /// The configuration.
