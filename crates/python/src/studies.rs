@@ -4,6 +4,7 @@
 
 use haptic_iss_core::controllers::{ControllerKind, RateReference};
 use haptic_iss_sim::faults::{run_fault_matrix, FaultMatrixRequest, FaultSizes};
+use haptic_iss_sim::paper::{self, ReproduceRequest};
 use haptic_iss_sim::run::TRACE_HEADER;
 use haptic_iss_sim::scenario::ReferenceToml;
 use haptic_iss_sim::sweep::{checked_grid, run_sweep, SweepRequest};
@@ -209,9 +210,26 @@ fn faults<'py>(
 }
 
 /// Adds the functions of this module to `m`.
+/// The paper's experiment end to end: the record `haptic-iss reproduce` writes as
+/// `report.json` (Table 4 with the readings and the force source, the limits, the exact
+/// Z-width, the errata numbers and the reference checks; docs/SCHEMAS.md), without its
+/// figures and traces. `scenario` (name or path) or `scenario_toml` replaces the paper's.
+#[pyfunction]
+#[pyo3(signature = (*, scenario = "paper", scenario_toml = None))]
+fn reproduce<'py>(py: Python<'py>, scenario: &str, scenario_toml: Option<&str>) -> PyResult<Bound<'py, PyDict>> {
+    let mut request = ReproduceRequest::paper().map_err(|e| PyRuntimeError::new_err(e.0))?;
+    request.scenario = self::scenario(scenario, scenario_toml, None, None)?;
+    request.record_traces = false;
+    let (report, _) = py
+        .allow_threads(|| paper::reproduce(&request))
+        .map_err(|e| PyRuntimeError::new_err(e.0))?;
+    record(py, &report)
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(faults, m)?)?;
+    m.add_function(wrap_pyfunction!(reproduce, m)?)?;
     Ok(())
 }

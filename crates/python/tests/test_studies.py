@@ -48,6 +48,27 @@ def test_faults_matches_the_cli(cli, tmp_path):
     assert "m_d +30%" in r["faults_outside_c4_model_margin"]
 
 
+def without_wall_times(value):
+    """The record with every `wall_time_s` (the report's and each run's) left out."""
+    if isinstance(value, dict):
+        return {k: without_wall_times(v) for k, v in value.items() if k != "wall_time_s"}
+    if isinstance(value, list):
+        return [without_wall_times(v) for v in value]
+    return value
+
+
+def test_reproduce_matches_the_cli_report(cli, tmp_path):
+    r = hi.reproduce()
+    out = tmp_path / "reproduce"
+    subprocess.run([cli, "reproduce", "--out", str(out)], check=True, capture_output=True)
+    written = json.loads((out / "report.json").read_text())
+    assert without_wall_times(r) == without_wall_times(written)
+    checks = r["reference_checks"]
+    assert len(checks) == 17 and all(c["holds"] for c in checks), [c for c in checks if not c["holds"]]
+    with pytest.raises(ValueError, match="scenario"):
+        hi.reproduce(scenario="no-such-scenario")
+
+
 def test_defaults_run_without_arguments():
     s = hi.sweep()
     assert len(s["cells"]) == 10 * 40

@@ -390,13 +390,23 @@ def faults(
     encoder_resolution_m: float = 1e-4,
     force_limit_n: float = 8.0,
     model_error: float = 0.3,
-    c4_model_tolerance: float = 0.0,
+    c4_model_tolerance: float = 0.05,
     duration_s: Optional[float] = None,
     seed: Optional[int] = None,
 ) -> Dict[str, Any]:
     """Fault-injection matrix: the record of `haptic-iss faults --json` with the same
     defaults (rows: controller x fault x wall with verdict, error ratios,
     within_c4_model_margin and certificate_violations; faults_outside_c4_model_margin)."""
+
+def reproduce(
+    *,
+    scenario: str = "paper",
+    scenario_toml: Optional[str] = None,
+) -> Dict[str, Any]:
+    """The paper's experiment end to end: the record `haptic-iss reproduce` writes as
+    report.json (schema_version, table4, limits, exact_zwidth, errata,
+    reference_checks: quantity, computed, reference, tolerance, holds; ...), without
+    the figures and traces."""
 
 # --- real-time loop (crates/runtime) --------------------------------------------
 
