@@ -256,15 +256,12 @@ fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Contro
                 "compensator_coefficients" => comp_coef = value.extract()?,
                 "reference" => {
                     let r: String = value.extract()?;
-                    spec.reference = match r.as_str() {
-                        "measured" => RateReference::Measured,
-                        "rendered" => RateReference::Rendered,
-                        other => {
-                            return Err(PyValueError::new_err(format!(
-                                "reference = '{other}' is invalid, expected 'measured' or 'rendered'"
-                            )))
-                        }
-                    }
+                    // The registry's parser, as the CLI and the studies read it.
+                    spec.reference = RateReference::parse(&r).ok_or_else(|| {
+                        PyValueError::new_err(format!(
+                            "reference = '{r}' is invalid, expected 'measured' or 'rendered'"
+                        ))
+                    })?;
                 }
                 "boundary" => spec.boundary_form = boundary_form(&value.extract::<String>()?)?,
                 "force_limit_n" => spec.force_limit_n = value.extract()?,

@@ -88,6 +88,8 @@ def test_bad_options():
         hi.Controller("c2", compensator="none")
     with pytest.raises(ValueError, match="reference"):
         hi.Controller("c1", reference="previous")
+    # The reading is parsed as the CLI parses it (case ignored).
+    hi.Controller("c1", reference="Rendered")
     with pytest.raises(ValueError, match="force_limit_n"):
         hi.Controller("c1", force_limit_n=0.0)
     with pytest.raises(ValueError, match="env_force_n"):
