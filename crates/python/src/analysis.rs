@@ -11,7 +11,7 @@ use haptic_iss_analysis::{
 };
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::registry::CompensatorKind;
-use haptic_iss_identify::{synthetic_log, ChirpSpec, LogNoise, Sweep};
+use haptic_iss_identify::{synthetic_log, ChirpSpec, LogNoise};
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -276,15 +276,7 @@ fn chirp_log<'py>(
     seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let dev = device(mass_kg, damping_ns_per_m, coulomb_n)?;
-    let sweep = match sweep {
-        "linear" => Sweep::Linear,
-        "log" => Sweep::Log,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "sweep = '{other}' is invalid, expected 'linear' or 'log'"
-            )))
-        }
-    };
+    let sweep = crate::identify::sweep_law(sweep)?;
     let err = |e: haptic_iss_identify::IdentifyError| PyValueError::new_err(e.to_string());
     let chirp = ChirpSpec::new(f0_hz, f1_hz, amplitude_n, duration_s, rate_hz, sweep).map_err(err)?;
     let noise = LogNoise {

@@ -16,6 +16,17 @@ fn to_dict<'py>(py: Python<'py>, record: &impl serde::Serialize) -> PyResult<Bou
     py.import("json")?.call_method1("loads", (text,))
 }
 
+/// The chirp's sweep law by its name (`chirp()` and `synthetic_log()`).
+pub(crate) fn sweep_law(name: &str) -> PyResult<Sweep> {
+    match name {
+        "linear" => Ok(Sweep::Linear),
+        "log" => Ok(Sweep::Log),
+        other => Err(PyValueError::new_err(format!(
+            "sweep = '{other}' is invalid, expected 'linear' or 'log'"
+        ))),
+    }
+}
+
 fn id_error(e: IdentifyError) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
@@ -91,15 +102,7 @@ fn chirp<'py>(
     seed: Option<u64>,
     out: Option<&str>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let sweep = match sweep {
-        "linear" => Sweep::Linear,
-        "log" => Sweep::Log,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "sweep = '{other}' is invalid, expected 'linear' or 'log'"
-            )))
-        }
-    };
+    let sweep = sweep_law(sweep)?;
     let simulate = if simulate_device {
         let d = match (mass_kg, damping_ns_per_m) {
             (Some(m), Some(b)) => device(m, b, coulomb_n.unwrap_or(0.0))?,
