@@ -1,13 +1,11 @@
 //! Runs a scenario (built-in name or file, default `paper`) for every controller and prints the metrics.
 use haptic_iss_core::controllers::{AnyController, ControllerKind};
-use haptic_iss_sim::{simulate, ValidScenario};
+use haptic_iss_sim::simulate;
+use haptic_iss_sim::study::load_scenario;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let arg = std::env::args().nth(1).unwrap_or_else(|| "paper".into());
-    let sc = match std::fs::read_to_string(&arg) {
-        Ok(text) => ValidScenario::from_toml(&text, &arg)?,
-        Err(_) => ValidScenario::builtin(&arg)?,
-    };
+    let sc = load_scenario(&arg)?;
     println!(
         "controller   rmse_N  max_err_N  energy_J    max_pen_mm  contact_s  verdict  sigma_1/s  F_e_mean  F_r_mean"
     );
