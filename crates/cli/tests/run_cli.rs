@@ -89,12 +89,18 @@ fn run_on_the_sim_device_gives_simulates_force_rmse_and_writes_its_log() {
 
 #[test]
 fn bad_flags_are_named_and_exit_2() {
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 7] = [
         (&["--rate-hz", "20000"], "--rate-hz: got 20000"),
         (&["--rate-hz", "nan"], "rate_hz"),
         (&["--duration-s=-1"], "--duration-s = -1"),
         (&["--device", "udp"], "--peer"),
         (&["--watchdog-periods", "0"], "--watchdog-periods: got 0"),
+        // The paper scenario's period is 2 ms.
+        (
+            &["--spin-us", "2000"],
+            "--spin-us: got 2000, expected a time >= 0 µs and below the period 2000 µs",
+        ),
+        (&["--spin-us", "nan"], "--spin-us: got NaN"),
     ];
     for (flags, needle) in cases {
         let out = bin().arg("run").args(flags).output().unwrap();

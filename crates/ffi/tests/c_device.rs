@@ -23,6 +23,16 @@ fn a_c_device_runs_through_the_abi_and_takes_a_live_wall_change() {
         bad["message"].contains("rate_hz") && bad["message"].contains("20000"),
         "{bad:?}"
     );
+    let spin = line("spin_error ");
+    assert_eq!(
+        (spin["status"].as_str(), spin["null_handle"].as_str()),
+        ("3", "1"),
+        "{spin:?}"
+    );
+    assert!(
+        spin["message"].contains("spin_s: got 0.001") && spin["message"].contains("below the period 0.001 s"),
+        "{spin:?}"
+    );
 
     let fin = line("finished ");
     assert_eq!(fin["status"], "0");

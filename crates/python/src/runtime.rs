@@ -122,7 +122,7 @@ impl Loop {
     #[new]
     #[pyo3(signature = (device = "sim", controller = "c2", rate_hz = None, scenario = "paper", duration_s = None,
         peer = None, force_limit_n = None, watchdog_periods = 3.0, realtime_priority = 0, stale_periods = 3.0,
-        timeout_s = 0.5, log = true, **options))]
+        timeout_s = 0.5, log = true, spin_us = None, **options))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         device: &str,
@@ -137,6 +137,7 @@ impl Loop {
         stale_periods: f64,
         timeout_s: f64,
         log: bool,
+        spin_us: Option<f64>,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let mut sc = match std::path::Path::new(scenario).exists() {
@@ -153,6 +154,9 @@ impl Loop {
         let mut config = RuntimeConfig::new(rate);
         config.watchdog_periods = watchdog_periods;
         config.realtime_priority = (realtime_priority != 0).then_some(realtime_priority);
+        if let Some(us) = spin_us {
+            config.set_spin_us(us).map_err(runtime_error)?;
+        }
         config.velocity_filter_hz = sc.setup.loop_config.velocity_filter_hz;
         let limit = sc.setup.loop_config.force_limit_n;
         config.force_limit_n = force_limit_n.unwrap_or(if limit.is_finite() { limit } else { 20.0 });

@@ -79,6 +79,9 @@ def test_bad_arguments_are_named():
         hi.Loop(device="serial")
     with pytest.raises(ValueError, match="peer"):
         hi.Loop(device="udp")
+    # The paper scenario's period is 2 ms: a spin must be shorter.
+    with pytest.raises(ValueError, match="spin_us: got 2000, expected .* below the period 2000"):
+        hi.Loop(spin_us=2000.0)
     lp = hi.Loop(duration_s=0.05)
     with pytest.raises(RuntimeError, match="not running"):
         lp.set_environment()

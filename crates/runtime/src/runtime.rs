@@ -40,6 +40,16 @@ pub const MIN_RATE_HZ: f64 = 500.0;
 /// Fastest rate of the loop, Hz.
 pub const MAX_RATE_HZ: f64 = 10_000.0;
 
+/// Share of each period the loop spins before its deadline by default.
+///
+/// A CPU left idle for most of a period can take milliseconds to run the loop again: a
+/// virtual CPU is descheduled by its host, a physical one drops into a deep sleep state.
+/// Sleeping only the first fifth of each period keeps the CPU awake, and leaves the thread
+/// off the CPU often enough that Linux's real-time throttling (by default `SCHED_FIFO`
+/// threads get 95 % of each second, `/proc/sys/kernel/sched_rt_runtime_us`) never stops
+/// it. A spin of 0.95 T or more with `SCHED_FIFO` is throttled for 50 ms each second.
+pub const DEFAULT_SPIN_FRACTION: f64 = 0.8;
+
 /// An invalid setting or a failure to start, with the value and what was expected.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RuntimeError(pub String);
@@ -67,7 +77,8 @@ pub struct RuntimeConfig {
     pub force_limit_n: f64,
     /// A device call or controller step longer than this many periods trips the watchdog (finite, > 0).
     pub watchdog_periods: f64,
-    /// Time before a deadline at which the sleep ends and the spin begins, s (finite, ≥ 0, < T).
+    /// Time before a deadline at which the sleep ends and the spin begins, s (finite, ≥ 0, < T);
+    /// default [`DEFAULT_SPIN_FRACTION`]` · T` (why: docs/RUNTIME.md, "Timing on this machine").
     pub spin_s: f64,
     /// `SCHED_FIFO` priority to ask for (1–99), or `None` for the normal class.
     pub realtime_priority: Option<i32>,
@@ -78,19 +89,34 @@ pub struct RuntimeConfig {
 }
 
 impl RuntimeConfig {
-    /// Defaults at `rate_hz`: 20 N limit, watchdog at 3 periods, spin for the last 100 µs
-    /// (or half a period when shorter), `SCHED_FIFO` 80 asked for, no log.
+    /// Defaults at `rate_hz`: 20 N limit, watchdog at 3 periods, spin for the last
+    /// [`DEFAULT_SPIN_FRACTION`] of each period, `SCHED_FIFO` 80 asked for, no log.
     pub fn new(rate_hz: f64) -> Self {
         Self {
             rate_hz,
             max_samples: None,
             force_limit_n: 20.0,
             watchdog_periods: 3.0,
-            spin_s: (0.5 / rate_hz).min(100e-6),
+            spin_s: DEFAULT_SPIN_FRACTION / rate_hz,
             realtime_priority: Some(80),
             velocity_filter_hz: None,
             log: LogConfig::default(),
         }
+    }
+
+    /// Sets [`spin_s`](Self::spin_s) from microseconds, as the front-ends take it: finite,
+    /// ≥ 0 and below the period.
+    pub fn set_spin_us(&mut self, spin_us: f64) -> Result<(), RuntimeError> {
+        let period_us = 1e6 / self.rate_hz;
+        if !(spin_us >= 0.0 && spin_us < period_us) {
+            return Err(bad(
+                "spin_us",
+                spin_us,
+                &format!("a time >= 0 µs and below the period {period_us} µs"),
+            ));
+        }
+        self.spin_s = spin_us * 1e-6;
+        Ok(())
     }
 
     /// The period, validated with every other field.

@@ -285,6 +285,21 @@ fn bad_settings_are_refused_by_name() {
     assert!(with(&|c| c.force_limit_n = f64::INFINITY).contains("force_limit_n: got inf"));
     assert!(with(&|c| c.watchdog_periods = 0.0).contains("watchdog_periods: got 0"));
     assert!(with(&|c| c.spin_s = 0.01).contains("spin_s: got 0.01"));
+    // The default spins the last 80 % of the period; spin_us is checked against the period.
+    let mut c = RuntimeConfig::new(4000.0);
+    assert_eq!(c.spin_s, 0.8 / 4000.0);
+    assert!(c.validate().is_ok());
+    for bad in [250.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = c.set_spin_us(bad).unwrap_err().0;
+        assert!(
+            e.contains(&format!("spin_us: got {bad}")) && e.contains("below the period 250 µs"),
+            "{e}"
+        );
+    }
+    c.set_spin_us(0.0).unwrap();
+    assert_eq!(c.spin_s, 0.0);
+    c.set_spin_us(249.0).unwrap();
+    assert!((c.spin_s - 249e-6).abs() < 1e-18);
     assert!(with(&|c| c.realtime_priority = Some(0)).contains("realtime_priority: got 0"));
     // A controller designed for another period.
     let mut c = RuntimeConfig::new(1000.0);

@@ -57,6 +57,11 @@ pub struct Args {
     /// SCHED_FIFO priority to ask for (1–99; 0: stay in the normal class)
     #[arg(long, default_value_t = 80)]
     pub realtime_priority: i32,
+    /// Spin on the clock for this long before each deadline, µs (below the period);
+    /// default: the last 80 % of the period. Less saves CPU but lets an idle CPU fall
+    /// asleep and wake late (docs/RUNTIME.md)
+    #[arg(long)]
+    pub spin_us: Option<f64>,
     /// Position of the wall's surface on the device axis, m
     #[arg(long, default_value_t = 0.0)]
     pub wall_position_m: f64,
@@ -101,6 +106,10 @@ pub fn run(args: &Args) -> Result<()> {
     let mut cfg = RuntimeConfig::new(rate_hz);
     cfg.watchdog_periods = args.watchdog_periods;
     cfg.realtime_priority = (args.realtime_priority != 0).then_some(args.realtime_priority);
+    if let Some(us) = args.spin_us {
+        cfg.set_spin_us(us)
+            .map_err(|e| input(e.0.replace("invalid spin_us", "invalid --spin-us")))?;
+    }
     cfg.velocity_filter_hz = scenario.setup.loop_config.velocity_filter_hz;
     let scenario_limit = scenario.setup.loop_config.force_limit_n;
     cfg.force_limit_n = args.force_limit_n.unwrap_or(if scenario_limit.is_finite() {

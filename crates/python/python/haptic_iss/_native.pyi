@@ -415,7 +415,8 @@ class Loop:
     device) or 'udp' (a bridge at peer='host:port'). A context manager: entering starts
     the loop thread, leaving stops it (zero force, device closed). Controller options
     are Controller's (the period is the loop's); without options the scenario's design
-    is used."""
+    is used. spin_us: how long the loop spins before each deadline (default: the last
+    80 % of the period; less saves CPU, but an idle CPU may wake late)."""
 
     def __init__(
         self,
@@ -431,6 +432,7 @@ class Loop:
         stale_periods: float = 3.0,
         timeout_s: float = 0.5,
         log: bool = True,
+        spin_us: Optional[float] = None,
         **options: Any,
     ) -> None: ...
     def start(self) -> None: ...
