@@ -74,6 +74,36 @@ impl ChirpSpec {
         })
     }
 
+    /// Start frequency `f0`, Hz.
+    pub const fn f0_hz(&self) -> f64 {
+        self.f0_hz
+    }
+
+    /// End frequency `f1`, Hz.
+    pub const fn f1_hz(&self) -> f64 {
+        self.f1_hz
+    }
+
+    /// Amplitude `A`, N.
+    pub const fn amplitude_n(&self) -> f64 {
+        self.amplitude_n
+    }
+
+    /// Duration `D`, s.
+    pub const fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
+
+    /// Sampling rate, Hz.
+    pub const fn rate_hz(&self) -> f64 {
+        self.rate_hz
+    }
+
+    /// The sweep law.
+    pub const fn sweep(&self) -> Sweep {
+        self.sweep
+    }
+
     /// Number of samples `round(D·rate)`.
     pub fn samples(&self) -> usize {
         // Validated in `new` to lie in 16..=1e9, so the cast is exact.

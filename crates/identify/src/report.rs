@@ -281,13 +281,14 @@ pub struct ChirpRequest {
 impl Default for ChirpRequest {
     /// The paper's excitation (section V): 0.1 → 30 Hz, 1.5 N, 20 s at 1 kHz, linear.
     fn default() -> Self {
+        let paper = ChirpSpec::PAPER_1KHZ;
         Self {
-            f0_hz: 0.1,
-            f1_hz: 30.0,
-            amplitude_n: 1.5,
-            duration_s: 20.0,
-            rate_hz: 1000.0,
-            sweep: Sweep::Linear,
+            f0_hz: paper.f0_hz(),
+            f1_hz: paper.f1_hz(),
+            amplitude_n: paper.amplitude_n(),
+            duration_s: paper.duration_s(),
+            rate_hz: paper.rate_hz(),
+            sweep: paper.sweep(),
             simulate: None,
         }
     }
