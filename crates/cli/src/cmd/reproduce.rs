@@ -14,7 +14,10 @@ use haptic_iss_core::{Compensator, RateBoundaryForm};
 use haptic_iss_report::io::{ensure_dir, write_atomic, write_csv, write_json};
 use haptic_iss_report::trace::write_trace_plots;
 use haptic_iss_sim::paper::{reproduce, ReproduceRequest};
-use haptic_iss_sim::paper_markdown::{discussion, errata, hardware_section, lim, metrics_table, opt};
+use haptic_iss_sim::paper_markdown::{
+    discussion, errata, force_source_section, hardware_section, lim, limits_section, metrics_table, opt,
+    readings_section, table4_checks,
+};
 use haptic_iss_sim::TraceRow;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -107,70 +110,12 @@ pub fn run(args: &Args) -> Result<()> {
          ![C1 stiffness](simulation/paper_c1_stiffness.png)\n\n### Checks\n",
         per.join(", ")
     );
-    let t4 = &r.table4;
-    let rmse = |n: &str| {
-        r.paper
-            .iter()
-            .find(|x| x.controller == n)
-            .map(|x| x.metrics.force_rmse_n)
-    };
-    let _ = match (t4.ordering_holds, t4.best_passivity) {
-        (Some(ok), Some(p)) => writeln!(
-            md,
-            "- Ordering of Table 4, RMSE C2 < C1 < best passivity method ({p}): C2 {} N, C1 {} N, {p} {} N → **{}**.",
-            opt(rmse("c2"), 3),
-            opt(rmse("c1"), 3),
-            opt(rmse(p), 3),
-            if ok { "holds" } else { "does NOT hold" }
-        ),
-        _ => writeln!(md, "- Ordering: not checkable (a controller kind is missing)."),
-    };
-    let (sim, pap) = (&t4.simulated, &t4.paper);
-    let _ = writeln!(
-        md,
-        "- C2 RMSE reduction against the best passivity method: **{} %** (paper: {} %); max-error reduction: **{} %** \
-         (paper: {} %).\n- C2 against C1: RMSE −{} % (paper {} %), max error −{} % (paper {} %).\n- Stability verdict \
-         (docs/SIMULATOR.md): {}.\n\n### Where the simulation and the paper differ, and why\n",
-        opt(sim.rmse_vs_best_passivity_percent, 2),
-        opt(pap.rmse_vs_best_passivity_percent, 2),
-        opt(sim.max_error_vs_best_passivity_percent, 2),
-        opt(pap.max_error_vs_best_passivity_percent, 2),
-        opt(sim.rmse_vs_c1_percent, 2),
-        opt(pap.rmse_vs_c1_percent, 2),
-        opt(sim.max_error_vs_c1_percent, 2),
-        opt(pap.max_error_vs_c1_percent, 2),
-        if t4.not_stable.is_empty() {
-            "every controller stable".to_string()
-        } else {
-            format!("not stable: {}", t4.not_stable.join(", "))
-        }
-    );
+    md += &table4_checks(&r);
     md += &discussion(&r);
 
-    md +=
-        "\n## Operator without hand impedance (force source to 10 N)\n\nThe same device and wall pressed by an ideal \
-           force source (scenario `force-source`): the operator holds the *applied* force at 10 N instead of the \
-           indicator, so soft renderings sink deeper and their error grows.\n\n";
-    md += &metrics_table(&r.force_source, false);
-    md += "\n![forces, force source](fig_forces_force_source.png)\n\n## Both readings of the rate limit (eq 27; \
-           docs/ERRATA.md item 7)\n\n`measured`: `max k(n) = k_dis(n−1) + h(k_dis(n−1))·T` (the paper's reading); \
-           `rendered`: the same from `k_c(n−1)`. Kinds without a rate limit give the same result under both.\n\n\
-           | controller | reading | RMSE (N) | max error (N) | stored energy (J) | verdict | rate-limited samples |\n\
-           |---|---|---|---|---|---|---|\n";
-    for x in &r.readings {
-        let m = &x.metrics;
-        let _ = writeln!(
-            md,
-            "| {} | {} | {:.3} | {:.3} | {:.3e} | {} | {} |",
-            x.controller,
-            x.reference,
-            m.force_rmse_n,
-            m.force_max_error_n,
-            m.stored_energy_j,
-            m.verdict.as_str(),
-            x.limited_samples
-        );
-    }
+    md += &force_source_section(&r);
+    md += "\n![forces, force source](fig_forces_force_source.png)\n\n";
+    md += &readings_section(&r);
     md += "\n![forces, rendered reading](fig_forces_rendered_reading.png)\n\n";
     md += &hardware_section(&r);
 
@@ -284,38 +229,7 @@ pub fn run(args: &Args) -> Result<()> {
         }
     };
 
-    md += "\n## Limits (eqs 24, 25, 33, 37; Table 1)\n\n| quantity | no compensator | exact FOH compensator |\n|---|---|---|\n";
-    if let [a, b] = r.limits.as_slice() {
-        let _ = writeln!(
-            md,
-            "| H'(0) (s) | {:.4e} | {:.4e} |\n| α (N/m) | {} | {} |\n| condition-II limit (N/m) | {} | {} |\n| VC bound \
-             2b_d/T (N/m) | {:.1} | {:.1} |\n\n| k (N/m) | g(k) (N/(m·s)) | h(k), exact FOH (N/(m·s)) |\n|---|---|---|",
-            a.hprime_s,
-            b.hprime_s,
-            lim(a.alpha_n_per_m, 2),
-            lim(b.alpha_n_per_m, 2),
-            lim(a.condition2_limit_n_per_m, 1),
-            lim(b.condition2_limit_n_per_m, 1),
-            a.vc_limit_n_per_m,
-            b.vc_limit_n_per_m
-        );
-        for (g, h) in a.rate_boundary.iter().zip(&b.rate_boundary) {
-            let (gk, hk) = (opt(g.max_rate_n_per_m_s, 2), opt(h.max_rate_n_per_m_s, 2));
-            let _ = writeln!(md, "| {:.0} | {gk} | {hk} |", g.stiffness_n_per_m);
-        }
-    }
-    md += "\n### Reference values (Omega.7, T = 2 ms)\n\n| quantity | computed | reference | tolerance | holds |\n|---|---|---|---|---|\n";
-    for c in &r.reference_checks {
-        let ok = if c.holds { "yes" } else { "**no**" };
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | ±{} | {ok} |",
-            c.quantity,
-            opt(c.computed, 4),
-            c.reference,
-            c.tolerance
-        );
-    }
+    md += &limits_section(&r);
 
     // Beyond the paper (issue 10): the weighted certificate and C3; then the fault matrix (issue 8).
     md += "\n";
