@@ -66,11 +66,11 @@ int main(void) {
     printf("error_path status=%d null_handle=%d message=%s\n", (int)st, loop == NULL, err);
     config.rate_hz = 1000.0;
 
-    /* So is a spin as long as the period (a negative spin_s keeps the default). */
-    config.spin_s = 1.0 / config.rate_hz;
+    /* So is a spin as long as the period (a negative spin_us keeps the default). */
+    config.spin_us = 1e6 / config.rate_hz;
     st = hiss_loop_start(&config, &device, &spec, &wall, &loop, err, sizeof err);
     printf("spin_error status=%d null_handle=%d message=%s\n", (int)st, loop == NULL, err);
-    config.spin_s = -1.0;
+    config.spin_us = -1.0;
 
     st = hiss_loop_start(&config, &device, &spec, &wall, &loop, err, sizeof err);
     if (st != HISS_STATUS_OK) {

@@ -235,9 +235,10 @@ typedef struct HissLoopConfig {
   double watchdog_periods;
   // `SCHED_FIFO` priority to ask for (1–99; 0: the normal class).
   int32_t realtime_priority;
-  // Spin on the clock for this long before each deadline, s (≥ 0, below the period;
-  // negative: the default, the last 80 % of the period).
-  double spin_s;
+  // Spin on the clock for this long before each deadline, µs (≥ 0, below the period;
+  // negative: the default, the last 80 % of the period; the loop always sleeps at least
+  // a tenth of each period).
+  double spin_us;
 } HissLoopConfig;
 
 // The wall the loop renders: an environment model with its surface at `position_m`

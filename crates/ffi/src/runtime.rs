@@ -85,9 +85,10 @@ pub struct HissLoopConfig {
     pub watchdog_periods: f64,
     /// `SCHED_FIFO` priority to ask for (1–99; 0: the normal class).
     pub realtime_priority: i32,
-    /// Spin on the clock for this long before each deadline, s (≥ 0, below the period;
-    /// negative: the default, the last 80 % of the period).
-    pub spin_s: f64,
+    /// Spin on the clock for this long before each deadline, µs (≥ 0, below the period;
+    /// negative: the default, the last 80 % of the period; the loop always sleeps at least
+    /// a tenth of each period).
+    pub spin_us: f64,
 }
 
 /// The loop's counters ([`hiss_loop_stats`]).
@@ -251,7 +252,7 @@ pub unsafe extern "C" fn hiss_loop_config_default(out: *mut HissLoopConfig) -> H
             force_limit_n: d.force_limit_n,
             watchdog_periods: d.watchdog_periods,
             realtime_priority: d.realtime_priority.unwrap_or(0),
-            spin_s: -1.0,
+            spin_us: -1.0,
         };
         // SAFETY: non-null; validity is the caller's contract.
         unsafe { out.write(cfg) };
@@ -335,9 +336,7 @@ pub unsafe extern "C" fn hiss_loop_start(
             cfg.watchdog_periods = c.watchdog_periods;
             cfg.realtime_priority = (c.realtime_priority != 0).then_some(c.realtime_priority);
             // Negative: the default; anything else (NaN included) goes to validation.
-            if c.spin_s.is_nan() || c.spin_s >= 0.0 {
-                cfg.spin_s = c.spin_s;
-            }
+            cfg.spin_us = (c.spin_us.is_nan() || c.spin_us >= 0.0).then_some(c.spin_us);
             if !(c.duration_s.is_finite() && c.duration_s >= 0.0) {
                 return Err(Failure::invalid(format!(
                     "config.duration_s = {} is invalid, expected a finite time >= 0 s (0: until stopped)",

@@ -30,7 +30,7 @@ fn a_c_device_runs_through_the_abi_and_takes_a_live_wall_change() {
         "{spin:?}"
     );
     assert!(
-        spin["message"].contains("spin_s: got 0.001") && spin["message"].contains("below the period 0.001 s"),
+        spin["message"].contains("spin_us: got 1000") && spin["message"].contains("below the period 1000 µs"),
         "{spin:?}"
     );
 

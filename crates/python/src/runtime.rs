@@ -154,9 +154,7 @@ impl Loop {
         let mut config = RuntimeConfig::new(rate);
         config.watchdog_periods = watchdog_periods;
         config.realtime_priority = (realtime_priority != 0).then_some(realtime_priority);
-        if let Some(us) = spin_us {
-            config.set_spin_us(us).map_err(runtime_error)?;
-        }
+        config.spin_us = spin_us;
         config.velocity_filter_hz = sc.setup.loop_config.velocity_filter_hz;
         let limit = sc.setup.loop_config.force_limit_n;
         config.force_limit_n = force_limit_n.unwrap_or(if limit.is_finite() { limit } else { 20.0 });

@@ -2,10 +2,12 @@
 //! hand, C2) at 1 kHz and at 4 kHz for 10 s each, asking for SCHED_FIFO.
 //!
 //! ```text
-//! cargo run --release -p haptic-iss-runtime --example jitter [-- SECONDS [SPIN_US]]
+//! cargo run --release -p haptic-iss-runtime --example jitter [-- SECONDS [SPIN_FRACTION [READ_US]]]
 //! ```
 //!
-//! `SPIN_US` overrides the loop's spin before each deadline (`RuntimeConfig::spin_s`).
+//! `SPIN_FRACTION` sets the loop's spin before each deadline as a share of the period at
+//! each rate (`RuntimeConfig::spin_us`; default `DEFAULT_SPIN_FRACTION`); `READ_US` makes
+//! the device's `read` busy-wait that long, as a slow device SDK call would.
 //!
 //! Each rate runs twice: quiet, and with a second thread that hands the loop a new wall
 //! every 10 ms and a new controller every 100 ms (live parameters at 100 Hz, as a slow
@@ -15,14 +17,17 @@
 //! Prints one Markdown row per run: achieved rate, jitter `|Δt − T|` p50/p99/max,
 //! deadline misses (count and share of samples), watchdog trips, longest step, the
 //! changes applied and the scheduling class granted; docs/RUNTIME.md quotes a run. The
-//! targets of issue 21 are p99 ≤ 100 µs and misses ≤ 0.1 %: the example says whether
-//! each run met them.
+//! targets of issue 21 are p99 ≤ 100 µs and misses ≤ 0.1 %, where a miss is a late
+//! sample or a deadline skipped after a stall: the example says whether each run met them.
 
 use haptic_iss_core::controllers::ControllerKind;
+use haptic_iss_core::SamplingPeriod;
 use haptic_iss_core::{AnyEnvironment, LinearWall};
-use haptic_iss_runtime::{LoopHandle, RuntimeConfig, Scheduling, SimDevice, Wall};
+use haptic_iss_runtime::{
+    Actuation, Device, DeviceError, LoopHandle, Reading, RuntimeConfig, Scheduling, SimDevice, Wall,
+};
 use haptic_iss_sim::ValidScenario;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seconds: f64 = match std::env::args().nth(1) {
@@ -31,27 +36,34 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .map_err(|_| format!("SECONDS = {s} is invalid, expected a number of seconds"))?,
         None => 10.0,
     };
-    let spin_us: Option<f64> = match std::env::args().nth(2) {
+    let spin_fraction: Option<f64> = match std::env::args().nth(2) {
         Some(s) => Some(
             s.parse()
-                .map_err(|_| format!("SPIN_US = {s} is invalid, expected microseconds"))?,
+                .map_err(|_| format!("SPIN_FRACTION = {s} is invalid, expected a share of the period"))?,
         ),
         None => None,
     };
+    let read_us: f64 = match std::env::args().nth(3) {
+        Some(s) => s
+            .parse()
+            .map_err(|_| format!("READ_US = {s} is invalid, expected microseconds"))?,
+        None => 0.0,
+    };
     let paper = ValidScenario::builtin("paper")?;
-    println!("| rate | live changes | samples | achieved rate | jitter p50 | p99 | max | deadline misses | watchdog trips | max step | changes applied | scheduling | targets |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| rate | live changes | samples | achieved rate | jitter p50 | p99 | max | deadline misses | skipped deadlines | watchdog trips | max step | changes applied | scheduling | targets |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (rate_hz, live) in [(1000.0, false), (1000.0, true), (4000.0, false), (4000.0, true)] {
         let sc = SimDevice::retimed(&paper, rate_hz)?;
         let samples = (seconds * rate_hz).round() as u64;
-        let device = SimDevice::new(&sc, samples)?;
+        let device = SlowRead {
+            inner: SimDevice::new(&sc, samples)?,
+            read: Duration::from_secs_f64(read_us * 1e-6),
+        };
         let spec = sc.controller_spec(ControllerKind::C2)?;
         let mut cfg = RuntimeConfig::new(rate_hz);
         cfg.force_limit_n = sc.setup.loop_config.force_limit_n;
         cfg.max_samples = Some(samples);
-        if let Some(us) = spin_us {
-            cfg.spin_s = us * 1e-6;
-        }
+        cfg.spin_us = spin_fraction.map(|f| f * 1e6 / rate_hz);
         let wall = Wall::new(sc.setup.environment, 0.0)?;
         let handle = LoopHandle::start(cfg, device, &spec, wall)?;
         if let Some(w) = handle.scheduling().warning() {
@@ -86,14 +98,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let _ = t.join();
         }
         let s = done.stats;
-        let miss_share = s.deadline_misses as f64 / s.samples.max(1) as f64;
+        // A stall of many periods is one late sample and the deadlines skipped after it.
+        let missed = s.deadline_misses + s.skipped_deadlines;
+        let miss_share = missed as f64 / (s.samples + s.skipped_deadlines).max(1) as f64;
         let met = s.jitter_us.p99 <= 100.0 && miss_share <= 0.001;
         let sched = match &done.scheduling {
             Scheduling::Fifo { priority } => format!("SCHED_FIFO {priority}"),
             Scheduling::Normal { .. } => "normal".to_string(),
         };
         println!(
-            "| {:.0} Hz | {} | {} | {:.3} Hz | {:.1} µs | {:.1} µs | {:.1} µs | {} ({:.3} %) | {} | {:.1} µs | {} walls, {} controllers | {} | {} |",
+            "| {:.0} Hz | {} | {} | {:.3} Hz | {:.1} µs | {:.1} µs | {:.1} µs | {} ({:.3} %) | {} | {} | {:.1} µs | {} walls, {} controllers | {} | {} |",
             rate_hz,
             if live { "100 Hz" } else { "none" },
             s.samples,
@@ -103,6 +117,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             s.jitter_us.max,
             s.deadline_misses,
             100.0 * miss_share,
+            s.skipped_deadlines,
             s.watchdog_trips,
             s.max_step_ns as f64 / 1e3,
             s.wall_changes,
@@ -112,4 +127,32 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     Ok(())
+}
+
+/// The sim device with a `read` that busy-waits `read` first, as a slow SDK call would.
+struct SlowRead {
+    inner: SimDevice,
+    read: Duration,
+}
+
+impl Device for SlowRead {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn open(&mut self, period: SamplingPeriod) -> Result<(), DeviceError> {
+        self.inner.open(period)
+    }
+    fn read(&mut self) -> Result<Reading, DeviceError> {
+        let start = Instant::now();
+        while start.elapsed() < self.read {
+            std::hint::spin_loop();
+        }
+        self.inner.read()
+    }
+    fn write(&mut self, actuation: &Actuation<'_>) -> Result<(), DeviceError> {
+        self.inner.write(actuation)
+    }
+    fn close(&mut self) {
+        self.inner.close()
+    }
 }

@@ -41,7 +41,7 @@ pub use device::{Actuation, Device, DeviceError, Reading, Wall};
 pub use log::{LogConfig, LogRow, LOG_HEADER};
 pub use runtime::{
     Finished, LoopHandle, Params, RuntimeConfig, RuntimeError, StopReason, DEFAULT_SPIN_FRACTION, MAX_RATE_HZ,
-    MIN_RATE_HZ,
+    MIN_RATE_HZ, MIN_SLEEP_FRACTION,
 };
 pub use sim_device::{SimDevice, SimDeviceError};
 pub use stats::{Fault, FaultKind, Jitter, Stats};

@@ -44,11 +44,17 @@ pub const MAX_RATE_HZ: f64 = 10_000.0;
 ///
 /// A CPU left idle for most of a period can take milliseconds to run the loop again: a
 /// virtual CPU is descheduled by its host, a physical one drops into a deep sleep state.
-/// Sleeping only the first fifth of each period keeps the CPU awake, and leaves the thread
-/// off the CPU often enough that Linux's real-time throttling (by default `SCHED_FIFO`
-/// threads get 95 % of each second, `/proc/sys/kernel/sched_rt_runtime_us`) never stops
-/// it. A spin of 0.95 T or more with `SCHED_FIFO` is throttled for 50 ms each second.
+/// Spinning the last 80 % of each period keeps the CPU awake (docs/RUNTIME.md, "Timing on
+/// this machine").
 pub const DEFAULT_SPIN_FRACTION: f64 = 0.8;
+
+/// Share of each period the loop sleeps at least, however long the spin or the sample's
+/// work: the spin is cut short when the work has eaten into the sleep.
+///
+/// Linux stops a `SCHED_FIFO` thread that runs more than `sched_rt_runtime_us` of each
+/// `sched_rt_period_us` (by default 95 % of each second) for the rest of that second, a
+/// stall of tens of milliseconds; a tenth of each period asleep keeps the loop under it.
+pub const MIN_SLEEP_FRACTION: f64 = 0.1;
 
 /// An invalid setting or a failure to start, with the value and what was expected.
 #[derive(Debug, Clone, PartialEq)]
@@ -77,9 +83,10 @@ pub struct RuntimeConfig {
     pub force_limit_n: f64,
     /// A device call or controller step longer than this many periods trips the watchdog (finite, > 0).
     pub watchdog_periods: f64,
-    /// Time before a deadline at which the sleep ends and the spin begins, s (finite, ≥ 0, < T);
-    /// default [`DEFAULT_SPIN_FRACTION`]` · T` (why: docs/RUNTIME.md, "Timing on this machine").
-    pub spin_s: f64,
+    /// Time before a deadline at which the sleep ends and the spin begins, µs (finite, ≥ 0,
+    /// below the period); `None`: [`DEFAULT_SPIN_FRACTION`]` · T` at the rate the loop
+    /// runs. Never longer than leaves [`MIN_SLEEP_FRACTION`]` · T` asleep.
+    pub spin_us: Option<f64>,
     /// `SCHED_FIFO` priority to ask for (1–99), or `None` for the normal class.
     pub realtime_priority: Option<i32>,
     /// Cut-off of the first-order velocity low-pass, Hz (`None`: the raw backward difference).
@@ -97,26 +104,11 @@ impl RuntimeConfig {
             max_samples: None,
             force_limit_n: 20.0,
             watchdog_periods: 3.0,
-            spin_s: DEFAULT_SPIN_FRACTION / rate_hz,
+            spin_us: None,
             realtime_priority: Some(80),
             velocity_filter_hz: None,
             log: LogConfig::default(),
         }
-    }
-
-    /// Sets [`spin_s`](Self::spin_s) from microseconds, as the front-ends take it: finite,
-    /// ≥ 0 and below the period.
-    pub fn set_spin_us(&mut self, spin_us: f64) -> Result<(), RuntimeError> {
-        let period_us = 1e6 / self.rate_hz;
-        if !(spin_us >= 0.0 && spin_us < period_us) {
-            return Err(bad(
-                "spin_us",
-                spin_us,
-                &format!("a time >= 0 µs and below the period {period_us} µs"),
-            ));
-        }
-        self.spin_s = spin_us * 1e-6;
-        Ok(())
     }
 
     /// The period, validated with every other field.
@@ -139,12 +131,15 @@ impl RuntimeConfig {
                 "a finite number of periods > 0",
             ));
         }
-        if !(self.spin_s >= 0.0 && self.spin_s < period.seconds()) {
-            return Err(bad(
-                "spin_s",
-                self.spin_s,
-                &format!("a time >= 0 s and below the period {} s", period.seconds()),
-            ));
+        if let Some(us) = self.spin_us {
+            let period_us = period.seconds() * 1e6;
+            if !(us >= 0.0 && us < period_us) {
+                return Err(bad(
+                    "spin_us",
+                    us,
+                    &format!("a time >= 0 µs and below the period {period_us} µs"),
+                ));
+            }
         }
         if let Some(p) = self.realtime_priority {
             if !(1..=99).contains(&p) {
@@ -479,7 +474,8 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
     let t = ctx.period.seconds();
     let inv_t = 1.0 / t;
     let period = Duration::from_secs_f64(t);
-    let spin = Duration::from_secs_f64(ctx.config.spin_s);
+    let spin = Duration::from_secs_f64(ctx.config.spin_us.map_or(DEFAULT_SPIN_FRACTION * t, |us| us * 1e-6));
+    let min_sleep = Duration::from_secs_f64(MIN_SLEEP_FRACTION * t);
     let watchdog_ns = (ctx.config.watchdog_periods * t * 1e9) as u64;
     let limit = ctx.config.force_limit_n;
     let alpha = ctx
@@ -508,7 +504,7 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
         if n >= max_samples {
             break StopReason::Duration;
         }
-        wait_until(deadline, spin);
+        wait_until(deadline, spin, min_sleep);
         let wake = Instant::now();
         let wake_ns = ns(start, wake);
         stats.push_wake(wake_ns, prev_wake);

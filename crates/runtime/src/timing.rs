@@ -73,19 +73,58 @@ pub(crate) fn enter_realtime(priority: Option<i32>) -> Scheduling {
     }
 }
 
+/// How long [`wait_until`] sleeps with `ahead` left before the deadline: until `spin`
+/// before it, but at least `min_sleep`, and never past the deadline.
+#[inline]
+fn sleep_time(ahead: Duration, spin: Duration, min_sleep: Duration) -> Duration {
+    ahead.saturating_sub(spin).max(min_sleep.min(ahead))
+}
+
 /// Waits until `deadline`: sleeps until `spin` before it, then spins on the clock.
 /// The sleep's wake-up is late by the scheduler's latency; the spin takes up that slack
 /// on the CPU, so that the sample starts within the clock's resolution of its deadline
-/// whenever the sleep woke within `spin`.
+/// whenever the sleep woke within `spin`. The sleep lasts at least `min_sleep` (or up to
+/// the deadline when less is left), cutting the spin short, so that the thread is never
+/// on the CPU all period long.
 #[inline]
-pub(crate) fn wait_until(deadline: Instant, spin: Duration) {
+pub(crate) fn wait_until(deadline: Instant, spin: Duration, min_sleep: Duration) {
     let now = Instant::now();
     if let Some(ahead) = deadline.checked_duration_since(now) {
-        if ahead > spin {
-            std::thread::sleep(ahead - spin);
+        let sleep = sleep_time(ahead, spin, min_sleep);
+        if !sleep.is_zero() {
+            std::thread::sleep(sleep);
         }
         while Instant::now() < deadline {
             std::hint::spin_loop();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sleep_time;
+    use std::time::Duration;
+
+    #[test]
+    fn the_sleep_is_cut_to_the_minimum_never_past_the_deadline() {
+        let us = Duration::from_micros;
+        // A period of 1000 µs, spin 800, minimum sleep 100.
+        assert_eq!(
+            sleep_time(us(1000), us(800), us(100)),
+            us(200),
+            "no work: sleep until the spin"
+        );
+        assert_eq!(
+            sleep_time(us(850), us(800), us(100)),
+            us(100),
+            "150 µs of work: the spin gives way"
+        );
+        assert_eq!(
+            sleep_time(us(60), us(800), us(100)),
+            us(60),
+            "920 µs of work: sleep to the deadline"
+        );
+        assert_eq!(sleep_time(us(1000), us(0), us(100)), us(1000), "no spin");
+        assert_eq!(sleep_time(us(0), us(800), us(100)), us(0), "late already");
     }
 }

@@ -284,22 +284,21 @@ fn bad_settings_are_refused_by_name() {
     assert!(with(&|c| c.rate_hz = f64::NAN).contains("rate_hz: got NaN"));
     assert!(with(&|c| c.force_limit_n = f64::INFINITY).contains("force_limit_n: got inf"));
     assert!(with(&|c| c.watchdog_periods = 0.0).contains("watchdog_periods: got 0"));
-    assert!(with(&|c| c.spin_s = 0.01).contains("spin_s: got 0.01"));
-    // The default spins the last 80 % of the period; spin_us is checked against the period.
-    let mut c = RuntimeConfig::new(4000.0);
-    assert_eq!(c.spin_s, 0.8 / 4000.0);
-    assert!(c.validate().is_ok());
-    for bad in [250.0, -1.0, f64::NAN, f64::INFINITY] {
-        let e = c.set_spin_us(bad).unwrap_err().0;
+    // The spin is checked against the period of the rate the loop runs at, set last.
+    for bad in [1000.0 / RATE_HZ * 1000.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = with(&|c| c.spin_us = Some(bad));
+        let period_us = 1e6 / RATE_HZ;
         assert!(
-            e.contains(&format!("spin_us: got {bad}")) && e.contains("below the period 250 µs"),
+            e.contains(&format!("spin_us: got {bad}")) && e.contains(&format!("below the period {period_us} µs")),
             "{e}"
         );
     }
-    c.set_spin_us(0.0).unwrap();
-    assert_eq!(c.spin_s, 0.0);
-    c.set_spin_us(249.0).unwrap();
-    assert!((c.spin_s - 249e-6).abs() < 1e-18);
+    let mut c = RuntimeConfig::new(1000.0);
+    c.spin_us = Some(990.0);
+    c.rate_hz = 4000.0;
+    assert!(c.validate().unwrap_err().0.contains("spin_us: got 990"));
+    c.spin_us = None;
+    assert!(c.validate().is_ok(), "the default spin follows the rate");
     assert!(with(&|c| c.realtime_priority = Some(0)).contains("realtime_priority: got 0"));
     // A controller designed for another period.
     let mut c = RuntimeConfig::new(1000.0);

@@ -58,8 +58,8 @@ pub struct Args {
     #[arg(long, default_value_t = 80)]
     pub realtime_priority: i32,
     /// Spin on the clock for this long before each deadline, µs (below the period);
-    /// default: the last 80 % of the period. Less saves CPU but lets an idle CPU fall
-    /// asleep and wake late (docs/RUNTIME.md)
+    /// default: the last 80 % of the period (cut short to sleep at least 10 %). Less saves
+    /// CPU but lets an idle CPU fall asleep and wake late (docs/RUNTIME.md)
     #[arg(long)]
     pub spin_us: Option<f64>,
     /// Position of the wall's surface on the device axis, m
@@ -106,10 +106,7 @@ pub fn run(args: &Args) -> Result<()> {
     let mut cfg = RuntimeConfig::new(rate_hz);
     cfg.watchdog_periods = args.watchdog_periods;
     cfg.realtime_priority = (args.realtime_priority != 0).then_some(args.realtime_priority);
-    if let Some(us) = args.spin_us {
-        cfg.set_spin_us(us)
-            .map_err(|e| input(e.0.replace("invalid spin_us", "invalid --spin-us")))?;
-    }
+    cfg.spin_us = args.spin_us;
     cfg.velocity_filter_hz = scenario.setup.loop_config.velocity_filter_hz;
     let scenario_limit = scenario.setup.loop_config.force_limit_n;
     cfg.force_limit_n = args.force_limit_n.unwrap_or(if scenario_limit.is_finite() {
@@ -137,7 +134,8 @@ pub fn run(args: &Args) -> Result<()> {
             e.0.replace("invalid rate_hz", "invalid --rate-hz")
                 .replace("invalid force_limit_n", "invalid --force-limit-n")
                 .replace("invalid watchdog_periods", "invalid --watchdog-periods")
-                .replace("invalid realtime_priority", "invalid --realtime-priority"),
+                .replace("invalid realtime_priority", "invalid --realtime-priority")
+                .replace("invalid spin_us", "invalid --spin-us"),
         )
     };
     cfg.validate().map_err(flagged)?;
