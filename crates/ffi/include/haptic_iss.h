@@ -236,8 +236,8 @@ typedef struct HissLoopConfig {
   // `SCHED_FIFO` priority to ask for (1–99; 0: the normal class).
   int32_t realtime_priority;
   // Spin on the clock for this long before each deadline, µs (≥ 0, below the period;
-  // negative: the default, the last 80 % of the period; the loop always sleeps at least
-  // a tenth of each period).
+  // negative: the default, the last 80 % of the period); cut short so that the loop
+  // sleeps a tenth of each period when the sample's work leaves that much.
   double spin_us;
 } HissLoopConfig;
 

@@ -86,8 +86,8 @@ pub struct HissLoopConfig {
     /// `SCHED_FIFO` priority to ask for (1–99; 0: the normal class).
     pub realtime_priority: i32,
     /// Spin on the clock for this long before each deadline, µs (≥ 0, below the period;
-    /// negative: the default, the last 80 % of the period; the loop always sleeps at least
-    /// a tenth of each period).
+    /// negative: the default, the last 80 % of the period); cut short so that the loop
+    /// sleeps a tenth of each period when the sample's work leaves that much.
     pub spin_us: f64,
 }
 

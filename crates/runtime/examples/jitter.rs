@@ -15,7 +15,8 @@
 //! hand-over costs the loop its deadlines.
 //!
 //! Prints one Markdown row per run: achieved rate, jitter `|Δt − T|` p50/p99/max,
-//! deadline misses (count and share of samples), watchdog trips, longest step, the
+//! misses (late samples + skipped deadlines, and their share of all deadlines), watchdog
+//! trips, longest step, the
 //! changes applied and the scheduling class granted; docs/RUNTIME.md quotes a run. The
 //! targets of issue 21 are p99 ≤ 100 µs and misses ≤ 0.1 %, where a miss is a late
 //! sample or a deadline skipped after a stall: the example says whether each run met them.
@@ -37,21 +38,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         None => 10.0,
     };
     let spin_fraction: Option<f64> = match std::env::args().nth(2) {
-        Some(s) => Some(
-            s.parse()
-                .map_err(|_| format!("SPIN_FRACTION = {s} is invalid, expected a share of the period"))?,
-        ),
+        Some(s) => match s.parse::<f64>() {
+            Ok(f) if (0.0..1.0).contains(&f) => Some(f),
+            _ => {
+                return Err(format!("SPIN_FRACTION = {s} is invalid, expected a share of the period in [0, 1)").into())
+            }
+        },
         None => None,
     };
     let read_us: f64 = match std::env::args().nth(3) {
-        Some(s) => s
-            .parse()
-            .map_err(|_| format!("READ_US = {s} is invalid, expected microseconds"))?,
+        Some(s) => match s.parse::<f64>() {
+            Ok(us) if us.is_finite() && us >= 0.0 => us,
+            _ => return Err(format!("READ_US = {s} is invalid, expected a finite time >= 0 µs").into()),
+        },
         None => 0.0,
     };
     let paper = ValidScenario::builtin("paper")?;
-    println!("| rate | live changes | samples | achieved rate | jitter p50 | p99 | max | deadline misses | skipped deadlines | watchdog trips | max step | changes applied | scheduling | targets |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| rate | live changes | samples | achieved rate | jitter p50 | p99 | max | misses (late + skipped) | watchdog trips | max step | changes applied | scheduling | targets |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (rate_hz, live) in [(1000.0, false), (1000.0, true), (4000.0, false), (4000.0, true)] {
         let sc = SimDevice::retimed(&paper, rate_hz)?;
         let samples = (seconds * rate_hz).round() as u64;
@@ -107,7 +111,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Scheduling::Normal { .. } => "normal".to_string(),
         };
         println!(
-            "| {:.0} Hz | {} | {} | {:.3} Hz | {:.1} µs | {:.1} µs | {:.1} µs | {} ({:.3} %) | {} | {} | {:.1} µs | {} walls, {} controllers | {} | {} |",
+            "| {:.0} Hz | {} | {} | {:.3} Hz | {:.1} µs | {:.1} µs | {:.1} µs | {} + {} ({:.3} %) | {} | {:.1} µs | {} walls, {} controllers | {} | {} |",
             rate_hz,
             if live { "100 Hz" } else { "none" },
             s.samples,
@@ -116,8 +120,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             s.jitter_us.p99,
             s.jitter_us.max,
             s.deadline_misses,
-            100.0 * miss_share,
             s.skipped_deadlines,
+            100.0 * miss_share,
             s.watchdog_trips,
             s.max_step_ns as f64 / 1e3,
             s.wall_changes,

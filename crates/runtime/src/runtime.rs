@@ -48,12 +48,16 @@ pub const MAX_RATE_HZ: f64 = 10_000.0;
 /// this machine").
 pub const DEFAULT_SPIN_FRACTION: f64 = 0.8;
 
-/// Share of each period the loop sleeps at least, however long the spin or the sample's
-/// work: the spin is cut short when the work has eaten into the sleep.
+/// Share of each period the loop sleeps at least, whatever the spin, as long as the
+/// sample's work leaves that much: the spin is cut short when the work has eaten into
+/// the sleep. Work beyond 0.9 T leaves less (a sample that overruns its deadline leaves
+/// none), and work of about 0.95 T or more is throttled as below.
 ///
 /// Linux stops a `SCHED_FIFO` thread that runs more than `sched_rt_runtime_us` of each
 /// `sched_rt_period_us` (by default 95 % of each second) for the rest of that second, a
 /// stall of tens of milliseconds; a tenth of each period asleep keeps the loop under it.
+/// The price: the spin that absorbs a late wake-up of the sleep is then only
+/// `0.9 T − work` long, so jitter grows as the work nears 0.9 T.
 pub const MIN_SLEEP_FRACTION: f64 = 0.1;
 
 /// An invalid setting or a failure to start, with the value and what was expected.
@@ -671,8 +675,8 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
         let done = Instant::now();
         if done > deadline {
             bump(&stats.deadline_misses, 1);
-            // A whole period behind: re-align to the next deadline still ahead rather than
-            // run the missed samples back to back.
+            // A whole period behind: move to the latest deadline passed, so that the next
+            // sample starts at once and the ones missed in between are not run back to back.
             if let Some(behind) = done.checked_duration_since(deadline + period) {
                 let skip = behind.as_nanos() / period.as_nanos().max(1) + 1;
                 let skip = u32::try_from(skip).unwrap_or(u32::MAX);

@@ -93,8 +93,8 @@ pub struct Stats {
     pub jitter_us: Jitter,
     /// Samples whose write ended after the next sample's deadline.
     pub deadline_misses: u64,
-    /// Deadlines passed over after falling a whole period behind (the loop re-aligns
-    /// instead of running samples back to back).
+    /// Deadlines passed over after falling a whole period behind (the loop moves to the
+    /// latest deadline passed instead of running the missed samples back to back).
     pub skipped_deadlines: u64,
     /// Times the watchdog latched a fault.
     pub watchdog_trips: u64,

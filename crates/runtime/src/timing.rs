@@ -83,9 +83,9 @@ fn sleep_time(ahead: Duration, spin: Duration, min_sleep: Duration) -> Duration 
 /// Waits until `deadline`: sleeps until `spin` before it, then spins on the clock.
 /// The sleep's wake-up is late by the scheduler's latency; the spin takes up that slack
 /// on the CPU, so that the sample starts within the clock's resolution of its deadline
-/// whenever the sleep woke within `spin`. The sleep lasts at least `min_sleep` (or up to
-/// the deadline when less is left), cutting the spin short, so that the thread is never
-/// on the CPU all period long.
+/// whenever the sleep woke within `spin`. The sleep lasts at least `min_sleep`, cutting
+/// the spin short, or up to the deadline when less is left; past the deadline there is
+/// no sleep.
 #[inline]
 pub(crate) fn wait_until(deadline: Instant, spin: Duration, min_sleep: Duration) {
     let now = Instant::now();

@@ -58,8 +58,9 @@ pub struct Args {
     #[arg(long, default_value_t = 80)]
     pub realtime_priority: i32,
     /// Spin on the clock for this long before each deadline, µs (below the period);
-    /// default: the last 80 % of the period (cut short to sleep at least 10 %). Less saves
-    /// CPU but lets an idle CPU fall asleep and wake late (docs/RUNTIME.md)
+    /// default: the last 80 % of the period (cut short to sleep 10 % when the sample's work
+    /// leaves it). Less saves CPU but lets an idle CPU fall asleep and wake late
+    /// (docs/RUNTIME.md)
     #[arg(long)]
     pub spin_us: Option<f64>,
     /// Position of the wall's surface on the device axis, m

@@ -415,8 +415,9 @@ class Loop:
     device) or 'udp' (a bridge at peer='host:port'). A context manager: entering starts
     the loop thread, leaving stops it (zero force, device closed). Controller options
     are Controller's (the period is the loop's); without options the scenario's design
-    is used. spin_us: how long the loop spins before each deadline (default: the last
-    80 % of the period; less saves CPU, but an idle CPU may wake late)."""
+    is used. spin_us: how long the loop spins before each deadline, below the period
+    (default: the last 80 % of it; cut short so that the loop sleeps a tenth of each
+    period; less saves CPU, but an idle CPU may wake late)."""
 
     def __init__(
         self,
