@@ -508,7 +508,9 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
         if n >= max_samples {
             break StopReason::Duration;
         }
-        wait_until(deadline, spin, min_sleep);
+        if wait_until(deadline, spin, min_sleep) < min_sleep && n > 0 {
+            bump(&stats.short_sleeps, 1);
+        }
         let wake = Instant::now();
         let wake_ns = ns(start, wake);
         stats.push_wake(wake_ns, prev_wake);

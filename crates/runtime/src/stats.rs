@@ -96,6 +96,11 @@ pub struct Stats {
     /// Deadlines passed over after falling a whole period behind (the loop moves to the
     /// latest deadline passed instead of running the missed samples back to back).
     pub skipped_deadlines: u64,
+    /// Samples (after the first) before which the loop slept less than
+    /// `MIN_SLEEP_FRACTION · T`, because the sample before left less time or overran:
+    /// with `SCHED_FIFO`, a run of these risks the kernel's real-time throttling, a stall
+    /// of tens of milliseconds (docs/RUNTIME.md, "One sample").
+    pub short_sleeps: u64,
     /// Times the watchdog latched a fault.
     pub watchdog_trips: u64,
     /// The fault latched now, if any.
@@ -134,6 +139,7 @@ pub(crate) struct SharedStats {
     max_jitter_ns: AtomicU64,
     pub(crate) deadline_misses: AtomicU64,
     pub(crate) skipped_deadlines: AtomicU64,
+    pub(crate) short_sleeps: AtomicU64,
     pub(crate) watchdog_trips: AtomicU64,
     fault_set: AtomicBool,
     fault_kind: AtomicU8,
@@ -179,6 +185,7 @@ impl SharedStats {
             max_jitter_ns: AtomicU64::new(0),
             deadline_misses: AtomicU64::new(0),
             skipped_deadlines: AtomicU64::new(0),
+            short_sleeps: AtomicU64::new(0),
             watchdog_trips: AtomicU64::new(0),
             fault_set: AtomicBool::new(false),
             fault_kind: AtomicU8::new(0),
@@ -278,6 +285,7 @@ impl SharedStats {
             },
             deadline_misses: self.deadline_misses.load(Relaxed),
             skipped_deadlines: self.skipped_deadlines.load(Relaxed),
+            short_sleeps: self.short_sleeps.load(Relaxed),
             watchdog_trips: self.watchdog_trips.load(Relaxed),
             fault: if self.fault_set.load(Relaxed) {
                 Some(Fault {

@@ -85,19 +85,21 @@ fn sleep_time(ahead: Duration, spin: Duration, min_sleep: Duration) -> Duration 
 /// on the CPU, so that the sample starts within the clock's resolution of its deadline
 /// whenever the sleep woke within `spin`. The sleep lasts at least `min_sleep`, cutting
 /// the spin short, or up to the deadline when less is left; past the deadline there is
-/// no sleep.
+/// no sleep. Returns the sleep asked for.
 #[inline]
-pub(crate) fn wait_until(deadline: Instant, spin: Duration, min_sleep: Duration) {
+pub(crate) fn wait_until(deadline: Instant, spin: Duration, min_sleep: Duration) -> Duration {
     let now = Instant::now();
-    if let Some(ahead) = deadline.checked_duration_since(now) {
-        let sleep = sleep_time(ahead, spin, min_sleep);
-        if !sleep.is_zero() {
-            std::thread::sleep(sleep);
-        }
-        while Instant::now() < deadline {
-            std::hint::spin_loop();
-        }
+    let Some(ahead) = deadline.checked_duration_since(now) else {
+        return Duration::ZERO;
+    };
+    let sleep = sleep_time(ahead, spin, min_sleep);
+    if !sleep.is_zero() {
+        std::thread::sleep(sleep);
     }
+    while Instant::now() < deadline {
+        std::hint::spin_loop();
+    }
+    sleep
 }
 
 #[cfg(test)]

@@ -334,3 +334,46 @@ fn the_sim_device_in_the_loop_is_the_simulation_to_the_bit() {
     assert!(offline.contact_samples > 200, "the cut keeps a contact: {offline:?}");
     assert_eq!(live, offline);
 }
+
+/// A device whose `read` takes 1.2 periods: every deadline has passed when the sample
+/// ends, so no sample after the first is preceded by the tenth-of-a-period sleep, and
+/// each one counts as a short sleep (the warning of real-time throttling).
+#[test]
+fn samples_that_overrun_are_counted_as_short_sleeps() {
+    struct Slow;
+    impl Device for Slow {
+        fn name(&self) -> &'static str {
+            "slow"
+        }
+        fn open(&mut self, _: SamplingPeriod) -> Result<(), DeviceError> {
+            Ok(())
+        }
+        fn read(&mut self) -> Result<Reading, DeviceError> {
+            std::thread::sleep(Duration::from_secs_f64(1.2 / RATE_HZ));
+            Ok(Reading {
+                position_m: X_M,
+                device_time_s: 0.0,
+            })
+        }
+        fn write(&mut self, _: &Actuation<'_>) -> Result<(), DeviceError> {
+            Ok(())
+        }
+        fn close(&mut self) {}
+    }
+    let mut cfg = RuntimeConfig::new(RATE_HZ);
+    cfg.watchdog_periods = 1e4;
+    cfg.realtime_priority = None;
+    cfg.max_samples = Some(20);
+    let done = LoopHandle::start(cfg, Slow, &spec(), wall(1000.0))
+        .unwrap()
+        .wait()
+        .unwrap();
+    let s = done.stats;
+    assert_eq!(s.samples, 20);
+    assert_eq!(s.short_sleeps, 19, "{s:?}");
+    assert_eq!(
+        s.deadline_misses, 20,
+        "every sample ended after the next deadline: {s:?}"
+    );
+    assert_eq!(s.watchdog_trips, 0);
+}

@@ -222,7 +222,7 @@ fn render(args: &Args, s: &RunSummary) -> Result<()> {
     let st = &s.stats;
     println!(
         "{} / {}: {} samples at {:.2} Hz (nominal {} Hz), jitter p50 {} µs, p99 {} µs, max {:.1} µs; {} deadline \
-         misses; {} watchdog trips; max step {} ns; stopped: {:?}",
+         misses ({} deadlines skipped, {} short sleeps); {} watchdog trips; max step {} ns; stopped: {:?}",
         s.device,
         s.controller,
         st.samples,
@@ -232,6 +232,8 @@ fn render(args: &Args, s: &RunSummary) -> Result<()> {
         st.jitter_us.p99,
         st.jitter_us.max,
         st.deadline_misses,
+        st.skipped_deadlines,
+        st.short_sleeps,
         st.watchdog_trips,
         st.max_step_ns,
         s.stop_reason,

@@ -458,7 +458,7 @@ class Loop:
     def running(self) -> bool: ...
     def stats(self) -> Dict[str, Any]:
         """samples, achieved_rate_hz, jitter_us {p50, p99, max}, deadline_misses,
-        watchdog_trips, fault, max_step_ns, wall_changes, controller_changes, ...; after
+        skipped_deadlines, short_sleeps, watchdog_trips, fault, max_step_ns, wall_changes, controller_changes, ...; after
         the run also stop_reason, scheduling and (sim) simulate's metrics."""
     def log(self) -> Dict[str, Any]:
         """The finished run's rows as numpy arrays (the CSV log's columns)."""
