@@ -209,7 +209,6 @@ fn faults<'py>(
     record(py, &report)
 }
 
-/// Adds the functions of this module to `m`.
 /// The paper's experiment end to end: the record `haptic-iss reproduce` writes as
 /// `report.json` (Table 4 with the readings and the force source, the limits, the exact
 /// Z-width, the errata numbers and the reference checks; docs/SCHEMAS.md), without its
@@ -226,6 +225,7 @@ fn reproduce<'py>(py: Python<'py>, scenario: &str, scenario_toml: Option<&str>) 
     record(py, &report)
 }
 
+/// Adds the functions of this module to `m`.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;

@@ -89,7 +89,7 @@ pub struct RuntimeConfig {
     pub watchdog_periods: f64,
     /// Time before a deadline at which the sleep ends and the spin begins, µs (finite, ≥ 0,
     /// below the period); `None`: [`DEFAULT_SPIN_FRACTION`]` · T` at the rate the loop
-    /// runs. Never longer than leaves [`MIN_SLEEP_FRACTION`]` · T` asleep.
+    /// runs. Cut short to leave [`MIN_SLEEP_FRACTION`]` · T` asleep when the work allows.
     pub spin_us: Option<f64>,
     /// `SCHED_FIFO` priority to ask for (1–99), or `None` for the normal class.
     pub realtime_priority: Option<i32>,

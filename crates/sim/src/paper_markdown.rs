@@ -97,6 +97,7 @@ pub fn metrics_table(rows: &[RunRow], with_paper: bool) -> String {
     }
     s
 }
+
 /// The checks under Table 4: the ordering C2 < C1 < the best passivity method, the
 /// reductions against the paper's, and the stability verdicts; ends with the heading of
 /// the discussion ([`discussion`]).
