@@ -87,10 +87,9 @@ pub fn run_monitored(
         certificate: watched.then(|| certificate_loop(scenario, kind, spec)).flatten(),
         record,
     };
-    // One copy of the controller (C4's holds its ladder); the loop is compiled for the
-    // concrete controller, not for the enum.
-    let mut controller = *controller;
-    controller.with_concrete(run)
+    // One copy of the concrete controller (C4's holds its ladder); the loop is compiled
+    // for it, not for the enum.
+    controller.with_concrete_copy(run)
 }
 
 /// [`run_monitored`]'s work for the concrete controller.

@@ -262,6 +262,14 @@ impl AnyController {
     pub fn with_concrete<W: WithController>(&mut self, work: W) -> W::Output {
         dispatch!(self, c => work.run(c))
     }
+
+    /// Calls `work` with a copy of the concrete controller, leaving `self` as it is: only
+    /// the variant's own bytes are copied (a pass-through's few, not the size of the
+    /// largest variant, C4 with its ladder), once per run of a sweep or fault matrix.
+    #[inline]
+    pub fn with_concrete_copy<W: WithController>(&self, work: W) -> W::Output {
+        dispatch!(self, c => work.run(&mut { *c }))
+    }
 }
 
 impl Controller for AnyController {
@@ -292,6 +300,33 @@ mod tests {
             assert_eq!(c.name(), k.as_str());
         }
         assert_eq!(ControllerKind::parse("nope"), None);
+    }
+
+    /// `with_concrete_copy` steps a copy: the same forces as a fresh controller, and the
+    /// original keeps its initial state (C1–C4 render 0 N at contact onset, so a state
+    /// carried over would show in the original's own steps afterwards).
+    #[test]
+    fn with_concrete_copy_steps_a_copy_and_leaves_the_original() {
+        use crate::controller::Sample;
+        struct Steps;
+        impl WithController for Steps {
+            type Output = [u64; 3];
+            fn run<C: Controller>(self, c: &mut C) -> [u64; 3] {
+                [0.004, 0.005, 0.006].map(|x| c.step(&Sample::new(x, 300.0 * x)).to_bits())
+            }
+        }
+        for k in ControllerKind::ALL {
+            let mut original = AnyController::from_spec(&ControllerSpec::paper(k)).unwrap();
+            let mut fresh = original;
+            let copied = original.with_concrete_copy(Steps);
+            assert_eq!(copied, fresh.with_concrete(Steps), "{}", k.as_str());
+            assert_eq!(
+                original.with_concrete(Steps),
+                copied,
+                "{}: the original moved",
+                k.as_str()
+            );
+        }
     }
 
     #[test]
