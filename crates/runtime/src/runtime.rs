@@ -485,7 +485,7 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
     let alpha = ctx
         .config
         .velocity_filter_hz
-        .map(|fc| 1.0 - (-2.0 * core::f64::consts::PI * fc * t).exp());
+        .map(|fc| haptic_iss_sim::run::velocity_filter_gain(fc, t));
     let max_samples = ctx.config.max_samples.unwrap_or(u64::MAX);
     let shared = Arc::clone(&ctx.shared);
     let stats = &shared.stats;

@@ -99,7 +99,7 @@ pub fn climb_span(trace: &[TraceRow], cap_n_per_m: Option<f64>) -> Option<(f64, 
 }
 
 fn log_ratio(sim: f64, paper: f64) -> f64 {
-    (sim.max(1e-12) / paper).ln().abs()
+    libm::log(sim.max(1e-12) / paper).abs()
 }
 
 /// Runs every combination for C1 and C2 on `scenario` (the paper's), in a fixed order:

@@ -218,7 +218,7 @@ impl MetricsAccumulator {
         // that depends on where the cut fell, and one such low point at the left end
         // of the fit can flip the sign of σ for a slowly decaying oscillation.
         if self.fit_open && self.half_whole && self.half_max >= self.cfg.peak_floor_m_per_s {
-            let (t, y) = (self.half_t, self.half_max.ln());
+            let (t, y) = (self.half_t, libm::log(self.half_max));
             self.fit_n += 1;
             self.fit_st += t;
             self.fit_sy += y;
@@ -405,7 +405,7 @@ mod tests {
             let mut acc = MetricsAccumulator::new(VerdictConfig::for_window(0.5, 4.0));
             for n in 0..2000 {
                 let t = n as f64 * t_step;
-                let v = 0.13 * (sigma * t).exp() * (omega * t + phase).cos();
+                let v = 0.13 * libm::exp(sigma * t) * libm::cos(omega * t + phase);
                 acc.push(t, 0.007, v, 5.0, 5.0, 5.0, t_step, 0.007);
             }
             let g = acc.finish(0).growth_rate_per_s.unwrap();

@@ -97,12 +97,12 @@ impl<C: Controller> CertificateMonitor<C> {
             self.previous = None;
             return;
         };
-        let ln_sigma2 = self.lp.transition_factor(&p, &p).ln();
+        let ln_sigma2 = libm::log(self.lp.transition_factor(&p, &p));
         self.budget = match &self.previous {
             None => self.budget_max,
             Some(prev) => {
                 let s = self.lp.transition_factor(&prev.p, &p);
-                let b = self.budget - self.guaranteed_fraction * -prev.ln_sigma2 - s.ln();
+                let b = self.budget - self.guaranteed_fraction * -prev.ln_sigma2 - libm::log(s);
                 self.checked_budget(b)
             }
         };

@@ -449,7 +449,7 @@ mod tests {
                     } else {
                         i as f64 * 0.001
                     };
-                    (t, (i as f64 * 0.37).sin())
+                    (t, libm::sin(i as f64 * 0.37))
                 })
                 .collect(),
         ];

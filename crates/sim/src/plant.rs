@@ -99,11 +99,11 @@ impl Modes {
                 h * (1.0 + z / 6.0 + z * z / 120.0 + z * z * z / 5040.0),
             )
         } else if q > 0.0 {
-            ((root * h).cosh(), (root * h).sinh() / root)
+            (libm::cosh(root * h), libm::sinh(root * h) / root)
         } else {
-            ((root * h).cos(), (root * h).sin() / root)
+            (libm::cos(root * h), libm::sin(root * h) / root)
         };
-        let e = (s * h).exp();
+        let e = libm::exp(s * h);
         // A − sI = [[−s, 1], [−det, −B/M − s]] = [[−s, 1], [−det, s]].
         [[e * (c - s * sh), e * sh], [-e * det * sh, e * (c + s * sh)]]
     }
@@ -279,7 +279,7 @@ impl DipBound {
             usable: b >= 0.0 && k >= 0.0,
             omega,
             inv_omega: up / omega,
-            growth: (lambda * h).exp() * up,
+            growth: libm::exp(lambda * h) * up,
             inv_mass: up / m,
             inv_damping: up / b,
             inv_spring: up / k,

@@ -194,6 +194,13 @@ pub fn plant_of<E>(setup: &Setup<E>) -> Plant {
     }
 }
 
+/// The gain `α = 1 − e^{−2π f_c T}` of the first-order velocity low-pass
+/// `v̂(n) = v̂(n−1) + α (v(n) − v̂(n−1))` at cut-off `f_c` (Hz) and period `T` (s): the
+/// simulator's and the real-time loop's, one formula.
+pub fn velocity_filter_gain(cutoff_hz: f64, period_s: f64) -> f64 {
+    1.0 - libm::exp(-2.0 * core::f64::consts::PI * cutoff_hz * period_s)
+}
+
 /// [`f64::round`] (half away from zero, `-0.0` kept), without the library call that
 /// `round` becomes on the baseline x86-64 target (no SSE4.1 `roundsd`). The encoder
 /// quantises every sample and sits on the loop's critical path, so this is two additions
@@ -366,9 +373,7 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
     } else {
         Vec::new()
     };
-    let alpha = cfg
-        .velocity_filter_hz
-        .map(|fc| 1.0 - (-2.0 * core::f64::consts::PI * fc * t_nom).exp());
+    let alpha = cfg.velocity_filter_hz.map(|fc| velocity_filter_gain(fc, t_nom));
     let delay = cfg.compute_delay_samples.min(MAX_DELAY_SAMPLES);
     let mut queue = [None::<f64>; MAX_DELAY_SAMPLES + 1];
     let mut q_head = 0usize;

@@ -22,8 +22,8 @@ pub fn geometric_grid(k_min: f64, k_max: f64, points: usize) -> Vec<f64> {
     if points < 2 {
         return vec![k_min];
     }
-    let r = (k_max / k_min).ln() / (points - 1) as f64;
-    (0..points).map(|i| k_min * (r * i as f64).exp()).collect()
+    let r = libm::log(k_max / k_min) / (points - 1) as f64;
+    (0..points).map(|i| k_min * libm::exp(r * i as f64)).collect()
 }
 
 /// What the sweep runs.

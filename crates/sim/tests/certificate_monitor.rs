@@ -3,6 +3,7 @@
 //! with and without a sample of delay; controllers that render what the certificate
 //! rejects are counted.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // tests may panic
+#![allow(clippy::disallowed_methods)] // references from the platform libm, independent of the simulator's
 
 use haptic_iss_core::controllers::{AnyController, ControllerKind};
 use haptic_iss_core::{Controller, Diagnostics, Sample};

@@ -11,6 +11,7 @@
 //!   `f_c > KΔ/2` (`K < 2f_c/Δ`, Abbott & Okamura's friction term), the device sticks;
 //!   otherwise it hunts between the two cells for ever: a quantization limit cycle, even
 //!   though the linear loop (`K < 2b/T`) is stable.
+#![allow(clippy::disallowed_methods)] // references from the platform libm, independent of the simulator's
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // tests may panic
 
 use haptic_iss_core::controllers::PassThrough;

@@ -1,4 +1,5 @@
 //! Physical truths of the simulator, checked against independent closed forms.
+#![allow(clippy::disallowed_methods)] // references from the platform libm, independent of the simulator's
 use approx::assert_relative_eq;
 use haptic_iss_core::controllers::PassThrough;
 use haptic_iss_core::{DeviceParams, LinearWall, SamplingPeriod};
