@@ -229,6 +229,9 @@ pub struct OperatorState {
     pub intent_rate_m_per_s: f64,
     /// Where the profile (force or target) was read at the last sample: a hint only.
     pub cursor: ProfileCursor,
+    /// A force source's value at the end of the last interval, with that time's bits:
+    /// the next interval's start when the loop steps on by the same `h` (as it does).
+    force_at_end: Option<(u64, f64)>,
 }
 
 /// What the operator does over one interval.
@@ -293,6 +296,7 @@ impl Operator {
                 },
                 intent_rate_m_per_s: 0.0,
                 cursor: ProfileCursor::default(),
+                force_at_end: None,
             },
         }
     }
@@ -311,8 +315,15 @@ impl Operator {
     ) -> OperatorInput {
         match self {
             Operator::Force(p) => {
-                let f0 = p.at_cursor(t0_s, &mut state.cursor);
-                let f1 = p.at_cursor(t0_s + h_s, &mut state.cursor);
+                // The profile is a function of time alone, so its value at the time the
+                // last interval ended, to the bit, is the one it would give again.
+                let f0 = match state.force_at_end {
+                    Some((t_bits, f)) if t_bits == t0_s.to_bits() => f,
+                    _ => p.at_cursor(t0_s, &mut state.cursor),
+                };
+                let t1_s = t0_s + h_s;
+                let f1 = p.at_cursor(t1_s, &mut state.cursor);
+                state.force_at_end = Some((t1_s.to_bits(), f1));
                 OperatorInput::from_force(f0, f1, h_s)
             }
             Operator::Hand(hand) => {
@@ -477,6 +488,42 @@ mod tests {
                     assert_eq!(p.at_from(t, &mut h).to_bits(), want.to_bits(), "t = {t}, hint {start}");
                 }
             }
+        }
+    }
+
+    /// A force source's input over any sequence of intervals — stepping on by `h` (the
+    /// loop's case, where the start value is carried over), jittered, jumping back, a
+    /// repeated start — is the profile's value at each end, to the bit.
+    #[test]
+    fn force_input_is_the_profile_at_both_ends_for_any_sequence_of_intervals() {
+        let pts = vec![(0.0, 0.0), (0.5, 2.0), (3.0, 10.0), (15.0, 10.0), (17.0, 0.0)];
+        let op = Operator::Force(Profile::new(pts.clone()));
+        let mut state = op.initial_state();
+        let mut t = 0.0;
+        let mut intervals = Vec::new();
+        for i in 0..4000 {
+            let h = if i % 7 == 0 { 0.0031 } else { 0.002 };
+            intervals.push((t, h));
+            t += h;
+        }
+        intervals.extend([
+            (3.0, 0.002),
+            (0.7, 0.01),
+            (0.7, 0.01),
+            (0.71, 0.002),
+            (16.0, 2.0),
+            (0.0, 0.5),
+        ]);
+        for (t0, h) in intervals {
+            let input = op.input(&mut state, t0, h, 0.0, 0.0, 0.0);
+            let (f0, f1) = (at_by_scan(&pts, t0), at_by_scan(&pts, t0 + h));
+            assert_eq!(input.forcing.f0_n.to_bits(), f0.to_bits(), "t0 = {t0}, h = {h}");
+            assert_eq!(input.device_force_n.to_bits(), f0.to_bits(), "t0 = {t0}");
+            assert_eq!(
+                input.forcing.f1_n_per_s.to_bits(),
+                ((f1 - f0) / h).to_bits(),
+                "t0 = {t0}, h = {h}"
+            );
         }
     }
 }
