@@ -264,3 +264,53 @@ fn one_sample_delay_matches_the_delayed_loop_eigenvalue() {
         "measured σ = {measured}, eigenvalue σ = {expected}"
     );
 }
+
+/// A run stops at the first state outside the 1 m box or not finite, and the metrics
+/// keep only the samples before it: finite sums, the verdict `diverged`. A start outside
+/// the box (or not finite) is one sample, diverged, with nothing accumulated.
+#[test]
+fn a_run_stops_where_the_state_leaves_the_box_and_counts_nothing_after() {
+    // No operator force and no damping: a device thrown out of the wall drifts on.
+    let run = |initial: State, k: f64| {
+        let setup = Setup {
+            device: DeviceParams::new(0.285, 0.739, 0.0).unwrap(),
+            device_damping_override_ns_per_m: Some(0.0),
+            operator: Operator::Force(Profile::new(vec![(0.0, 0.0)])),
+            environment: LinearWall::new(k, 0.0).unwrap(),
+            initial,
+            loop_config: LoopConfig::ideal(SamplingPeriod::PAPER, 8.0),
+            verdict: VerdictConfig::for_window(0.0, 8.0),
+        };
+        simulate(&setup, &mut PassThrough::new(), false)
+    };
+    // Undamped, the hold's energy gain throws the device out of a stiff wall, and it
+    // drifts out of the box within the run.
+    let out = run(at(0.001, 0.01), 1e5);
+    let m = &out.metrics;
+    assert_eq!(m.verdict, Verdict::Diverged, "{m:?}");
+    assert!(m.samples > 1 && m.samples < 4000, "stopped early: {m:?}");
+    assert!(out.final_state.position_m.abs() > 1.0 || !out.final_state.position_m.is_finite());
+    assert!(m.max_penetration_m <= 1.0, "{m:?}");
+    for v in [
+        m.force_rmse_n,
+        m.stored_energy_j,
+        m.operator_work_j,
+        m.max_applied_force_n,
+    ] {
+        assert!(v.is_finite(), "{m:?}");
+    }
+    for start in [at(2.0, 0.0), at(-1.5, 0.0), at(f64::NAN, 0.0), at(0.001, f64::INFINITY)] {
+        let m = run(start, 1000.0).metrics;
+        assert_eq!((m.verdict, m.samples), (Verdict::Diverged, 1), "{start:?}: {m:?}");
+        assert_eq!(
+            (m.max_penetration_m, m.stored_energy_j, m.contact_samples),
+            (0.0, 0.0, 0),
+            "{start:?}"
+        );
+    }
+    // A start just outside whose next state is inside: the run goes on (to leave the box
+    // on the other side), still diverged, and the first sample is not accumulated.
+    let m = run(at(1.0001, -10.0), 1000.0).metrics;
+    assert_eq!(m.verdict, Verdict::Diverged, "{m:?}");
+    assert!(m.samples > 1 && m.max_penetration_m < 1.0, "{m:?}");
+}
