@@ -242,12 +242,31 @@ impl MetricsAccumulator {
         h_s: f64,
         next_x_m: f64,
     ) {
-        self.samples += 1;
         // Non-finite or |x| > 1 (`!(|x| ≤ 1)` holds for NaN and ±∞ too).
         if !(x_m.abs() <= 1.0 && v_m_per_s.abs() < f64::INFINITY && next_x_m.abs() < f64::INFINITY) {
+            self.samples += 1;
             self.diverged = true;
             return;
         }
+        self.push_finite(t_s, x_m, v_m_per_s, env_force_n, applied_n, operator_n, h_s, next_x_m);
+    }
+
+    /// [`push`](Self::push) for a sample known to pass its test (`|x| ≤ 1`, `ẋ` and the
+    /// next position finite): a loop that has checked the state already skips it.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn push_finite(
+        &mut self,
+        t_s: f64,
+        x_m: f64,
+        v_m_per_s: f64,
+        env_force_n: f64,
+        applied_n: f64,
+        operator_n: f64,
+        h_s: f64,
+        next_x_m: f64,
+    ) {
+        self.samples += 1;
         if !self.push_forces(t_s, x_m, next_x_m - x_m, env_force_n, applied_n, operator_n, h_s) {
             return;
         }

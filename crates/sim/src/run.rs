@@ -462,16 +462,32 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
             setup.environment.force_n(s.position_m, s.velocity_m_per_s)
         };
         let op_force = op.device_force_n;
-        acc.push(
-            t,
-            s.position_m,
-            s.velocity_m_per_s,
-            true_env,
-            applied,
-            op_force,
-            h,
-            next.position_m,
-        );
+        // `push` tests the state it is given; after the first sample the loop has tested
+        // `s` (it stops below on a diverged state), and `next` passes when `stop` is false.
+        let stop = diverged(&next);
+        if stop || done == 1 {
+            acc.push(
+                t,
+                s.position_m,
+                s.velocity_m_per_s,
+                true_env,
+                applied,
+                op_force,
+                h,
+                next.position_m,
+            );
+        } else {
+            acc.push_finite(
+                t,
+                s.position_m,
+                s.velocity_m_per_s,
+                true_env,
+                applied,
+                op_force,
+                h,
+                next.position_m,
+            );
+        }
         if !LEAN && record {
             let d = controller.diagnostics();
             trace.push(TraceRow {
@@ -492,7 +508,7 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
         }
         s = next;
         t += h;
-        if diverged(&s) {
+        if stop {
             acc.mark_diverged();
             break;
         }
