@@ -306,33 +306,43 @@ fn bad_settings_are_refused_by_name() {
     assert!(start(c).contains("controller period_s: got 0.002"));
 }
 
+/// The sim device in the real-time loop gives the offline simulation's metrics to the
+/// bit: the paper's hand, a force source (whose profile the operator reads once a sample),
+/// and the force source with the velocity low-pass (one gain formula for both loops).
 #[test]
 fn the_sim_device_in_the_loop_is_the_simulation_to_the_bit() {
     use haptic_iss_runtime::SimDevice;
     use haptic_iss_sim::metrics::VerdictConfig;
     use haptic_iss_sim::{simulate, ValidScenario};
-    // The paper's scenario cut to its first 1.6 s (contact is made after 1 s).
-    let mut sc = ValidScenario::builtin("paper").unwrap();
-    sc.setup.loop_config.duration_s = 1.6;
-    sc.setup.verdict = VerdictConfig::for_window(1.0, 1.6);
-    let spec = sc.controller_spec(ControllerKind::C2).unwrap();
-    let mut controller = haptic_iss_core::controllers::AnyController::from_spec(&spec).unwrap();
-    let offline = simulate(&sc.setup, &mut controller, false).metrics;
-    let samples = SimDevice::scenario_samples(&sc);
-    let device = SimDevice::new(&sc, samples).unwrap();
-    let mut cfg = RuntimeConfig::new(1.0 / sc.period.seconds());
-    cfg.realtime_priority = None;
-    cfg.force_limit_n = sc.setup.loop_config.force_limit_n;
-    // No watchdog trip on a loaded machine: a trip would change the forces.
-    cfg.watchdog_periods = 1e4;
-    let wall = Wall::new(sc.setup.environment, 0.0).unwrap();
-    let done = LoopHandle::start(cfg, device, &spec, wall).unwrap().wait().unwrap();
-    assert_eq!(done.stop_reason, StopReason::DeviceFinished);
-    assert_eq!(done.stats.samples, samples);
-    assert_eq!(done.controller, "c2");
-    let live = done.device.metrics();
-    assert!(offline.contact_samples > 200, "the cut keeps a contact: {offline:?}");
-    assert_eq!(live, offline);
+    for (name, filter_hz) in [("paper", None), ("force-source", None), ("force-source", Some(40.0))] {
+        // The first 1.6 s of each (both make contact within the first second).
+        let mut sc = ValidScenario::builtin(name).unwrap();
+        sc.setup.loop_config.duration_s = 1.6;
+        sc.setup.loop_config.velocity_filter_hz = filter_hz;
+        sc.setup.verdict = VerdictConfig::for_window(1.0, 1.6);
+        let spec = sc.controller_spec(ControllerKind::C2).unwrap();
+        let mut controller = haptic_iss_core::controllers::AnyController::from_spec(&spec).unwrap();
+        let offline = simulate(&sc.setup, &mut controller, false).metrics;
+        let samples = SimDevice::scenario_samples(&sc);
+        let device = SimDevice::new(&sc, samples).unwrap();
+        let mut cfg = RuntimeConfig::new(1.0 / sc.period.seconds());
+        cfg.realtime_priority = None;
+        cfg.force_limit_n = sc.setup.loop_config.force_limit_n;
+        cfg.velocity_filter_hz = filter_hz;
+        // No watchdog trip on a loaded machine: a trip would change the forces.
+        cfg.watchdog_periods = 1e4;
+        let wall = Wall::new(sc.setup.environment, 0.0).unwrap();
+        let done = LoopHandle::start(cfg, device, &spec, wall).unwrap().wait().unwrap();
+        assert_eq!(done.stop_reason, StopReason::DeviceFinished, "{name}");
+        assert_eq!(done.stats.samples, samples, "{name}");
+        assert_eq!(done.controller, "c2");
+        let live = done.device.metrics();
+        assert!(
+            offline.contact_samples > 200,
+            "{name}: the cut keeps a contact: {offline:?}"
+        );
+        assert_eq!(live, offline, "{name}, filter {filter_hz:?}");
+    }
 }
 
 /// A device whose `read` takes 1.2 periods: every deadline has passed when the sample

@@ -220,7 +220,9 @@ pub enum Operator {
     Hand(Hand),
 }
 
-/// Run-time state of the operator (the intent position).
+/// Run-time state of the operator (the intent position). A state belongs to the operator
+/// whose [`Operator::initial_state`] made it: its cursor and its last force value are
+/// that operator's profile's, and another operator would read them as its own.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct OperatorState {
     /// Intent position at the current sample, m.
@@ -230,7 +232,8 @@ pub struct OperatorState {
     /// Where the profile (force or target) was read at the last sample: a hint only.
     pub cursor: ProfileCursor,
     /// A force source's value at the end of the last interval, with that time's bits:
-    /// the next interval's start when the loop steps on by the same `h` (as it does).
+    /// the next interval's start value when it starts where this one ended (the loop's
+    /// `t += h` is the same sum as the end `t₀ + h`, with or without jitter).
     force_at_end: Option<(u64, f64)>,
 }
 

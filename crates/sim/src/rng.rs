@@ -45,7 +45,7 @@ mod tests {
         let n = 200_000;
         let mean: f64 = (0..n).map(|_| r.uniform()).sum::<f64>() / n as f64;
         assert!((mean - 0.5).abs() < 0.005, "{mean}");
-        let var: f64 = (0..n).map(|_| r.normal().powi(2)).sum::<f64>() / n as f64;
+        let var: f64 = (0..n).map(|_| r.normal()).map(|x| x * x).sum::<f64>() / n as f64;
         assert!((var - 1.0).abs() < 0.02, "{var}");
     }
 }

@@ -560,7 +560,7 @@ mod tests {
             z ^= z << 13;
             z ^= z >> 7;
             z ^= z << 17;
-            let mag = 10f64.powi((z % 40) as i32 - 10);
+            let mag = libm::pow(10.0, f64::from((z % 40) as i32 - 10));
             let frac = (z >> 11) as f64 / (1u64 << 53) as f64;
             let y = (frac - 0.5) * mag;
             cases.push(y);

@@ -132,8 +132,9 @@ impl ControllerSpec {
 
 /// Any controller of the toolkit (enum dispatch, no allocation).
 ///
-/// Every variant lives inline, so the enum is as large as the largest one (TDPA with
-/// its energy window); that is the price of selecting at run time without a heap.
+/// Every variant lives inline, so the enum is as large as the largest one (C4 with its
+/// stiffness ladder, about 25 kB); that is the price of selecting at run time without a
+/// heap. [`AnyController::with_concrete_copy`] copies only the variant in use.
 #[derive(Debug, Clone, Copy)]
 #[allow(clippy::large_enum_variant)]
 pub enum AnyController {
