@@ -12,7 +12,7 @@
 use crate::device::{Actuation, Device, DeviceError, Reading};
 use haptic_iss_core::AnyEnvironment;
 use haptic_iss_core::SamplingPeriod;
-use haptic_iss_sim::metrics::MetricsAccumulator;
+use haptic_iss_sim::metrics::{MetricsAccumulator, SampleRecord};
 use haptic_iss_sim::operator::OperatorState;
 use haptic_iss_sim::plant::{ExactPropagator, State};
 use haptic_iss_sim::rng::Rng;
@@ -182,16 +182,16 @@ impl Device for SimDevice {
         if a.saturated {
             self.metrics.saturated += 1;
         }
-        self.metrics.push(
-            self.t_s,
-            a.wall.penetration_m(s.position_m),
-            s.velocity_m_per_s,
-            true_env,
-            a.force_n,
-            op.device_force_n,
-            h,
-            a.wall.penetration_m(next.position_m),
-        );
+        self.metrics.push(&SampleRecord {
+            t_s: self.t_s,
+            x_m: a.wall.penetration_m(s.position_m),
+            v_m_per_s: s.velocity_m_per_s,
+            env_force_n: true_env,
+            applied_n: a.force_n,
+            operator_n: op.device_force_n,
+            h_s: h,
+            next_x_m: a.wall.penetration_m(next.position_m),
+        });
         self.state = next;
         self.t_s += h;
         self.samples += 1;

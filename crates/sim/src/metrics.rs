@@ -126,6 +126,27 @@ fn raise_to(max: &mut f64, x: f64) {
     }
 }
 
+/// What the metrics see of one sample `n`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleRecord {
+    /// Sample instant `t_n`, s.
+    pub t_s: f64,
+    /// True penetration `x(t_n)`, m.
+    pub x_m: f64,
+    /// True velocity `ẋ(t_n)`, m/s.
+    pub v_m_per_s: f64,
+    /// Environment force at the true state, N.
+    pub env_force_n: f64,
+    /// Force held over the interval, `F_r(n)`, N.
+    pub applied_n: f64,
+    /// Operator force on the device at `t_n`, N.
+    pub operator_n: f64,
+    /// Interval length, s.
+    pub h_s: f64,
+    /// True penetration at `t_{n+1}`, m.
+    pub next_x_m: f64,
+}
+
 /// Online accumulator behind [`Metrics`].
 #[derive(Debug, Clone)]
 pub struct MetricsAccumulator {
@@ -227,45 +248,33 @@ impl MetricsAccumulator {
         }
     }
 
-    /// One sample: time, true state at `t_n`, true environment force there, the held
-    /// force `F_r(n)`, operator force, interval length and the position at `t_{n+1}`.
-    #[allow(clippy::too_many_arguments)]
+    /// One sample (see [`SampleRecord`]); a sample whose state is out of the 1 m box or
+    /// not finite marks the run diverged and adds nothing.
     #[inline(always)]
-    pub fn push(
-        &mut self,
-        t_s: f64,
-        x_m: f64,
-        v_m_per_s: f64,
-        env_force_n: f64,
-        applied_n: f64,
-        operator_n: f64,
-        h_s: f64,
-        next_x_m: f64,
-    ) {
+    pub fn push(&mut self, r: &SampleRecord) {
         // Non-finite or |x| > 1 (`!(|x| ≤ 1)` holds for NaN and ±∞ too).
-        if !(x_m.abs() <= 1.0 && v_m_per_s.abs() < f64::INFINITY && next_x_m.abs() < f64::INFINITY) {
+        if !(r.x_m.abs() <= 1.0 && r.v_m_per_s.abs() < f64::INFINITY && r.next_x_m.abs() < f64::INFINITY) {
             self.samples += 1;
             self.diverged = true;
             return;
         }
-        self.push_finite(t_s, x_m, v_m_per_s, env_force_n, applied_n, operator_n, h_s, next_x_m);
+        self.push_finite(r);
     }
 
     /// [`push`](Self::push) for a sample known to pass its test (`|x| ≤ 1`, `ẋ` and the
     /// next position finite): a loop that has checked the state already skips it.
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub fn push_finite(
-        &mut self,
-        t_s: f64,
-        x_m: f64,
-        v_m_per_s: f64,
-        env_force_n: f64,
-        applied_n: f64,
-        operator_n: f64,
-        h_s: f64,
-        next_x_m: f64,
-    ) {
+    pub fn push_finite(&mut self, r: &SampleRecord) {
+        let &SampleRecord {
+            t_s,
+            x_m,
+            v_m_per_s,
+            env_force_n,
+            applied_n,
+            operator_n,
+            h_s,
+            next_x_m,
+        } = r;
         self.samples += 1;
         if !self.push_forces(t_s, x_m, next_x_m - x_m, env_force_n, applied_n, operator_n, h_s) {
             return;
@@ -425,7 +434,16 @@ mod tests {
             for n in 0..2000 {
                 let t = n as f64 * t_step;
                 let v = 0.13 * libm::exp(sigma * t) * libm::cos(omega * t + phase);
-                acc.push(t, 0.007, v, 5.0, 5.0, 5.0, t_step, 0.007);
+                acc.push(&SampleRecord {
+                    t_s: t,
+                    x_m: 0.007,
+                    v_m_per_s: v,
+                    env_force_n: 5.0,
+                    applied_n: 5.0,
+                    operator_n: 5.0,
+                    h_s: t_step,
+                    next_x_m: 0.007,
+                });
             }
             let g = acc.finish(0).growth_rate_per_s.unwrap();
             assert!((g - sigma).abs() < 0.01, "phase {phase}: σ = {g}, expected {sigma}");

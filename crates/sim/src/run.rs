@@ -6,7 +6,7 @@
 //! Every fault of issue 8 is a field of [`LoopConfig`]; all randomness comes from
 //! one seeded generator, so a run is deterministic for a given seed.
 
-use crate::metrics::{Metrics, MetricsAccumulator, VerdictConfig};
+use crate::metrics::{Metrics, MetricsAccumulator, SampleRecord, VerdictConfig};
 use crate::operator::Operator;
 use crate::plant::{ExactPropagator, NonlinearForcing, Plant, Rk4, State};
 use crate::rng::Rng;
@@ -462,31 +462,23 @@ fn run_loop<C: Controller, E: Environment, const LEAN: bool>(
             setup.environment.force_n(s.position_m, s.velocity_m_per_s)
         };
         let op_force = op.device_force_n;
+        let sample = SampleRecord {
+            t_s: t,
+            x_m: s.position_m,
+            v_m_per_s: s.velocity_m_per_s,
+            env_force_n: true_env,
+            applied_n: applied,
+            operator_n: op_force,
+            h_s: h,
+            next_x_m: next.position_m,
+        };
         // `push` tests the state it is given; after the first sample the loop has tested
         // `s` (it stops below on a diverged state), and `next` passes when `stop` is false.
         let stop = diverged(&next);
         if stop || done == 1 {
-            acc.push(
-                t,
-                s.position_m,
-                s.velocity_m_per_s,
-                true_env,
-                applied,
-                op_force,
-                h,
-                next.position_m,
-            );
+            acc.push(&sample);
         } else {
-            acc.push_finite(
-                t,
-                s.position_m,
-                s.velocity_m_per_s,
-                true_env,
-                applied,
-                op_force,
-                h,
-                next.position_m,
-            );
+            acc.push_finite(&sample);
         }
         if !LEAN && record {
             let d = controller.diagnostics();
