@@ -195,8 +195,7 @@ impl Device for SimDevice {
         self.state = next;
         self.t_s += h;
         self.samples += 1;
-        // The simulator's stop: a non-finite state or a metre from the wall.
-        if !(next.position_m.abs() <= 1.0 && next.velocity_m_per_s.abs() < f64::INFINITY) {
+        if haptic_iss_sim::run::diverged(&next) {
             self.diverged = true;
         }
         Ok(())

@@ -265,7 +265,7 @@ impl Memo2 {
 /// The loop's stop: a non-finite state, or the device a metre or more from the wall.
 /// (`!(|x| ≤ 1)` is true for a NaN and ±∞ too: one comparison for three tests.)
 #[inline(always)]
-fn diverged(s: &State) -> bool {
+pub fn diverged(s: &State) -> bool {
     !(s.position_m.abs() <= 1.0 && s.velocity_m_per_s.abs() < f64::INFINITY)
 }
 
