@@ -1340,13 +1340,63 @@ impl StiffnessLadder {
             }
             f
         } else {
+            // In the order of the moves, as for a climb: `from − 1` first, then down to `to`.
             let mut f = self.step_down.get(from - 1).copied().unwrap_or(f64::INFINITY);
-            for i in to..from - 1 {
+            for i in (to..from - 1).rev() {
                 f += self.chain_down.get(i).copied().unwrap_or(f64::INFINITY);
             }
             f
         };
         (budget - guaranteed - log_factor).min(self.budget_max)
+    }
+
+    /// The furthest rung on the way from `from` to `to` that one sample can end at from
+    /// budget `b`: the rungs `from ± 1, from ± 2, …, to` are tried in turn and the walk
+    /// stops at the first whose [`budget_after`](Self::budget_after) is negative (or NaN).
+    /// Returns that rung and its budget; `from` itself, with its (perhaps negative)
+    /// budget, when no move passes.
+    ///
+    /// The same rung and budget, to the bit, as calling `budget_after` for each rung, but
+    /// in `O(|to − from|)` rather than `O(|to − from|²)`: each rung's factor is the one
+    /// before it plus one `ln c` term.
+    #[inline]
+    pub fn furthest_move(&self, budget: f64, from: usize, to: usize) -> (usize, f64) {
+        let stay = self.stay.get(from).copied().unwrap_or(0.0);
+        // `budget_after`'s `(b − guaranteed) − ln factor`, its first difference formed once.
+        let base = budget - (1.0 - self.spend_fraction) * -stay;
+        let after = |log_factor: f64| (base - log_factor).min(self.budget_max);
+        let mut best = (from, after(stay));
+        if to > from {
+            let mut f = self.step_up.get(from).copied().unwrap_or(f64::INFINITY);
+            let mut rung = from;
+            while rung < to {
+                rung += 1;
+                let b = after(f);
+                if !(b >= 0.0) {
+                    break;
+                }
+                best = (rung, b);
+                f += self.chain_up.get(rung).copied().unwrap_or(f64::INFINITY);
+            }
+        } else if to < from {
+            let mut f = self.step_down.get(from - 1).copied().unwrap_or(f64::INFINITY);
+            let mut rung = from;
+            while rung > to {
+                rung -= 1;
+                let b = after(f);
+                if !(b >= 0.0) {
+                    break;
+                }
+                best = (rung, b);
+                // `rung ≥ 1` whenever the walk goes on (`rung > to ≥ 0`).
+                f += self
+                    .chain_down
+                    .get(rung.wrapping_sub(1))
+                    .copied()
+                    .unwrap_or(f64::INFINITY);
+            }
+        }
+        best
     }
 
     /// The rung nearest to `k` (in ratio), clamped to the ladder; NaN gives rung 0.
@@ -1687,5 +1737,57 @@ mod tests {
                 check(ladder.stiffness_n_per_m(0) * libm::pow(10.0, 2.5 * uniform(&mut z) + 1.0));
             }
         }
+    }
+
+    /// [`StiffnessLadder::furthest_move`] is the walk over [`StiffnessLadder::budget_after`]
+    /// it replaces, to the bit: start and end rungs at the ladders' ends, middles and random
+    /// places, with budgets from empty (no move passes) to full, up and down.
+    #[test]
+    fn furthest_move_is_the_walk_over_budget_after() {
+        let walk = |ladder: &StiffnessLadder, b: f64, from: usize, to: usize| {
+            let mut best = (from, ladder.budget_after(b, from, from));
+            let mut rung = from;
+            while rung != to {
+                rung = if to > rung { rung + 1 } else { rung - 1 };
+                let after = ladder.budget_after(b, from, rung);
+                if !(after >= 0.0) {
+                    break;
+                }
+                best = (rung, after);
+            }
+            best
+        };
+        let d = DeviceParams::omega7();
+        let t = SamplingPeriod::new(0.002).unwrap();
+        let mut z = 0x2545_F491_4F6C_DD1Du64;
+        let mut ends = [0usize; 3]; // walks that stayed at `from`, stopped part way, arrived
+        for comp in [None, Some(Compensator::paper_rounded())] {
+            let ladder = StiffnessLadder::build(d, t, comp, 0, LadderOptions::default()).unwrap();
+            let n = ladder.rungs();
+            let b_max = ladder.budget_max();
+            let mut rungs = [0, 1, 2, n / 2, n - 3, n - 2, n - 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0];
+            for r in rungs.iter_mut().skip(7) {
+                *r = (libm::fabs(uniform(&mut z)) * n as f64) as usize % n;
+            }
+            for &from in &rungs {
+                for &to in &rungs {
+                    let random = libm::fabs(uniform(&mut z)) * b_max;
+                    for b in [0.0, 1e-6, 0.01 * b_max, 0.3 * b_max, b_max, random] {
+                        let (rung, after) = ladder.furthest_move(b, from, to);
+                        let want = walk(&ladder, b, from, to);
+                        assert_eq!(rung, want.0, "from {from} to {to}, b = {b:e}");
+                        assert_eq!(after.to_bits(), want.1.to_bits(), "from {from} to {to}, b = {b:e}");
+                        ends[if rung == to {
+                            2
+                        } else if rung == from {
+                            0
+                        } else {
+                            1
+                        }] += 1;
+                    }
+                }
+            }
+        }
+        assert!(ends.iter().all(|&e| e > 20), "{ends:?}");
     }
 }

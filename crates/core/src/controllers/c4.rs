@@ -141,28 +141,19 @@ impl C4 {
     }
 
     /// The rung after this sample: the one nearest `target` (from the rung of the last
-    /// sample, towards `target`) whose move keeps the budget `≥ 0`; returns it, the new
-    /// budget and whether the budget stopped it short of `target`.
+    /// sample, towards `target`, at most [`C4_MAX_RUNGS_PER_STEP`] rungs) whose move keeps
+    /// the budget `≥ 0`; returns it, the new budget and whether the budget stopped it
+    /// short of `target`.
     #[inline]
     fn climb(&self, target: usize) -> (usize, f64, bool) {
-        let ladder = &self.config.ladder;
         let from = self.rung;
-        let mut best = (from, ladder.budget_after(self.budget, from, from));
         let far = if target > from {
             target.min(from + C4_MAX_RUNGS_PER_STEP)
         } else {
             target.max(from.saturating_sub(C4_MAX_RUNGS_PER_STEP))
         };
-        let mut rung = from;
-        while rung != far {
-            rung = if far > rung { rung + 1 } else { rung - 1 };
-            let b = ladder.budget_after(self.budget, from, rung);
-            if !(b >= 0.0) {
-                break;
-            }
-            best = (rung, b);
-        }
-        (best.0, best.1.max(0.0), best.0 != target)
+        let (rung, budget) = self.config.ladder.furthest_move(self.budget, from, far);
+        (rung, budget.max(0.0), rung != target)
     }
 }
 
