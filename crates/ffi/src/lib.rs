@@ -29,7 +29,7 @@
 use core::ffi::{c_char, CStr};
 use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec, RateReference};
 use haptic_iss_core::iss::virtual_coupling_limit;
-use haptic_iss_core::multi_dof::MultiAxis;
+use haptic_iss_core::multi_dof::{MultiAxis, VectorSample};
 use haptic_iss_core::{
     ActiveLimit, AnyEnvironment, Compensator, Controller, DeviceParams, Diagnostics, HuntCrossley, IssModel,
     LinearWall, RateBoundaryForm, Sample, SamplingPeriod,
@@ -456,27 +456,14 @@ impl From<&HissSample> for Sample {
     }
 }
 
+/// The per-axis samples of a C sample vector (the core's [`VectorSample::axes`]).
 fn axes3(s: &HissSample3) -> [Sample; 3] {
-    let [px, py, pz] = s.penetration_m;
-    let [vx, vy, vz] = s.velocity_m_per_s;
-    let [fx, fy, fz] = s.env_force_n;
-    [
-        Sample {
-            position_m: px,
-            velocity_m_per_s: vx,
-            env_force_n: fx,
-        },
-        Sample {
-            position_m: py,
-            velocity_m_per_s: vy,
-            env_force_n: fy,
-        },
-        Sample {
-            position_m: pz,
-            velocity_m_per_s: vz,
-            env_force_n: fz,
-        },
-    ]
+    VectorSample {
+        penetration_m: s.penetration_m,
+        velocity_m_per_s: s.velocity_m_per_s,
+        env_force_n: s.env_force_n,
+    }
+    .axes()
 }
 
 /// An opaque handle of the C ABI: a boxed struct that starts with its magic word.

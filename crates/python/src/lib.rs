@@ -469,27 +469,14 @@ struct MultiAxis {
     inner: CoreMultiAxis<AnyController, 3>,
 }
 
+/// The per-axis samples of three vectors (the core's [`VectorSample::axes`]).
 fn axes(p: [f64; 3], v: [f64; 3], f: [f64; 3]) -> [Sample; 3] {
-    let [px, py, pz] = p;
-    let [vx, vy, vz] = v;
-    let [fx, fy, fz] = f;
-    [
-        Sample {
-            position_m: px,
-            velocity_m_per_s: vx,
-            env_force_n: fx,
-        },
-        Sample {
-            position_m: py,
-            velocity_m_per_s: vy,
-            env_force_n: fy,
-        },
-        Sample {
-            position_m: pz,
-            velocity_m_per_s: vz,
-            env_force_n: fz,
-        },
-    ]
+    VectorSample {
+        penetration_m: p,
+        velocity_m_per_s: v,
+        env_force_n: f,
+    }
+    .axes()
 }
 
 fn check_n3(name: &str, a: &PyReadonlyArray2<'_, f64>, n: Option<usize>) -> PyResult<usize> {
