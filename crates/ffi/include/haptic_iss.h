@@ -347,7 +347,9 @@ enum HissStatus hiss_rate_boundary(const struct HissDevice *device, double perio
 // Fills `out` with the paper's defaults: kind `"c2"`, the Omega.7 (0.285 kg,
 // 0.739 N·s/m, 0.243 N), T = 2 ms, the exact FOH-inverse compensator, measured
 // reference, exact boundary, no saturation, passive virtual coupling with `b_vc = 0`,
-// and the Hunt–Crossley environment `k_e = 5000, b_e = 100, n = 1.5`.
+// the Hunt–Crossley environment `k_e = 5000, b_e = 100, n = 1.5`, no delay, and C4's
+// ladder checked for ±5 % in `m_d` and `b_d` without an encoder model: the defaults of
+// the CLI and of Python, so the same kind renders the same forces from all three.
 //
 // # Safety
 // `out` is NULL or valid for writes.

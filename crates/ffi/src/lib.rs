@@ -30,6 +30,7 @@ use core::ffi::{c_char, CStr};
 use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec, RateReference};
 use haptic_iss_core::iss::virtual_coupling_limit;
 use haptic_iss_core::multi_dof::{MultiAxis, VectorSample};
+use haptic_iss_core::sampled::LadderOptions;
 use haptic_iss_core::{
     ActiveLimit, AnyEnvironment, Compensator, Controller, DeviceParams, Diagnostics, HuntCrossley, IssModel,
     LinearWall, RateBoundaryForm, Sample, SamplingPeriod,
@@ -697,7 +698,9 @@ pub unsafe extern "C" fn hiss_rate_boundary(
 /// Fills `out` with the paper's defaults: kind `"c2"`, the Omega.7 (0.285 kg,
 /// 0.739 N·s/m, 0.243 N), T = 2 ms, the exact FOH-inverse compensator, measured
 /// reference, exact boundary, no saturation, passive virtual coupling with `b_vc = 0`,
-/// and the Hunt–Crossley environment `k_e = 5000, b_e = 100, n = 1.5`.
+/// the Hunt–Crossley environment `k_e = 5000, b_e = 100, n = 1.5`, no delay, and C4's
+/// ladder checked for ±5 % in `m_d` and `b_d` without an encoder model: the defaults of
+/// the CLI and of Python, so the same kind renders the same forces from all three.
 ///
 /// # Safety
 /// `out` is NULL or valid for writes.
@@ -709,6 +712,7 @@ pub unsafe extern "C" fn hiss_controller_spec_default(out: *mut HissControllerSp
         }
         let d = DeviceParams::OMEGA7;
         let (k_e, b_e, n) = HuntCrossley::PAPER.parameters();
+        let ladder = LadderOptions::default();
         let spec = HissControllerSpec {
             kind: c"c2".as_ptr(),
             device: HissDevice {
@@ -735,8 +739,9 @@ pub unsafe extern "C" fn hiss_controller_spec_default(out: *mut HissControllerSp
                 exponent: n,
             },
             delay_samples: 0,
-            encoder_resolution_m: 0.0,
-            model_tolerance: 0.0,
+            // The library's C4 defaults (the CLI's and Python's), not zeros of their own.
+            encoder_resolution_m: ladder.encoder_resolution_m,
+            model_tolerance: ladder.model_tolerance,
         };
         // SAFETY: non-null; validity is the caller's contract.
         unsafe { out.write(spec) };

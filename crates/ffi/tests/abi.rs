@@ -27,6 +27,47 @@ fn new(spec: &HissControllerSpec) -> Result<*mut HissController, (HissStatus, St
     }
 }
 
+/// `hiss_controller_spec_default` is the library's `ControllerSpec::paper`: for every
+/// kind, the C controller of the default spec renders a press to the bit as the one the
+/// library builds (the CLI's and Python's defaults).
+#[test]
+fn the_default_spec_is_the_librarys_for_every_kind() {
+    use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec};
+    use haptic_iss_core::{Controller, Sample};
+    let mut kinds = 0;
+    for i in 0..hiss_controller_kind_count() {
+        let mut buf = [0 as std::ffi::c_char; 32];
+        assert_eq!(
+            unsafe { hiss_controller_kind_name(i, buf.as_mut_ptr(), buf.len()) },
+            HissStatus::Ok
+        );
+        let name = unsafe { CStr::from_ptr(buf.as_ptr()) };
+        let kind = ControllerKind::parse(name.to_str().unwrap()).unwrap();
+        let mut lib = AnyController::from_spec(&ControllerSpec::paper(kind)).unwrap();
+        let h = new(&spec(name)).unwrap();
+        let mut moved = false;
+        for n in 0..2000 {
+            // In 10 mm and out over 4 s, a Hunt–Crossley wall of the paper's k_e.
+            let x = 0.01 * (std::f64::consts::PI * n as f64 / 1000.0).sin() - 0.001;
+            let f_e = if x > 0.0 { 5000.0 * x.powf(1.5) } else { 0.0 };
+            let s = HissSample {
+                position_m: x,
+                velocity_m_per_s: 0.0,
+                env_force_n: f_e,
+            };
+            let mut f = f64::NAN;
+            assert_eq!(unsafe { hiss_controller_step(h, &s, &mut f) }, HissStatus::Ok);
+            let want = lib.step(&Sample::new(x, f_e));
+            assert_eq!(f.to_bits(), want.to_bits(), "{name:?} at sample {n}");
+            moved |= f > 0.0;
+        }
+        assert!(moved, "{name:?} rendered no force");
+        assert_eq!(unsafe { hiss_controller_destroy(h) }, HissStatus::Ok);
+        kinds += 1;
+    }
+    assert!(kinds >= 10, "{kinds} kinds");
+}
+
 #[test]
 fn every_kind_is_created_by_name_and_steps() {
     let n = hiss_controller_kind_count();
