@@ -259,23 +259,26 @@ pub fn stiffness_budget(input: &BudgetInput) -> Result<Budget, AnalysisError> {
     let hprime_s = loop_hprime_s(input.compensator.as_ref(), input.period, d);
     let model = IssModel::new(dev, input.period, hprime_s)?;
     let cert_ignores = with(vec!["Coulomb friction", "quantization"], b_ignored);
-    criteria.push(Criterion {
-        criterion: "iss-alpha",
-        kind: CriterionKind::Certificate,
-        max_stiffness_n_per_m: model.alpha(),
-        condition: "alpha: largest constant k of conditions I-IV",
-        source: "Kim & Lee 2022, eqs 25 and 28",
-        ignores: with(cert_ignores.clone(), if filtered { &["velocity filter"] } else { &[] }),
-    });
-    let envelope = WeightedEnvelope::for_model(model);
-    criteria.push(Criterion {
-        criterion: "weighted-envelope",
-        kind: CriterionKind::Certificate,
-        max_stiffness_n_per_m: envelope.static_limit_sup(),
-        condition: "sup over lambda of the static limit, b/|H'(0)|",
-        source: "docs/CERTIFICATE.md",
-        ignores: with(cert_ignores, if filtered { &["velocity filter"] } else { &[] }),
-    });
+    // The ISS certificates cover at most MAX_CERTIFIED_DELAY_SAMPLES, as everywhere else.
+    if d <= MAX_CERTIFIED_DELAY_SAMPLES {
+        criteria.push(Criterion {
+            criterion: "iss-alpha",
+            kind: CriterionKind::Certificate,
+            max_stiffness_n_per_m: model.alpha(),
+            condition: "alpha: largest constant k of conditions I-IV",
+            source: "Kim & Lee 2022, eqs 25 and 28",
+            ignores: with(cert_ignores.clone(), if filtered { &["velocity filter"] } else { &[] }),
+        });
+        let envelope = WeightedEnvelope::for_model(model);
+        criteria.push(Criterion {
+            criterion: "weighted-envelope",
+            kind: CriterionKind::Certificate,
+            max_stiffness_n_per_m: envelope.static_limit_sup(),
+            condition: "sup over lambda of the static limit, b/|H'(0)|",
+            source: "docs/CERTIFICATE.md",
+            ignores: with(cert_ignores, if filtered { &["velocity filter"] } else { &[] }),
+        });
+    }
     // The sampled-loop certificate models F = k·x without wall damping or filter.
     if wall_b == 0.0 && !filtered && d <= MAX_CERTIFIED_DELAY_SAMPLES {
         let lp = SampledLoop::new(dev, input.period, input.compensator, d)?;
@@ -360,5 +363,40 @@ fn recommend(criteria: &[Criterion], exact: Option<f64>) -> Recommendation {
             max_stiffness_n_per_m: None,
             margin_to_exact_zwidth: None,
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The ISS certificates (and the sampled loop's) are in the budget up to 4 samples
+    /// of delay, as everywhere else; the published conditions and the exact Z-width
+    /// beyond.
+    #[test]
+    fn certificates_only_within_the_certified_delay() {
+        let names = |d: usize| -> Vec<&'static str> {
+            let b = stiffness_budget(&BudgetInput {
+                delay_samples: d,
+                ..BudgetInput::paper()
+            })
+            .unwrap();
+            b.criteria.iter().map(|c| c.criterion).collect()
+        };
+        let four = names(MAX_CERTIFIED_DELAY_SAMPLES);
+        for c in [
+            "iss-alpha",
+            "weighted-envelope",
+            "sampled-loop",
+            "exact-zwidth",
+            "hulin",
+        ] {
+            assert!(four.contains(&c), "{c} at 4 samples: {four:?}");
+        }
+        let five = names(MAX_CERTIFIED_DELAY_SAMPLES + 1);
+        for c in ["iss-alpha", "weighted-envelope", "sampled-loop", "sampled-loop-c4-cap"] {
+            assert!(!five.contains(&c), "{c} at 5 samples: {five:?}");
+        }
+        assert!(five.contains(&"exact-zwidth") && five.contains(&"hulin"), "{five:?}");
     }
 }

@@ -65,6 +65,13 @@ pub fn sampled_certificate(
             expected: "a decrease μ in (0, 1)",
         });
     }
+    if let Some(&k) = stiffnesses_n_per_m.iter().find(|k| !(k.is_finite() && **k >= 0.0)) {
+        return Err(AnalysisError::InvalidValue {
+            name: "stiffness_n_per_m",
+            value: k,
+            expected: "a finite stiffness >= 0 N/m",
+        });
+    }
     let lp = SampledLoop::new(device, period, compensator, delay_samples)?;
     let static_limit = lp.static_limit_n_per_m();
     let zloop = match compensator {

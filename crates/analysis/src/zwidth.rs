@@ -61,6 +61,9 @@ use crate::tf::{DiscreteTf, StateSpace};
 use haptic_iss_core::{Compensator, DeviceParams, SamplingPeriod};
 use nalgebra::{DMatrix, DVector};
 
+/// Largest delay of a Z-width search, samples (the loop's order grows with it).
+pub const MAX_DELAY_SAMPLES: usize = 50;
+
 /// Upper end of the stiffness search, N/m: 10⁸ N/m is ~1000× the stiffest
 /// surface a haptic device can render; `None` from
 /// [`max_stable_stiffness_n_per_m`] means "stable up to this cap".
@@ -358,6 +361,13 @@ pub fn max_stable_stiffness_for_wall_n_per_m(
     wall: &Wall,
     delay_samples: usize,
 ) -> Result<Option<f64>, AnalysisError> {
+    if delay_samples > MAX_DELAY_SAMPLES {
+        return Err(AnalysisError::InvalidValue {
+            name: "delay_samples",
+            value: delay_samples as f64,
+            expected: "at most 50 samples of delay",
+        });
+    }
     finite("wall_damping_ns_per_m", wall.damping_ns_per_m)?;
     if let VelocityEstimate::LowPass { cutoff_hz } = wall.velocity {
         positive("velocity_filter_hz", cutoff_hz)?;

@@ -14,11 +14,11 @@ use crate::zwidth::{max_stable_stiffness_for_wall_n_per_m, STIFFNESS_SEARCH_CAP_
 use crate::{VelocityEstimate, Wall, ZwidthLoop};
 use haptic_iss_core::controllers::{ControllerKind, VirtualCouplingConfig};
 use haptic_iss_core::registry::{CompensatorKind, ControllerOption};
+use haptic_iss_core::sampled::MAX_CERTIFIED_DELAY_SAMPLES;
 use haptic_iss_core::{Compensator, DeviceParams, IssModel, SamplingPeriod};
 use serde::Serialize;
 
-/// Largest delay of a Z-width request, samples.
-pub const MAX_DELAY_SAMPLES: usize = 50;
+pub use crate::zwidth::MAX_DELAY_SAMPLES;
 
 /// What `zwidth` computes.
 #[derive(Debug, Clone, PartialEq)]
@@ -256,14 +256,17 @@ pub fn row(
 ) -> Result<ComparisonRow, AnalysisError> {
     let hprime_s = hprime_for(lp, period, delay);
     let iss = IssModel::new(*device, period, hprime_s)?;
+    // The ISS certificates cover at most MAX_CERTIFIED_DELAY_SAMPLES (as `limits` and
+    // the controllers); the exact Z-width any delay of the request.
+    let certified = delay <= MAX_CERTIFIED_DELAY_SAMPLES;
     Ok(ComparisonRow {
         controller: name.to_string(),
         delay_samples: delay,
         max_stiffness_n_per_m: max_stable_stiffness_for_wall_n_per_m(device, period, lp, wall, delay)?
             .unwrap_or(f64::INFINITY),
         hprime_s,
-        iss_alpha_n_per_m: upper_limit(iss.static_interval()),
-        iss_condition2_limit_n_per_m: upper_limit(iss.condition2_interval()),
+        iss_alpha_n_per_m: upper_limit(iss.static_interval()).filter(|_| certified),
+        iss_condition2_limit_n_per_m: upper_limit(iss.condition2_interval()).filter(|_| certified),
     })
 }
 
@@ -449,5 +452,43 @@ mod tests {
         })
         .unwrap();
         assert!((r.vc_stiffness_n_per_m.unwrap() - 0.995 * 2.0 * 2.0 / 0.001).abs() < 1e-9);
+    }
+
+    /// The ISS limits are given up to the certificates' 4 samples of delay and not
+    /// beyond (where `limits` and the controllers refuse the delay); the exact Z-width
+    /// for every delay up to 50, and no further.
+    #[test]
+    fn iss_limits_only_within_the_certified_delay() {
+        let at = |delay_samples| {
+            zwidth(&ZwidthRequest {
+                controller: ControllerKind::C1,
+                delay_samples,
+                ..ZwidthRequest::default()
+            })
+        };
+        let four = at(MAX_CERTIFIED_DELAY_SAMPLES).unwrap();
+        assert!(four.iss_alpha_n_per_m.is_some() && four.iss_condition2_limit_n_per_m.is_some());
+        let five = at(MAX_CERTIFIED_DELAY_SAMPLES + 1).unwrap();
+        assert_eq!(
+            (five.iss_alpha_n_per_m, five.iss_condition2_limit_n_per_m),
+            (None, None)
+        );
+        assert!(five.max_stiffness_n_per_m.is_finite() && five.max_stiffness_n_per_m > 0.0);
+        // The table's rows of 0 and 1 samples keep theirs.
+        assert!(five
+            .table
+            .iter()
+            .filter(|r| r.delay_samples <= 1)
+            .all(|r| r.iss_alpha_n_per_m.is_some()));
+        assert!(at(MAX_DELAY_SAMPLES + 1).is_err());
+        let e = max_stable_stiffness_for_wall_n_per_m(
+            &DeviceParams::OMEGA7,
+            SamplingPeriod::PAPER,
+            &ZwidthLoop::PassThrough,
+            &Wall::default(),
+            MAX_DELAY_SAMPLES + 1,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("delay_samples"), "{e}");
     }
 }

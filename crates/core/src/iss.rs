@@ -15,6 +15,7 @@
 //! Units: SI throughout. The conditions add positions to velocities (docs/ERRATA.md §6),
 //! so their values, and α, change with the unit system; SI is what the paper uses.
 
+use crate::compensator::Compensator;
 use crate::device::{DeviceParams, SamplingPeriod};
 use crate::error::{finite, ParamError};
 use crate::math::quadratic_roots;
@@ -263,6 +264,54 @@ impl IssModel {
         (lo < hi).then_some((lo, hi))
     }
 
+    /// `Ok` when `form` applies to this loop. [`RateBoundaryForm::Printed`] is the numeric
+    /// eq 41 (no compensator) or eq 42 (the paper's FOH-inverse compensator, exact or
+    /// rounded) of the Omega.7 at `T = 2 ms` without delay, so any other device, period,
+    /// compensator or delay is refused (its numbers would be the Omega.7's); the other
+    /// forms apply to every loop.
+    pub fn check_boundary_form(&self, form: RateBoundaryForm) -> Result<(), ParamError> {
+        if form != RateBoundaryForm::Printed {
+            return Ok(());
+        }
+        let t = SamplingPeriod::PAPER.seconds();
+        let paper_loop = [
+            -0.5 * t,
+            Compensator::loop_hprime_s(Some(&Compensator::exact_foh_inverse()), t, 0),
+            Compensator::loop_hprime_s(Some(&Compensator::paper_rounded()), t, 0),
+        ]
+        .contains(&self.hprime_s);
+        let omega7 = DeviceParams::OMEGA7;
+        // The value that differs, named; every message says the way out.
+        let refuse = |field, value, expected| Err(ParamError::new(field, value, expected));
+        if self.mass_kg != omega7.mass_kg() {
+            refuse(
+                "mass_kg",
+                self.mass_kg,
+                "0.285 kg (the Omega.7's) for the printed boundary: eqs 41/42 hold for the Omega.7 at T = 2 ms only; use the exact or linearised one",
+            )
+        } else if self.damping_ns_per_m != omega7.damping_ns_per_m() {
+            refuse(
+                "damping_ns_per_m",
+                self.damping_ns_per_m,
+                "0.739 N·s/m (the Omega.7's) for the printed boundary: eqs 41/42 hold for the Omega.7 at T = 2 ms only; use the exact or linearised one",
+            )
+        } else if self.period_s != t {
+            refuse(
+                "period_s",
+                self.period_s,
+                "0.002 s for the printed boundary: eqs 41/42 hold for the Omega.7 at T = 2 ms only; use the exact or linearised one",
+            )
+        } else if !paper_loop {
+            refuse(
+                "hprime_s",
+                self.hprime_s,
+                "the H'(0) of no compensator (-T/2) or of the paper's FOH inverse, without delay, for the printed boundary (eqs 41/42); use the exact or linearised one",
+            )
+        } else {
+            Ok(())
+        }
+    }
+
     /// Rate boundary of condition III at stiffness `k` (N/(m·s)): `g(k)` without
     /// compensator (eq 24, corrected per docs/ERRATA.md §1), `h(k)` with one (eq 37,
     /// corrected per docs/ERRATA.md §2). `None` where the boundary does not exist
@@ -366,6 +415,42 @@ mod tests {
 
     fn omega7() -> IssModel {
         IssModel::uncompensated(DeviceParams::OMEGA7, SamplingPeriod::PAPER)
+    }
+
+    /// The printed eqs 41/42 are accepted for the loops they were printed for (the
+    /// Omega.7 at 2 ms, no compensator or the paper's FOH inverse, no delay) and refused,
+    /// naming the value that differs, for every other; the derived forms apply anywhere.
+    #[test]
+    fn printed_boundary_only_for_the_papers_loops() {
+        let (d, t) = (DeviceParams::OMEGA7, SamplingPeriod::PAPER);
+        let hprime = |c: Option<Compensator>, delay| Compensator::loop_hprime_s(c.as_ref(), t.seconds(), delay);
+        let loop_of = |d: DeviceParams, t: SamplingPeriod, h: f64| IssModel::new(d, t, h).unwrap();
+        for c in [
+            None,
+            Some(Compensator::exact_foh_inverse()),
+            Some(Compensator::paper_rounded()),
+        ] {
+            let m = loop_of(d, t, hprime(c, 0));
+            assert!(m.check_boundary_form(RateBoundaryForm::Printed).is_ok(), "{c:?}");
+            // Delayed, the same device and compensator: H'(0) − T.
+            let e = loop_of(d, t, hprime(c, 1)).check_boundary_form(RateBoundaryForm::Printed);
+            assert_eq!(e.unwrap_err().field, "hprime_s", "{c:?} delayed");
+        }
+        let other = |m: f64, b: f64| DeviceParams::new(m, b, 0.243).unwrap();
+        let t1 = SamplingPeriod::new(0.001).unwrap();
+        let custom = Compensator::new(0.1, 1.0, 0.2).unwrap();
+        for (m, field) in [
+            (loop_of(other(1.0, 0.739), t, -0.001), "mass_kg"),
+            (loop_of(other(0.285, 0.5), t, -0.001), "damping_ns_per_m"),
+            (loop_of(d, t1, -0.0005), "period_s"),
+            (loop_of(d, t, hprime(Some(custom), 0)), "hprime_s"),
+        ] {
+            let e = m.check_boundary_form(RateBoundaryForm::Printed).unwrap_err();
+            assert_eq!(e.field, field);
+            for form in [RateBoundaryForm::Exact, RateBoundaryForm::Linearised] {
+                assert!(m.check_boundary_form(form).is_ok());
+            }
+        }
     }
 
     #[test]

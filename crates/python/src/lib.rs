@@ -99,7 +99,7 @@ fn to_vec(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
 // ISS limits and regions
 
 /// Rate boundary `g(k)` / `h(k)` (eqs 24/37, corrected per docs/ERRATA.md §1–2) at every
-/// stiffness of the array, N/(m·s); NaN where it does not exist.
+/// stiffness of the array (finite, ≥ 0), N/(m·s); NaN where it does not exist.
 #[pyfunction]
 #[pyo3(signature = (stiffness_n_per_m, *, mass_kg=0.285, damping_ns_per_m=0.739, coulomb_n=0.243,
                     period_s=0.002, compensator="none", compensator_coefficients=None, boundary="exact"))]
@@ -121,9 +121,14 @@ fn rate_boundary<'py>(
         self::compensator(compensator, compensator_coefficients)?,
     )?;
     let form = boundary_form(boundary)?;
-    let out: Array1<f64> = stiffness_n_per_m
-        .as_array()
-        .map(|&k| m.rate_boundary(k, form).unwrap_or(f64::NAN));
+    m.check_boundary_form(form).map_err(value_error)?;
+    let ks = stiffness_n_per_m.as_array();
+    if let Some(k) = ks.iter().find(|k| !(k.is_finite() && **k >= 0.0)) {
+        return Err(PyValueError::new_err(format!(
+            "stiffness_n_per_m = {k} is invalid, expected finite stiffnesses >= 0 N/m"
+        )));
+    }
+    let out: Array1<f64> = ks.map(|&k| m.rate_boundary(k, form).unwrap_or(f64::NAN));
     Ok(out.into_pyarray(py))
 }
 

@@ -143,6 +143,38 @@ def test_the_issue_line_and_refusals():
         hi.limits(lambda_per_s=1.0)
 
 
+def test_printed_boundary_only_on_the_papers_loop():
+    # Eqs 41/42 as printed are the Omega.7's at 2 ms: taken there, refused elsewhere.
+    assert hi.limits(boundary="printed")["rate_boundary"]
+    assert hi.limits(boundary="printed", compensator="foh")["rate_boundary"]
+    with pytest.raises(ValueError, match="mass_kg"):
+        hi.limits(boundary="printed", mass_kg=1.0)
+    with pytest.raises(ValueError, match="period_s"):
+        hi.rate_boundary(np.array([100.0]), boundary="printed", period_s=0.001)
+    with pytest.raises(ValueError, match="period_s"):
+        hi.Controller("c2", boundary="printed", period_s=0.001)
+    with pytest.raises(ValueError, match="hprime_s"):
+        hi.Controller("c1", boundary="printed", delay_samples=1)
+
+
+@pytest.mark.parametrize("k", [math.nan, -100.0, math.inf])
+def test_bad_stiffnesses_are_refused_by_every_route(k):
+    with pytest.raises(ValueError, match="stiffness_n_per_m"):
+        hi.rate_boundary(np.array([100.0, k]))
+    with pytest.raises(ValueError, match="stiffness_n_per_m"):
+        hi.sampled_certificate(stiffness_n_per_m=[100.0, k])
+    with pytest.raises(ValueError, match="stiffness_n_per_m"):
+        hi.limits(certificate="sampled", stiffness_n_per_m=[100.0, k])
+
+
+def test_iss_limits_of_zwidth_only_within_the_certified_delay():
+    four, five = hi.zwidth(controller="c1", delay_samples=4), hi.zwidth(controller="c1", delay_samples=5)
+    assert four["iss_alpha_n_per_m"] > 0 and five["iss_alpha_n_per_m"] is None
+    assert 0 < five["max_stiffness_n_per_m"] < four["max_stiffness_n_per_m"]
+    names = [c["criterion"] for c in hi.budget(delay_samples=5)["criteria"]]
+    assert "exact-zwidth" in names and "iss-alpha" not in names
+
+
 def test_sampled_certificate_static_limit_is_the_exact_zwidth():
     # The loop's exact Z-width without and with one sample of delay: 739.64 and 246.69 N/m.
     for delay, zw in ((0, 739.64), (1, 246.69)):

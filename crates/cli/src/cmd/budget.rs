@@ -8,6 +8,7 @@ use crate::cmd::zwidth::wall_for;
 use anyhow::Result;
 use haptic_iss_analysis::budget::{stiffness_budget, Budget, BudgetInput, MAX_BUDGET_DELAY_SAMPLES};
 use haptic_iss_analysis::CriterionKind;
+use haptic_iss_core::sampled::MAX_CERTIFIED_DELAY_SAMPLES;
 
 /// Flags of `budget`.
 #[derive(Debug, Clone, clap::Args)]
@@ -121,6 +122,9 @@ pub fn render_text(b: &Budget) -> String {
                 ", {:.1} % below the exact Z-width",
                 100.0 * m / (1.0 + m)
             ))
+        ),
+        _ if b.delay_samples > MAX_CERTIFIED_DELAY_SAMPLES => format!(
+            "\nrecommended cap: none (the certificates cover at most {MAX_CERTIFIED_DELAY_SAMPLES} samples of delay)\n"
         ),
         _ => "\nrecommended cap: none (no certificate lies below the exact Z-width of this loop)\n".into(),
     };

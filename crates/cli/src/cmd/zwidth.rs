@@ -10,6 +10,7 @@ use haptic_iss_analysis::zwidth_report::{
 };
 use haptic_iss_analysis::{VelocityEstimate, Wall, ZwidthLoop};
 use haptic_iss_core::controllers::ControllerKind;
+use haptic_iss_core::sampled::MAX_CERTIFIED_DELAY_SAMPLES;
 use haptic_iss_core::{DeviceParams, IssModel, SamplingPeriod};
 use haptic_iss_report::io::write_json;
 use std::path::{Path, PathBuf};
@@ -184,13 +185,20 @@ pub fn render_text(r: &ZwidthReport, files: &[PathBuf]) -> String {
         r.wall_damping_ns_per_m,
         opt(Some(k))
     );
-    s += &format!(
-        "ISS: H'(0) = {:.4e} s, alpha = {} N/m, condition II = {} N/m; 2b_d/T = {:.2} N/m\n\n",
-        r.hprime_s,
-        opt(r.iss_alpha_n_per_m),
-        opt(r.iss_condition2_limit_n_per_m),
-        r.two_bd_over_t_n_per_m
-    );
+    s += &if r.delay_samples > MAX_CERTIFIED_DELAY_SAMPLES {
+        format!(
+            "ISS: H'(0) = {:.4e} s, no certificate beyond {MAX_CERTIFIED_DELAY_SAMPLES} samples of delay; 2b_d/T = {:.2} N/m\n\n",
+            r.hprime_s, r.two_bd_over_t_n_per_m
+        )
+    } else {
+        format!(
+            "ISS: H'(0) = {:.4e} s, alpha = {} N/m, condition II = {} N/m; 2b_d/T = {:.2} N/m\n\n",
+            r.hprime_s,
+            opt(r.iss_alpha_n_per_m),
+            opt(r.iss_condition2_limit_n_per_m),
+            r.two_bd_over_t_n_per_m
+        )
+    };
     s += "controller       delay  Z-width k_max [N/m]  ISS alpha [N/m]  ISS cond. II [N/m]  H'(0)/T\n";
     for row in &r.table {
         let k = row.max_stiffness_n_per_m;

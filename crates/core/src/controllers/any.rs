@@ -163,14 +163,14 @@ impl AnyController {
                 IssControllerConfig::c1_delayed(spec.device, spec.period, spec.delay_samples)?
                     .with_reference(spec.reference)
                     .with_start(spec.rate_start)
-                    .with_boundary_form(spec.boundary_form)
+                    .with_checked_boundary_form(spec.boundary_form)?
                     .with_force_limit(spec.force_limit_n)?,
             )),
             ControllerKind::C2 => AnyController::Iss(IssController::new(
                 IssControllerConfig::c2_delayed(spec.device, spec.period, spec.compensator, spec.delay_samples)?
                     .with_reference(spec.reference)
                     .with_start(spec.rate_start)
-                    .with_boundary_form(spec.boundary_form)
+                    .with_checked_boundary_form(spec.boundary_form)?
                     .with_force_limit(spec.force_limit_n)?,
             )),
             ControllerKind::C3 => AnyController::Iss(IssController::new(
@@ -301,6 +301,30 @@ mod tests {
             assert_eq!(c.name(), k.as_str());
         }
         assert_eq!(ControllerKind::parse("nope"), None);
+    }
+
+    /// C1 and C2 take the printed eqs 41/42 on the paper's loop and refuse them elsewhere
+    /// (they would render with the Omega.7's boundary).
+    #[test]
+    fn printed_boundary_is_refused_off_the_papers_loop() {
+        for kind in [ControllerKind::C1, ControllerKind::C2] {
+            let paper = ControllerSpec {
+                boundary_form: RateBoundaryForm::Printed,
+                ..ControllerSpec::paper(kind)
+            };
+            assert!(AnyController::from_spec(&paper).is_ok(), "{kind:?}");
+            let other = ControllerSpec {
+                period: SamplingPeriod::new(0.001).unwrap(),
+                ..paper
+            };
+            let e = AnyController::from_spec(&other).err().unwrap();
+            assert_eq!(e.field, "period_s", "{kind:?}");
+            let delayed = ControllerSpec {
+                delay_samples: 1,
+                ..paper
+            };
+            assert_eq!(AnyController::from_spec(&delayed).err().unwrap().field, "hprime_s");
+        }
     }
 
     /// `with_concrete_copy` steps a copy: the same forces as a fresh controller, and the

@@ -207,6 +207,14 @@ impl IssControllerConfig {
         self
     }
 
+    /// [`Self::with_boundary_form`], refusing a form that does not apply to the loop
+    /// ([`IssModel::check_boundary_form`]: the printed eqs 41/42 belong to the Omega.7 at
+    /// 2 ms alone).
+    pub fn with_checked_boundary_form(self, form: RateBoundaryForm) -> Result<Self, ParamError> {
+        self.model.check_boundary_form(form)?;
+        Ok(self.with_boundary_form(form))
+    }
+
     /// With a force saturation `> 0` (may be `+∞`).
     pub fn with_force_limit(mut self, force_limit_n: f64) -> Result<Self, ParamError> {
         self.force_limit_n = check_force_limit(force_limit_n)?;

@@ -8,7 +8,7 @@ import numpy.typing as npt
 __version__: str
 
 CompensatorName = Literal["none", "foh", "foh-rounded", "custom"]
-BoundaryName = Literal["exact", "linearised"]
+BoundaryName = Literal["exact", "linearised", "printed"]  # printed: eqs 41/42, the Omega.7 at 2 ms only
 FloatArray = npt.NDArray[np.float64]
 
 class BoundaryPoint(TypedDict):
