@@ -101,7 +101,12 @@ impl CompensatorChoice {
 }
 
 fn flag_error(e: haptic_iss_core::ParamError) -> String {
-    format!("{} = {} is invalid, expected {}", e.field, e.value, e.expected)
+    format!(
+        "{} = {} is invalid, expected {}",
+        e.field,
+        haptic_iss_core::error::ShortFloat(e.value),
+        e.expected
+    )
 }
 
 /// A device TOML file: `[device]` with `mass_kg`, `damping_ns_per_m`, `coulomb_n`,
@@ -376,9 +381,12 @@ impl ControllerArgs {
 /// its float limits). Files and other sources keep [`flag_error`]'s key names.
 fn typed_flag_error(e: haptic_iss_core::ParamError) -> String {
     let (flag, expected) = match e.field {
-        "mass_kg" => ("--mass-kg", "a mass in kg greater than 0"),
-        "damping_ns_per_m" => ("--damping-ns-per-m", "a damping in N·s/m greater than 0"),
-        "coulomb_n" => ("--coulomb-n", "a friction force in N of 0 or more"),
+        "mass_kg" => ("--mass-kg", "a mass in kg greater than 0 and at most 1e6"),
+        "damping_ns_per_m" => (
+            "--damping-ns-per-m",
+            "a damping in N·s/m greater than 0 and at most 1e6",
+        ),
+        "coulomb_n" => ("--coulomb-n", "a friction force in N of 0 or more and at most 1e6"),
         "period_s" => ("--period-s", "a sampling period in seconds with 0 < T < 2 s"),
         other => (other, e.expected),
     };

@@ -656,6 +656,56 @@ fn cases() -> Vec<Case> {
             2,
             &["--scenario = nosuch"],
         ),
+        // --- sizes that ran for hours, exhausted memory or overflowed (CLI audit) ---
+        case(
+            "simulate-duration-huge",
+            "simulate --scenario long.toml --out {out}",
+            2,
+            &["duration_s", "1e308", "at most 20000 s", "samples a run"],
+        )
+        .with_file("long.toml", scenario_with("duration_s = 19.0", "duration_s = 1e308")),
+        case(
+            "faults-duration-huge",
+            "faults --controllers c2 --duration-s 1e12 --out {out}",
+            2,
+            &["--duration-s = 1000000000000", "at most 20000 s"],
+        ),
+        case(
+            "sweep-stiffness-huge",
+            "sweep --controller passthrough --stiffness-n-per-m 1e308 --out {out}",
+            2,
+            &["stiffness", "1e308", "at most 1e9 N/m"],
+        ),
+        case(
+            "faults-stiffness-huge",
+            "faults --controllers c2 --duration-s 1 --stiffness-n-per-m 1e308 --out {out}",
+            2,
+            &["stiffness", "1e308", "at most 1e9 N/m"],
+        ),
+        case(
+            "faults-noise-huge",
+            "faults --controllers c2 --duration-s 1 --noise-m 1e308 --out {out}",
+            2,
+            &["noise", "1e308", "at most 1 m"],
+        ),
+        case(
+            "chirp-f0-above-nyquist",
+            "chirp --f0-hz 1e308 --out {out}/c.csv",
+            2,
+            &["f0", "1e308", "Nyquist"],
+        ),
+        case(
+            "limits-damping-huge",
+            "limits --mass-kg 0.285 --damping-ns-per-m 1e308",
+            2,
+            &["--damping-ns-per-m", "1e308", "at most 1e6"],
+        ),
+        case(
+            "limits-period-huge-is-short",
+            "limits --period-s 1e300",
+            2,
+            &["--period-s = 1e300 is invalid"],
+        ),
     ]
 }
 

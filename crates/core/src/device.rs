@@ -21,14 +21,35 @@ impl DeviceParams {
         coulomb_n: 0.243,
     };
 
-    /// Validated parameters: mass and damping finite and > 0, Coulomb friction finite and ≥ 0.
+    /// Validated parameters: mass and damping > 0, Coulomb friction ≥ 0, each at most
+    /// [`Self::MAX_PARAMETER`].
     pub fn new(mass_kg: f64, damping_ns_per_m: f64, coulomb_n: f64) -> Result<Self, ParamError> {
+        let at_most = |field, v: f64, expected| {
+            if v <= Self::MAX_PARAMETER {
+                Ok(v)
+            } else {
+                Err(ParamError::new(field, v, expected))
+            }
+        };
         Ok(Self {
-            mass_kg: positive("mass_kg", mass_kg)?,
-            damping_ns_per_m: positive("damping_ns_per_m", damping_ns_per_m)?,
-            coulomb_n: non_negative("coulomb_n", coulomb_n)?,
+            mass_kg: at_most("mass_kg", positive("mass_kg", mass_kg)?, "a mass of at most 1e6 kg")?,
+            damping_ns_per_m: at_most(
+                "damping_ns_per_m",
+                positive("damping_ns_per_m", damping_ns_per_m)?,
+                "a damping of at most 1e6 N·s/m",
+            )?,
+            coulomb_n: at_most(
+                "coulomb_n",
+                non_negative("coulomb_n", coulomb_n)?,
+                "a friction of at most 1e6 N",
+            )?,
         })
     }
+
+    /// Largest mass (kg), damping (N·s/m) and friction (N) [`Self::new`] takes: six
+    /// orders of magnitude above any haptic device, and far enough below the range of
+    /// `f64` that the analyses' products (`b_d²`, `k·b_d/T`, …) stay finite.
+    pub const MAX_PARAMETER: f64 = 1e6;
 
     /// The Omega.7 preset ([`Self::OMEGA7`]).
     pub const fn omega7() -> Self {
@@ -103,6 +124,16 @@ mod tests {
         );
         assert_eq!(DeviceParams::new(1.0, 1.0, -0.1).unwrap_err().field, "coulomb_n");
         assert!(DeviceParams::new(1.0, 1.0, 0.0).is_ok());
+        // Beyond 1e6 the analyses overflow (a 1e308 N·s/m damping made 2b_d/T infinite).
+        let big = DeviceParams::MAX_PARAMETER;
+        assert!(DeviceParams::new(big, big, big).is_ok());
+        let above = f64::from_bits(big.to_bits() + 1);
+        assert_eq!(DeviceParams::new(above, 1.0, 0.0).unwrap_err().field, "mass_kg");
+        assert_eq!(
+            DeviceParams::new(1.0, 1e308, 0.0).unwrap_err().field,
+            "damping_ns_per_m"
+        );
+        assert_eq!(DeviceParams::new(1.0, 1.0, above).unwrap_err().field, "coulomb_n");
     }
 
     #[test]

@@ -284,7 +284,12 @@ impl Failure {
 
 impl From<haptic_iss_core::ParamError> for Failure {
     fn from(e: haptic_iss_core::ParamError) -> Self {
-        Failure::invalid(format!("{} = {} is invalid, expected {}", e.field, e.value, e.expected))
+        Failure::invalid(format!(
+            "{} = {} is invalid, expected {}",
+            e.field,
+            haptic_iss_core::error::ShortFloat(e.value),
+            e.expected
+        ))
     }
 }
 

@@ -35,7 +35,7 @@ impl ChirpSpec {
         sweep: Sweep::Linear,
     };
 
-    /// Validates: all values finite and > 0, `f1 ≤ rate/2` (Nyquist), at least 16 samples.
+    /// Validates: all values finite and > 0, `f0, f1 ≤ rate/2` (Nyquist), at least 16 samples.
     pub fn new(
         f0_hz: f64,
         f1_hz: f64,
@@ -49,12 +49,14 @@ impl ChirpSpec {
         positive("amplitude_n", amplitude_n)?;
         positive("duration_s", duration_s)?;
         positive("rate_hz", rate_hz)?;
-        if f1_hz > 0.5 * rate_hz {
-            return Err(IdentifyError::option(
-                "f1_hz",
-                f1_hz,
-                format!("a frequency <= rate_hz/2 = {} Hz (Nyquist)", 0.5 * rate_hz),
-            ));
+        for (field, f) in [("f0_hz", f0_hz), ("f1_hz", f1_hz)] {
+            if f > 0.5 * rate_hz {
+                return Err(IdentifyError::option(
+                    field,
+                    f,
+                    format!("a frequency <= rate_hz/2 = {} Hz (Nyquist)", 0.5 * rate_hz),
+                ));
+            }
         }
         let samples = (duration_s * rate_hz).round();
         if !(16.0..=1.0e9).contains(&samples) {

@@ -20,7 +20,7 @@ pub enum IdentifyError {
     #[error("{0}")]
     Data(String),
     /// An option is outside its valid range: `field = value is invalid, expected …`.
-    #[error("{field} = {value} is invalid, expected {expected}")]
+    #[error("{field} = {} is invalid, expected {expected}", haptic_iss_core::error::ShortFloat(*value))]
     Option {
         /// Option name with its unit, e.g. `cutoff_hz`.
         field: &'static str,

@@ -27,7 +27,12 @@ mod studies;
 
 /// A `ParamError` as a Python `ValueError`.
 pub(crate) fn value_error(e: ParamError) -> PyErr {
-    PyValueError::new_err(format!("{} = {} is invalid, expected {}", e.field, e.value, e.expected))
+    PyValueError::new_err(format!(
+        "{} = {} is invalid, expected {}",
+        e.field,
+        haptic_iss_core::error::ShortFloat(e.value),
+        e.expected
+    ))
 }
 
 /// Validated device from keyword values.

@@ -29,7 +29,7 @@
 
 use crate::cache::ControllerCache;
 use crate::metrics::Verdict;
-use crate::study::{controller_spec, invalid, run_monitored, StudyError};
+use crate::study::{controller_spec, invalid, run_monitored, wall_stiffness_in_range, StudyError};
 use crate::ValidScenario;
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::sampled::MAX_CERTIFIED_DELAY_SAMPLES;
@@ -214,6 +214,13 @@ impl FaultSizes {
             ));
         }
         let noise = positive("noise_m", self.noise_m, "m")?;
+        if noise > crate::run::MAX_POSITION_NOISE_M {
+            return Err(invalid(
+                "noise_m",
+                noise,
+                &format!("at most {} m", crate::run::MAX_POSITION_NOISE_M),
+            ));
+        }
         let encoder = positive("encoder_resolution_m", self.encoder_resolution_m, "m")?;
         let limit = positive("force_limit_n", self.force_limit_n, "N")?;
         let e = self.model_error;
@@ -400,9 +407,7 @@ pub fn run_fault_matrix(request: &FaultMatrixRequest) -> Result<FaultMatrixRepor
     // Each controller configuration is built once (most faults leave the design alone).
     let mut cache = ControllerCache::new();
     for &k in &request.stiffnesses {
-        if !(k.is_finite() && k > 0.0) {
-            return Err(invalid("stiffness", k, "a finite value > 0 (the wall's k_e)"));
-        }
+        wall_stiffness_in_range("stiffness", k)?;
         let mut sk = base.clone();
         sk.setup.environment = with_wall_stiffness(&base.setup.environment, k)?;
         for &kind in &request.controllers {

@@ -30,6 +30,15 @@ pub enum Integrator {
 /// Largest compute delay, samples.
 pub const MAX_DELAY_SAMPLES: usize = 16;
 
+/// Most samples one run may have (`duration_s / period_s`): 5.6 h at 2 ms. A trace of
+/// that many rows is about 1 GB; a longer request is refused rather than left to
+/// exhaust memory or run for days.
+pub const MAX_RUN_SAMPLES: u64 = 10_000_000;
+
+/// Largest position noise σ of a loop, m: the simulator stops a run at 1 m from the
+/// wall, so a larger σ measures nothing.
+pub const MAX_POSITION_NOISE_M: f64 = 1.0;
+
 /// Loop timing, sensing and actuation, including the fault-injection knobs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LoopConfig {
@@ -78,6 +87,20 @@ impl LoopConfig {
     /// Number of samples in the run.
     pub fn samples(&self) -> u64 {
         (self.duration_s / self.period_s).round().max(0.0) as u64
+    }
+
+    /// `Err(expected)` when the run would have more than [`MAX_RUN_SAMPLES`] samples:
+    /// the longest duration at this period, for a message naming `duration_s`.
+    pub fn check_length(&self) -> Result<(), String> {
+        if self.samples() <= MAX_RUN_SAMPLES {
+            Ok(())
+        } else {
+            Err(format!(
+                "at most {} s at T = {} s ({MAX_RUN_SAMPLES} samples a run)",
+                MAX_RUN_SAMPLES as f64 * self.period_s,
+                self.period_s
+            ))
+        }
     }
 }
 

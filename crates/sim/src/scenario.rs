@@ -5,7 +5,7 @@
 use crate::metrics::VerdictConfig;
 use crate::operator::{Hand, Intent, Operator, Profile};
 use crate::plant::State;
-use crate::run::{Integrator, LoopConfig, Setup, MAX_DELAY_SAMPLES};
+use crate::run::{Integrator, LoopConfig, Setup, MAX_DELAY_SAMPLES, MAX_POSITION_NOISE_M};
 use haptic_iss_core::controllers::{ControllerKind, ControllerSpec, RateReference, RateStart, TdpaVariant};
 use haptic_iss_core::error::ShortFloat;
 use haptic_iss_core::SamplingPeriod;
@@ -42,6 +42,15 @@ fn positive(field: &str, v: f64) -> Result<f64, ScenarioError> {
         Ok(v)
     } else {
         Err(bad(field, v, "a finite number > 0"))
+    }
+}
+
+/// `v` when it is at most `max`, else an error naming `field`.
+fn at_most(field: &str, v: f64, max: f64, unit: &str) -> Result<f64, ScenarioError> {
+    if v <= max {
+        Ok(v)
+    } else {
+        Err(bad(field, ShortFloat(v), &format!("at most {max} {unit}")))
     }
 }
 
@@ -501,13 +510,21 @@ impl Scenario {
             jitter_fraction: jitter,
             missed_sample_probability: p_miss,
             compute_delay_samples: l.compute_delay_samples,
-            position_noise_m: non_negative("loop.position_noise_m", l.position_noise_m)?,
+            position_noise_m: at_most(
+                "loop.position_noise_m",
+                non_negative("loop.position_noise_m", l.position_noise_m)?,
+                MAX_POSITION_NOISE_M,
+                "m",
+            )?,
             encoder_resolution_m: encoder_resolution(l.encoder_resolution_m)?,
             velocity_filter_hz: if filter > 0.0 { Some(filter) } else { None },
             force_limit_n: if limit > 0.0 { limit } else { f64::INFINITY },
             seed: self.seed,
             integrator,
         };
+        loop_config
+            .check_length()
+            .map_err(|e| bad("duration_s", ShortFloat(duration_s), &e))?;
         let operator = self.operator(integrator)?;
         let c = &self.controller;
         positive("controller.design_mass_scale", c.design_mass_scale)?;

@@ -3,15 +3,35 @@
 //! the fault matrix ([`crate::faults`]).
 
 use crate::monitor::{certificate_loop, CertificateMonitor, MonitorReport};
-use crate::run::{simulate, Outcome, TraceRow};
+use crate::run::{simulate, LoopConfig, Outcome, TraceRow};
 use crate::scenario::{ValidScenario, BUILTIN};
 use crate::Metrics;
 use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec, WithController};
+use haptic_iss_core::error::ShortFloat;
 use haptic_iss_core::sampled::SampledLoop;
 use haptic_iss_core::Controller;
 use haptic_iss_core::SCHEMA_VERSION;
 use serde::Serialize;
 use std::fmt;
+
+/// Largest wall stiffness of a sweep or a fault matrix, N/m (N/m^n for Hunt–Crossley):
+/// ten times the Z-width search's cap, far above any device's; beyond it the plots'
+/// axes and file names stop being numbers one can read.
+pub const MAX_WALL_STIFFNESS_N_PER_M: f64 = 1e9;
+
+/// `k` when it is a wall stiffness a study takes (finite, > 0, at most
+/// [`MAX_WALL_STIFFNESS_N_PER_M`]), else an input error naming `field`.
+pub fn wall_stiffness_in_range(field: &str, k: f64) -> Result<f64, StudyError> {
+    if k.is_finite() && k > 0.0 && k <= MAX_WALL_STIFFNESS_N_PER_M {
+        Ok(k)
+    } else {
+        Err(invalid(
+            field,
+            k,
+            &format!("a finite stiffness > 0 and at most {MAX_WALL_STIFFNESS_N_PER_M:e} N/m"),
+        ))
+    }
+}
 
 /// Why a study could not run.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -34,9 +54,39 @@ impl fmt::Display for StudyError {
 impl std::error::Error for StudyError {}
 
 /// `"<field> = <value> is invalid, expected <what>"` as an input error.
-pub(crate) fn invalid(field: &str, value: impl fmt::Display, expected: &str) -> StudyError {
-    StudyError::Input(format!("{field} = {value} is invalid, expected {expected}"))
+pub(crate) fn invalid(field: &str, value: impl Shown, expected: &str) -> StudyError {
+    StudyError::Input(format!("{field} = {} is invalid, expected {expected}", value.shown()))
 }
+
+/// A value as an input error shows it: a float in [`ShortFloat`]'s form (`1e308`, not
+/// 309 digits), anything else as `Display` writes it.
+pub(crate) trait Shown {
+    /// The text.
+    fn shown(&self) -> String;
+}
+
+impl Shown for f64 {
+    fn shown(&self) -> String {
+        ShortFloat(*self).to_string()
+    }
+}
+
+impl Shown for &f64 {
+    fn shown(&self) -> String {
+        ShortFloat(**self).to_string()
+    }
+}
+
+macro_rules! shown_by_display {
+    ($($t:ty),*) => {$(
+        impl Shown for $t {
+            fn shown(&self) -> String {
+                self.to_string()
+            }
+        }
+    )*};
+}
+shown_by_display!(usize, u64, u32, &str, String);
 
 /// A scenario by name: a TOML file when `spec` is an existing path, else a built-in
 /// name (`paper`, `force-source`, `zwidth`, …).
@@ -198,6 +248,10 @@ pub fn set_duration(scenario: &mut ValidScenario, duration_s: f64) -> Result<(),
             &format!("at least 10 sampling periods ({} s)", 10.0 * lc.period_s),
         ));
     }
+    let longer = LoopConfig { duration_s, ..*lc };
+    longer
+        .check_length()
+        .map_err(|e: String| invalid("duration_s", duration_s, e.as_str()))?;
     lc.duration_s = duration_s;
     let v = &mut scenario.setup.verdict;
     v.window_end_s = v.window_end_s.min(duration_s);

@@ -10,7 +10,7 @@
 use crate::cache::ControllerCache;
 use crate::metrics::Verdict;
 use crate::operator::Operator;
-use crate::study::{controller_spec, invalid, run_monitored, StudyError};
+use crate::study::{controller_spec, invalid, run_monitored, wall_stiffness_in_range, StudyError};
 use crate::ValidScenario;
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::{AnyEnvironment, LinearWall, SCHEMA_VERSION};
@@ -125,8 +125,8 @@ pub fn run_sweep_with_progress(request: &SweepRequest, tick: &(dyn Fn() + Sync))
     if !(b.is_finite() && b >= 0.0) {
         return Err(invalid("wall_damping_ns_per_m", b, "a finite damping >= 0 N·s/m"));
     }
-    if let Some(k) = ks.iter().find(|k| !(k.is_finite() && **k > 0.0)) {
-        return Err(invalid("stiffness_n_per_m", k, "a finite stiffness > 0 N/m"));
+    for &k in ks {
+        wall_stiffness_in_range("stiffness_n_per_m", k)?;
     }
     if let Some(v) = request.initial_velocities_m_per_s.iter().find(|v| !v.is_finite()) {
         return Err(invalid("initial_velocity_m_per_s", v, "a finite velocity in m/s"));
@@ -273,12 +273,11 @@ impl SweepReport {
 }
 
 /// The geometric grid of `points` stiffnesses from `k_min_n_per_m` to `k_max_n_per_m`,
-/// checked: both finite and > 0, `k_max > k_min`, 2 to 10 000 points.
+/// checked: both finite, > 0 and at most `MAX_WALL_STIFFNESS_N_PER_M`, `k_max > k_min`,
+/// 2 to 10 000 points.
 pub fn checked_grid(k_min_n_per_m: f64, k_max_n_per_m: f64, points: usize) -> Result<Vec<f64>, StudyError> {
     for (field, k) in [("k_min_n_per_m", k_min_n_per_m), ("k_max_n_per_m", k_max_n_per_m)] {
-        if !(k.is_finite() && k > 0.0) {
-            return Err(invalid(field, k, "a finite stiffness > 0 N/m"));
-        }
+        wall_stiffness_in_range(field, k)?;
     }
     if k_max_n_per_m <= k_min_n_per_m {
         let what = format!("a value > k_min_n_per_m = {k_min_n_per_m}");

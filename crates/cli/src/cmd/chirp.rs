@@ -88,7 +88,11 @@ fn chirp_flag_error(e: IdentifyError) -> anyhow::Error {
                 other => other,
             };
             let expected = expected.replace("rate_hz", "--rate-hz");
-            InputError::new(format!("{flag} = {value} is invalid, expected {expected}")).into()
+            InputError::new(format!(
+                "{flag} = {} is invalid, expected {expected}",
+                haptic_iss_core::error::ShortFloat(value)
+            ))
+            .into()
         }
         other => InputError::new(other.to_string()).into(),
     }

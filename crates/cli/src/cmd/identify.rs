@@ -91,9 +91,12 @@ fn flag_of(field: &str) -> &str {
 /// Converts a library error: input problems exit with 2 and name the file or flag.
 pub fn map_error(log: &Path, e: IdentifyError) -> anyhow::Error {
     match e {
-        IdentifyError::Option { field, value, expected } => {
-            InputError::new(format!("{} = {value} is invalid, expected {expected}", flag_of(field))).into()
-        }
+        IdentifyError::Option { field, value, expected } => InputError::new(format!(
+            "{} = {} is invalid, expected {expected}",
+            flag_of(field),
+            haptic_iss_core::error::ShortFloat(value)
+        ))
+        .into(),
         IdentifyError::Fit(m) => anyhow::anyhow!("{}: fit failed: {m}", log.display()),
         other => InputError::new(format!("{}: {other}", log.display())).into(),
     }
