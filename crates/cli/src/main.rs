@@ -1,4 +1,4 @@
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use haptic_iss::cmd;
 use haptic_iss::error::exit_code;
 
@@ -46,6 +46,21 @@ enum Command {
     Run(cmd::run::Args),
 }
 
+/// The CLI, every option allowed a value that starts with `-`: `--duration-s -1` then
+/// reaches the value's own check, which names the flag and what is expected, where
+/// clap would stop at "unexpected argument '-1'".
+fn command() -> clap::Command {
+    Cli::command().mut_subcommands(|sub| {
+        sub.mut_args(|a| {
+            if a.get_action().takes_values() {
+                a.allow_negative_numbers(true)
+            } else {
+                a
+            }
+        })
+    })
+}
+
 fn main() {
     #[cfg(unix)]
     // SAFETY: called first thing in main, before any thread exists; SIG_DFL is a valid handler.
@@ -53,7 +68,7 @@ fn main() {
         // Rust ignores SIGPIPE, which turns a closed pipe (`… | head`) into a panic in println!.
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = Cli::parse();
+    let cli = Cli::from_arg_matches(&command().get_matches()).unwrap_or_else(|e| e.exit());
     let result = match cli.command {
         Command::Limits(a) => cmd::limits::run(&a),
         Command::Region(a) => cmd::region::run(&a),

@@ -360,14 +360,16 @@ fn cases() -> Vec<Case> {
             &["exponent = NaN", "expected"],
         )
         .with_file("traj.csv", ok_traj.clone()),
-        // A runtime failure (the output directory does not exist) exits with 1, not 2.
+        // A runtime failure (the output's directory cannot be made: a file stands in its
+        // place) exits with 1, not 2. A missing directory is created, as for every command.
         case(
-            "output-dir-missing",
-            "replay --controller c1 --in traj.csv --out {dir}/no/such/dir/o.csv",
+            "output-dir-blocked",
+            "replay --controller c1 --in traj.csv --out {dir}/blocker/o.csv",
             1,
-            &["cannot create"],
+            &["cannot create", "blocker/o.csv"],
         )
-        .with_file("traj.csv", ok_traj.clone()),
+        .with_file("traj.csv", ok_traj.clone())
+        .with_file("blocker", "a file, not a directory\n"),
         // --- c2d, zwidth ---
         case(
             "c2d-zero-denominator",
@@ -700,6 +702,40 @@ fn cases() -> Vec<Case> {
             2,
             &["--damping-ns-per-m", "1e308", "at most 1e6"],
         ),
+        // replay: a log of another period, and an output over the input (CLI audit).
+        case(
+            "replay-period-mismatch",
+            &replay("--period-s 0.001"),
+            2,
+            &["time_s steps by 0.002 s", "period_s = 0.001"],
+        )
+        .with_file("traj.csv", ok_traj.clone()),
+        case(
+            "replay-out-is-in",
+            "replay --controller c1 --in traj.csv --out traj.csv",
+            2,
+            &["--out = traj.csv is the --in file"],
+        )
+        .with_file("traj.csv", ok_traj.clone()),
+        // A negative number reaches the value's check (clap alone said "unexpected argument").
+        case(
+            "run-duration-negative",
+            "run --duration-s -1",
+            2,
+            &["--duration-s = -1 is invalid", "expected"],
+        ),
+        case(
+            "sweep-stiffness-negative",
+            "sweep --stiffness-n-per-m -5 --out {out}",
+            2,
+            &["--stiffness-n-per-m = -5 is invalid", "expected"],
+        ),
+        case(
+            "limits-delay-negative",
+            "limits --delay-samples -1",
+            2,
+            &["'-1'", "--delay-samples"],
+        ),
         case(
             "limits-period-huge-is-short",
             "limits --period-s 1e300",
@@ -742,6 +778,10 @@ fn good_input_still_succeeds() {
         "replay --controller vc --vc-damping-ns-per-m 0.5 --in traj.csv --out o.csv",
         "c2d --method tustin --prewarp-hz 10",
         "zwidth --damping-points 2",
+        // A single-file output into a directory that does not exist yet (made, as the
+        // directory-writing commands make theirs).
+        "replay --controller c1 --in traj.csv --out new/dir/o.csv",
+        "chirp --out new/chirp/c.csv",
     ] {
         let out = Command::new(BIN)
             .args(args.split_whitespace())

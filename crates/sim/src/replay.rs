@@ -76,7 +76,32 @@ pub struct ReplayReport {
 /// Runs the trajectory through a fresh controller built from the request's spec.
 pub fn replay(request: &ReplayRequest) -> Result<ReplayReport, String> {
     let mut controller = AnyController::from_spec(&request.spec).map_err(|e| e.to_string())?;
+    check_spacing(&request.trajectory, request.spec.period.seconds())?;
     Ok(replay_with(&mut controller, &request.trajectory))
+}
+
+/// Relative difference allowed between the median time step of a trajectory and the
+/// controller's period: a recorded log jitters, but a 2 ms log run at 1 ms is another
+/// controller (its rate limit, cap and compensator all scale with `T`).
+pub const PERIOD_TOLERANCE: f64 = 0.1;
+
+/// `Err` naming both when the median step of `trajectory`'s `time_s` is not the
+/// period `period_s` within [`PERIOD_TOLERANCE`].
+fn check_spacing(trajectory: &[TrajectoryRow], period_s: f64) -> Result<(), String> {
+    let mut steps: Vec<f64> = trajectory.windows(2).map(|w| w[1].time_s - w[0].time_s).collect();
+    if steps.is_empty() {
+        return Ok(());
+    }
+    steps.sort_by(f64::total_cmp);
+    let median = steps[steps.len() / 2];
+    if (median / period_s - 1.0).abs() <= PERIOD_TOLERANCE {
+        Ok(())
+    } else {
+        Err(format!(
+            "time_s steps by {median} s (median), expected the controller's period_s = {period_s} s within {} % (set the period to the log's)",
+            100.0 * PERIOD_TOLERANCE
+        ))
+    }
 }
 
 /// Runs the trajectory through `controller` (as it is: not reset).

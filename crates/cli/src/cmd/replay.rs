@@ -120,8 +120,18 @@ pub fn run(args: &Args) -> Result<()> {
     let period = args.period.resolve()?;
     let environment = args.environment.resolve()?;
     let spec = args.controller.spec(device, period, environment)?;
+    if let (Ok(a), Ok(b)) = (std::fs::canonicalize(&args.input), std::fs::canonicalize(&args.output)) {
+        if a == b {
+            return Err(InputError::new(format!(
+                "--out = {} is the --in file, expected another file (the trajectory would be overwritten)",
+                args.output.display()
+            ))
+            .into());
+        }
+    }
     let trajectory = read_trajectory(&args.input)?;
-    let r = replay(&ReplayRequest { spec, trajectory }).map_err(|e| anyhow::anyhow!("{e}"))?;
+    // Both of replay's errors come from the input: the controller's options or the log.
+    let r = replay(&ReplayRequest { spec, trajectory }).map_err(InputError::new)?;
     write_atomic_with(&args.output, |w| {
         writeln!(w, "{}", COLUMNS.join(","))?;
         for i in 0..r.samples {
