@@ -257,10 +257,10 @@ pub enum ReferenceArg {
 /// Flags that choose and configure a controller.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ControllerArgs {
-    /// Controller: passthrough, vc, c1, c2 (and every other registered kind, e.g. fba, tdpa, c3, c3-foh)
+    /// Controller: passthrough, vc, c1, c2 (and every other registered kind: fba, tdpa, c3, c3-foh, c4, c4-foh)
     #[arg(long, value_parser = parse_controller_kind)]
     pub controller: haptic_iss_core::controllers::ControllerKind,
-    /// Compensator for c2 and c3-foh (foh | foh-rounded) [default: foh]
+    /// Compensator for c2, c3-foh and c4-foh (foh | foh-rounded) [default: foh]
     #[arg(long, value_enum)]
     pub compensator: Option<CompensatorChoice>,
     /// Previous stiffness of the rate limit (c1/c2)

@@ -7,7 +7,7 @@ use crate::args::{library_error, CompensatorChoice, DeviceArgs, PeriodArgs};
 use crate::cmd::zwidth::wall_for;
 use anyhow::Result;
 use haptic_iss_analysis::budget::{stiffness_budget, Budget, BudgetInput, MAX_BUDGET_DELAY_SAMPLES};
-use haptic_iss_analysis::CriterionKind;
+use haptic_iss_analysis::{Criterion, CriterionKind};
 use haptic_iss_core::sampled::MAX_CERTIFIED_DELAY_SAMPLES;
 
 /// Flags of `budget`.
@@ -17,7 +17,8 @@ pub struct Args {
     pub device: DeviceArgs,
     #[command(flatten)]
     pub period: PeriodArgs,
-    /// Computation delay between sampling and force output, samples
+    /// Computation delay between sampling and force output, samples (0 to 50; the
+    /// certificates up to 4)
     #[arg(long, default_value_t = 0)]
     pub delay_samples: usize,
     /// Compensator C(z) in the force path (foh: exact FOH inverse, foh-rounded: the paper's coefficients)
@@ -96,22 +97,34 @@ pub fn render_text(b: &Budget) -> String {
         b.encoder_quantum_m,
         b.hprime_s
     );
+    // The free-text condition last, so that a long one does not push the columns apart.
+    let ignores = |c: &Criterion| {
+        if c.ignores.is_empty() {
+            "-".into()
+        } else {
+            c.ignores.join(", ")
+        }
+    };
+    let width = |f: &dyn Fn(&Criterion) -> String, title: &str| {
+        b.criteria
+            .iter()
+            .map(|c| f(c).chars().count())
+            .fold(title.len(), usize::max)
+    };
+    let name_w = width(&|c| c.criterion.to_string(), "criterion");
+    let ignores_w = width(&ignores, "ignores");
     s += &format!(
-        "{:<18} {:<11} {:>14}  {:<44} {}\n",
-        "criterion", "kind", "max k [N/m]", "condition", "ignores"
+        "{:<name_w$} {:<11} {:>14}  {:<ignores_w$}  {}\n",
+        "criterion", "kind", "max k [N/m]", "ignores", "condition"
     );
     for c in &b.criteria {
         s += &format!(
-            "{:<18} {:<11} {:>14}  {:<44} {}\n",
+            "{:<name_w$} {:<11} {:>14}  {:<ignores_w$}  {}\n",
             c.criterion,
             kind_name(c.kind),
             stiffness(c.max_stiffness_n_per_m),
+            ignores(c),
             c.condition,
-            if c.ignores.is_empty() {
-                "-".into()
-            } else {
-                c.ignores.join(", ")
-            }
         );
     }
     let rec = &b.recommended;
