@@ -399,7 +399,14 @@ fn cases() -> Vec<Case> {
             "c2d-prewarp-wrong-method",
             "c2d --method zoh --prewarp-hz 5",
             2,
-            &["--prewarp-hz = 5", "tustin"],
+            &["--prewarp-hz = 5", "with --method zoh", "tustin"],
+        ),
+        // Settings named by their flags, not the library's fields (CLI audit).
+        case(
+            "run-udp-timeout",
+            "run --device udp --peer 127.0.0.1:9 --timeout-s 0",
+            2,
+            &["--timeout-s", "got 0"],
         ),
         case(
             "zwidth-delay",

@@ -38,8 +38,15 @@ pub struct PluginDevice {
 /// the file must be a device plugin built against `haptic_iss.h`.
 pub unsafe fn load_device_plugin(path: &Path, args: &str) -> Result<PluginDevice, String> {
     let shown = path.display();
+    // A bare file name would be looked up on the library search path (dlopen), not in
+    // the working directory where the user's file is: load it by its own path.
+    let path = if path.components().count() == 1 {
+        std::path::Path::new(".").join(path)
+    } else {
+        path.to_path_buf()
+    };
     // SAFETY: the caller vouches for the library (see above).
-    let library = unsafe { libloading::Library::new(path) }.map_err(|e| format!("cannot load {shown}: {e}"))?;
+    let library = unsafe { libloading::Library::new(&path) }.map_err(|e| format!("cannot load {shown}: {e}"))?;
     let args = CString::new(args).map_err(|_| "--device-args contains a NUL byte".to_string())?;
     let mut callbacks = HissDeviceCallbacks {
         user: core::ptr::null_mut(),

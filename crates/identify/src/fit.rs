@@ -329,7 +329,22 @@ pub(crate) fn output_error(
         (Some(a), Some(b)) if b > a => (time_s.len() - 1) as f64 / (b - a),
         _ => return Err(IdentifyError::Data("the log has no time span".into())),
     };
-    let lowpass = highpass_hz.map(|f| Butterworth::new(2, f, rate_hz)).transpose()?;
+    // The filter names its cut-off `cutoff_hz`; here it is the high-pass option.
+    let lowpass = highpass_hz
+        .map(|f| Butterworth::new(2, f, rate_hz))
+        .transpose()
+        .map_err(|e| match e {
+            IdentifyError::Option {
+                field: "cutoff_hz",
+                value,
+                expected,
+            } => IdentifyError::Option {
+                field: "output_error_highpass_hz",
+                value,
+                expected,
+            },
+            other => other,
+        })?;
     let problem = OutputErrorProblem {
         time_s,
         force_n,

@@ -75,7 +75,10 @@ pub fn compute(
 ) -> Result<C2dReport> {
     if let Some(f) = prewarp_hz {
         if method != MethodArg::Tustin {
-            crate::input_error!("--prewarp-hz = {f} is invalid with --method {method:?}, expected --method tustin");
+            let name = method
+                .to_possible_value()
+                .map_or_else(String::new, |v| v.get_name().to_string());
+            crate::input_error!("--prewarp-hz = {f} is invalid with --method {name}, expected --method tustin");
         }
     }
     let tf = match model {

@@ -164,7 +164,13 @@ pub fn run(args: &Args) -> Result<()> {
             }
             udp.stale_periods = args.stale_periods;
             udp.timeout_s = args.timeout_s;
-            let device = UdpDevice::new(udp).map_err(|e| input(e.replace("invalid ", "invalid --")))?;
+            // The runtime names its settings by field; here they are flags.
+            let device = UdpDevice::new(udp).map_err(|e| {
+                input(
+                    e.replace("invalid stale_periods", "invalid --stale-periods")
+                        .replace("invalid timeout_s", "invalid --timeout-s"),
+                )
+            })?;
             let done = drive(args, cfg, device, &spec, wall)?;
             render(args, &RunSummary::new(&done, None))
         }
