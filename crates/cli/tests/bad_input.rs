@@ -804,6 +804,69 @@ fn good_input_still_succeeds() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A directory where one of a command's files goes: the command fails before it writes
+/// any of its files, so a set of old results is not left half replaced (CLI audit).
+#[test]
+fn a_blocked_target_leaves_the_old_results_untouched() {
+    for (name, args, blocked, old) in [
+        (
+            "sim",
+            "simulate --controller passthrough --out {out}",
+            "trace_stiffness.png",
+            "trace.csv",
+        ),
+        (
+            "sweep",
+            "sweep --controller passthrough --points 2 --out {out}",
+            "sweep.png",
+            "sweep.csv",
+        ),
+        (
+            "region",
+            "region --resolution 20 --out {out}",
+            "region_none_iss.png",
+            "region_none.csv",
+        ),
+        ("bode", "bode --out {out}", "bode_summary.json", "fig6_bode.csv"),
+        (
+            "faults",
+            "faults --controllers c2 --duration-s 1 --out {out}",
+            "faults.json",
+            "faults.md",
+        ),
+    ] {
+        let dir = scratch(&format!("blocked-{name}"));
+        let out = dir.join("out");
+        std::fs::create_dir_all(out.join(blocked)).unwrap();
+        std::fs::write(out.join(old), "an old result\n").unwrap();
+        let args: Vec<String> = args
+            .split_whitespace()
+            .map(|a| a.replace("{out}", &out.to_string_lossy()))
+            .collect();
+        let run = Command::new(BIN).args(&args).current_dir(&dir).output().unwrap();
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(1), "{name}: {stderr}");
+        assert!(
+            stderr.contains(blocked) && stderr.contains("is a directory"),
+            "{name}: {stderr}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(out.join(old)).unwrap(),
+            "an old result\n",
+            "{name}"
+        );
+        let mut entries: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        entries.sort();
+        let mut want = vec![blocked.to_string(), old.to_string()];
+        want.sort();
+        assert_eq!(entries, want, "{name}: files written before the failure");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
 // --- No lost or half data (issue #8, part 4) ---
 
 /// PNG files end with the IEND chunk (length 0, type, CRC).

@@ -49,6 +49,19 @@ pub fn temp_path_for(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
 
+/// Fails, naming it, when one of `paths` is a directory. A command that writes several
+/// files checks them all before it writes the first, so that a target it cannot replace
+/// does not leave the set half new and half old (each file is whole either way).
+pub fn check_targets<P: AsRef<Path>>(paths: &[P]) -> Result<()> {
+    for p in paths {
+        let p = p.as_ref();
+        if p.is_dir() {
+            anyhow::bail!("cannot write {}: it is a directory", p.display());
+        }
+    }
+    Ok(())
+}
+
 /// Creates `dir` (and parents) with a message naming it on failure.
 pub fn ensure_dir(dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create output directory {}", dir.display()))

@@ -2,7 +2,7 @@
 //! 13, and the weighted and sampled certificates' regions over them).
 
 use crate::chart::{heat_map, HeatMap, Series};
-use crate::io::{ensure_dir, write_atomic_with, write_csv};
+use crate::io::{check_targets, ensure_dir, write_atomic_with, write_csv};
 use anyhow::Result;
 use haptic_iss_analysis::region::{Curve, Grid, Mark, Region, WeightedRegion};
 use haptic_iss_core::iss::ConditionValues;
@@ -14,6 +14,14 @@ use std::path::{Path, PathBuf};
 pub fn write_region_files(dir: &Path, r: &Region, comp: &str) -> Result<Vec<PathBuf>> {
     ensure_dir(dir)?;
     let (map, tag) = (&r.map, comp.replace('-', "_"));
+    // The map and its five figures checked before any is written (the comparison files
+    // of a weighted or sampled certificate are checked as they come).
+    let mut targets = vec![dir.join(format!("region_{tag}.csv"))];
+    targets.extend(
+        ["condition1", "condition2", "condition3", "condition4", "iss"]
+            .map(|name| dir.join(format!("region_{tag}_{name}.png"))),
+    );
+    check_targets(&targets)?;
     let mut files = vec![dir.join(format!("region_{tag}.csv"))];
     write_atomic_with(&files[0], |w| {
         writeln!(

@@ -2,7 +2,7 @@
 //! fault matrix (their records, CSVs, Markdown and figures).
 
 use crate::chart::{heat_map, line_chart, HeatMap, LineChart, Series};
-use crate::io::{ensure_dir, write_atomic, write_json};
+use crate::io::{check_targets, ensure_dir, write_atomic, write_json};
 use anyhow::Result;
 use haptic_iss_sim::faults::FaultMatrixReport;
 use haptic_iss_sim::{SweepReport, Verdict};
@@ -11,9 +11,9 @@ use std::path::{Path, PathBuf};
 /// Writes `sweep.csv`, `sweep.json` and `sweep.png` into `dir`.
 pub fn write_sweep_files(dir: &Path, report: &SweepReport) -> Result<Vec<PathBuf>> {
     ensure_dir(dir)?;
-    let csv = dir.join("sweep.csv");
+    let (csv, json, png) = (dir.join("sweep.csv"), dir.join("sweep.json"), dir.join("sweep.png"));
+    check_targets(&[&csv, &json, &png])?;
     write_atomic(&csv, report.csv().as_bytes())?;
-    let json = dir.join("sweep.json");
     write_json(&json, report)?;
     let series: Vec<Series> = report
         .zwidth
@@ -41,7 +41,6 @@ pub fn write_sweep_files(dir: &Path, report: &SweepReport) -> Result<Vec<PathBuf
             Series::new(label, pts, i)
         })
         .collect();
-    let png = dir.join("sweep.png");
     let title = format!(
         "Simulated Z-width: {} with a linear wall, b = {} N·s/m",
         report.scenario, report.wall_damping_ns_per_m
@@ -63,6 +62,10 @@ pub fn write_sweep_files(dir: &Path, report: &SweepReport) -> Result<Vec<PathBuf
 /// stiffness, `faults_k<K>.png`; returns their paths.
 pub fn write_fault_files(dir: &Path, r: &FaultMatrixReport) -> Result<Vec<PathBuf>> {
     ensure_dir(dir)?;
+    let heat_map_path = |k: f64| dir.join(format!("faults_k{k}.png"));
+    let mut targets: Vec<PathBuf> = ["faults.md", "faults.csv", "faults.json"].map(|n| dir.join(n)).into();
+    targets.extend(r.stiffnesses.iter().map(|&k| heat_map_path(k)));
+    check_targets(&targets)?;
     let md = dir.join("faults.md");
     write_atomic(&md, r.markdown().as_bytes())?;
     let csv = dir.join("faults.csv");
@@ -92,7 +95,7 @@ pub fn write_fault_files(dir: &Path, r: &FaultMatrixReport) -> Result<Vec<PathBu
             "{} scenario, k_e = {k}: log10(RMSE / fault-free), blank = not stable",
             r.scenario
         );
-        let png = dir.join(format!("faults_k{k}.png"));
+        let png = heat_map_path(k);
         heat_map(
             &png,
             &HeatMap {

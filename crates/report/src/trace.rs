@@ -2,7 +2,7 @@
 //! forces, stiffness) and the fit of `haptic_iss_identify` (measured vs predicted force).
 
 use crate::chart::{line_chart, stacked_line_charts, LineChart, Series};
-use crate::io::ensure_dir;
+use crate::io::{check_targets, ensure_dir};
 use anyhow::Result;
 use haptic_iss_identify::Identification;
 use haptic_iss_sim::TraceRow;
@@ -65,30 +65,29 @@ pub fn write_trace_plots(dir: &Path, stem: &str, title: &str, trace: &[TraceRow]
         format!("{title}: forces"),
         format!("{title}: stiffness"),
     );
+    // In the order of `trace_plot_paths`: position, forces, stiffness.
     let figures = [
-        (
-            "position",
-            vec![
-                chart(&t1, "position (mm)", &pos),
-                chart("velocity", "velocity (mm/s)", &vel),
-            ],
-        ),
-        (
-            "forces",
-            vec![
-                chart(&t2, "force (N)", &forces),
-                chart("force error", "error (N)", &err),
-            ],
-        ),
-        ("stiffness", vec![chart(&t3, "stiffness (N/m)", &ks)]),
+        vec![
+            chart(&t1, "position (mm)", &pos),
+            chart("velocity", "velocity (mm/s)", &vel),
+        ],
+        vec![
+            chart(&t2, "force (N)", &forces),
+            chart("force error", "error (N)", &err),
+        ],
+        vec![chart(&t3, "stiffness (N/m)", &ks)],
     ];
-    let mut files = Vec::new();
-    for (name, charts) in figures {
-        let p = dir.join(format!("{stem}_{name}.png"));
-        stacked_line_charts(&p, &charts)?;
-        files.push(p);
+    let files = trace_plot_paths(dir, stem);
+    check_targets(&files)?;
+    for (charts, p) in figures.iter().zip(&files) {
+        stacked_line_charts(p, charts)?;
     }
-    Ok(files)
+    Ok(files.to_vec())
+}
+
+/// The files [`write_trace_plots`] writes, in its order.
+pub fn trace_plot_paths(dir: &Path, stem: &str) -> [PathBuf; 3] {
+    ["position", "forces", "stiffness"].map(|name| dir.join(format!("{stem}_{name}.png")))
 }
 
 /// Writes `DIR/identify_force.png`: measured vs predicted force (whole log and the last

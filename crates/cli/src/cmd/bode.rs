@@ -9,7 +9,7 @@ use haptic_iss_analysis::freq::{bode_summary, BodeSummary};
 use haptic_iss_analysis::DiscreteTf;
 use haptic_iss_core::SamplingPeriod;
 use haptic_iss_report::bode::write_bode_curves;
-use haptic_iss_report::io::{ensure_dir, write_json};
+use haptic_iss_report::io::{check_targets, ensure_dir, write_json};
 use std::path::{Path, PathBuf};
 
 /// Flags of `bode`.
@@ -48,6 +48,12 @@ pub fn write_bode_outputs(dir: &Path, period: SamplingPeriod, compensator: Compe
 /// [`write_bode_outputs`] for any `C(z)` (e.g. user coefficients), named `label` in titles and JSON.
 pub fn write_bode_outputs_with(dir: &Path, period: SamplingPeriod, label: &str, c: &DiscreteTf) -> Result<BodeSummary> {
     ensure_dir(dir)?;
+    let mut targets: Vec<PathBuf> = ["fig6_bode", "fig8_bode"]
+        .iter()
+        .flat_map(|stem| ["csv", "png", "svg"].map(|ext| dir.join(format!("{stem}.{ext}"))))
+        .collect();
+    targets.push(dir.join("bode_summary.json"));
+    check_targets(&targets)?;
     let (mut summary, fig6, fig8) = bode_summary(period, label, c).map_err(|e| analysis_error("bode", e))?;
     let ms = period.seconds() * 1e3;
     let title6 = format!("Fig 6: ZOH(z)·sampler(z) of 1/(T/2·s+1), T = {ms} ms");

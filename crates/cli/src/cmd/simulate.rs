@@ -8,8 +8,8 @@ use crate::args::{parse_controller_kind, study_flag_error};
 use crate::error::InputError;
 use anyhow::Result;
 use haptic_iss_core::controllers::ControllerKind;
-use haptic_iss_report::io::{ensure_dir, write_csv, write_json};
-use haptic_iss_report::trace::write_trace_plots;
+use haptic_iss_report::io::{check_targets, ensure_dir, write_csv, write_json};
+use haptic_iss_report::trace::{trace_plot_paths, write_trace_plots};
 use haptic_iss_sim::run::TRACE_HEADER;
 use haptic_iss_sim::study::{self, RunRecord};
 use haptic_iss_sim::{Metrics, MonitorReport, Outcome, TraceRow, ValidScenario};
@@ -93,8 +93,12 @@ pub fn run(args: &Args) -> Result<()> {
     apply_overrides(&mut scenario, args.reference, args.seed);
     let (report, trace) = study::simulate_kind(&scenario, kind, true).map_err(|e| study_flag_error(e, &[]))?;
     ensure_dir(&args.out)?;
-    write_trace(&args.out.join("trace.csv"), &trace)?;
-    write_json(&args.out.join("metrics.json"), &report)?;
+    let (csv, json) = (args.out.join("trace.csv"), args.out.join("metrics.json"));
+    let mut targets = vec![csv.clone(), json.clone()];
+    targets.extend(trace_plot_paths(&args.out, "trace"));
+    check_targets(&targets)?;
+    write_trace(&csv, &trace)?;
+    write_json(&json, &report)?;
     write_trace_plots(
         &args.out,
         "trace",
