@@ -310,6 +310,16 @@ pub fn check(req: &LimitsRequest) -> Result<(), AnalysisError> {
             ));
         }
     }
+    if req.certificate != Certificate::Sampled && req.normalization != Normalization::default() {
+        return Err(AnalysisError::InvalidModel {
+            name: "normalization",
+            reason: format!(
+                "the normalization {} belongs to the sampled certificate, not to the {} one (it would be ignored)",
+                req.normalization.as_str(),
+                req.certificate.as_str()
+            ),
+        });
+    }
     if req.certificate != Certificate::Paper && req.boundary != RateBoundaryForm::Exact {
         return Err(AnalysisError::InvalidModel {
             name: "boundary",

@@ -401,6 +401,19 @@ fn cases() -> Vec<Case> {
             2,
             &["--prewarp-hz = 5", "with --method zoh", "tustin"],
         ),
+        // A flag that would be ignored is refused (CLI audit).
+        case(
+            "limits-normalization-paper",
+            "limits --normalization energy",
+            2,
+            &["--normalization is invalid", "sampled certificate"],
+        ),
+        case(
+            "sweep-list-and-grid",
+            "sweep --stiffness-n-per-m 100 --points 5 --out {out}",
+            2,
+            &["--stiffness-n-per-m", "cannot be used with", "--points"],
+        ),
         // Settings named by their flags, not the library's fields (CLI audit).
         case(
             "run-udp-timeout",

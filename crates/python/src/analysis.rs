@@ -160,7 +160,7 @@ fn design_compensator<'py>(
 fn max_stable_stiffness(
     loop_kind: &str,
     wall_damping_ns_per_m: f64,
-    delay_samples: usize,
+    delay_samples: i64,
     mass_kg: f64,
     damping_ns_per_m: f64,
     coulomb_n: f64,
@@ -171,6 +171,7 @@ fn max_stable_stiffness(
     vc_damping_ns_per_m: f64,
     velocity_filter_hz: Option<f64>,
 ) -> PyResult<Option<f64>> {
+    let delay_samples = crate::count("delay_samples", delay_samples)?;
     let dev = device(mass_kg, damping_ns_per_m, coulomb_n)?;
     let per = period(period_s)?;
     let kind = match loop_kind {
@@ -231,13 +232,14 @@ fn budget<'py>(
     damping_ns_per_m: f64,
     coulomb_n: f64,
     period_s: f64,
-    delay_samples: usize,
+    delay_samples: i64,
     compensator: &str,
     compensator_coefficients: Option<(f64, f64, f64)>,
     wall_damping_ns_per_m: f64,
     velocity_filter_hz: Option<f64>,
     encoder_quantum_m: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let delay_samples = crate::count("delay_samples", delay_samples)?;
     let input = BudgetInput {
         device: device(mass_kg, damping_ns_per_m, coulomb_n)?,
         period: period(period_s)?,
@@ -320,10 +322,11 @@ fn sampled_certificate<'py>(
     period_s: f64,
     compensator: &str,
     compensator_coefficients: Option<(f64, f64, f64)>,
-    delay_samples: usize,
+    delay_samples: i64,
     normalization: &str,
     stiffness_n_per_m: Vec<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let delay_samples = crate::count("delay_samples", delay_samples)?;
     use haptic_iss_core::sampled::{Normalization, TransitionOptions, MAX_CERTIFIED_DELAY_SAMPLES};
     let dev = device(mass_kg, damping_ns_per_m, coulomb_n)?;
     let per = period(period_s)?;
@@ -409,11 +412,12 @@ fn limits<'py>(
     compensator_coefficients: Option<(f64, f64, f64)>,
     certificate: &str,
     lambda_per_s: Option<f64>,
-    delay_samples: usize,
+    delay_samples: i64,
     stiffness_n_per_m: Vec<f64>,
     boundary: &str,
     normalization: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let delay_samples = crate::count("delay_samples", delay_samples)?;
     use haptic_iss_core::sampled::Normalization;
     let req = LimitsRequest {
         device: device(mass_kg, damping_ns_per_m, coulomb_n)?,
@@ -462,12 +466,13 @@ fn zwidth<'py>(
     damping_ns_per_m: f64,
     coulomb_n: f64,
     period_s: f64,
-    delay_samples: usize,
+    delay_samples: i64,
     vc_stiffness_n_per_m: Option<f64>,
     vc_damping_ns_per_m: Option<f64>,
     wall_damping_ns_per_m: f64,
     velocity_filter_hz: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let delay_samples = crate::count("delay_samples", delay_samples)?;
     let kind = ControllerKind::parse(controller).ok_or_else(|| {
         PyValueError::new_err(format!(
             "controller = '{controller}' is unknown, expected one of {}",

@@ -43,12 +43,13 @@ fn identify<'py>(
     force_n: Vec<f64>,
     position_m: Vec<f64>,
     method: &str,
-    filter_order: usize,
+    filter_order: i64,
     cutoff_hz: Option<f64>,
     stick_velocity_m_per_s: Option<f64>,
     highpass_hz: Option<f64>,
     log: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let filter_order = crate::count("filter_order", filter_order)?;
     let method = match method {
         "equation-error" => Method::EquationError,
         "output-error" => Method::OutputError,

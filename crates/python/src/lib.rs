@@ -35,6 +35,13 @@ pub(crate) fn value_error(e: ParamError) -> PyErr {
     ))
 }
 
+/// A count from Python (`int`, ≥ 0): a negative one is a `ValueError` naming it, where the
+/// conversion to an unsigned type would raise an `OverflowError` that names nothing.
+pub(crate) fn count(name: &str, value: i64) -> PyResult<usize> {
+    usize::try_from(value)
+        .map_err(|_| PyValueError::new_err(format!("{name} = {value} is invalid, expected an integer >= 0")))
+}
+
 /// Validated device from keyword values.
 pub(crate) fn device(mass_kg: f64, damping_ns_per_m: f64, coulomb_n: f64) -> PyResult<DeviceParams> {
     DeviceParams::new(mass_kg, damping_ns_per_m, coulomb_n).map_err(value_error)
@@ -298,7 +305,7 @@ fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Contro
                         ))
                     })?;
                 }
-                "delay_samples" => spec.delay_samples = value.extract()?,
+                "delay_samples" => spec.delay_samples = count("delay_samples", value.extract()?)?,
                 "encoder_resolution_m" => spec.ladder.encoder_resolution_m = value.extract()?,
                 "model_tolerance" => spec.ladder.model_tolerance = value.extract()?,
                 "cap_margin" => spec.ladder.cap_margin = value.extract()?,

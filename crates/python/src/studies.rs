@@ -128,13 +128,15 @@ fn sweep<'py>(
     scenario_toml: Option<&str>,
     k_min_n_per_m: f64,
     k_max_n_per_m: f64,
-    points: usize,
+    points: i64,
     stiffness_n_per_m: Option<Vec<f64>>,
     wall_damping_ns_per_m: f64,
     initial_velocities_m_per_s: Option<Vec<f64>>,
-    delay_samples: Option<usize>,
+    delay_samples: Option<i64>,
     reference: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let points = crate::count("points", points)?;
+    let delay_samples = delay_samples.map(|d| crate::count("delay_samples", d)).transpose()?;
     let mut sc = self::scenario(scenario, scenario_toml, reference, None)?;
     if let Some(d) = delay_samples {
         study::set_delay(&mut sc, d).map_err(study_error)?;
@@ -172,7 +174,7 @@ fn faults<'py>(
     stiffness: Option<Vec<f64>>,
     jitter_fraction: f64,
     missed_probability: f64,
-    delay_samples: usize,
+    delay_samples: i64,
     noise_m: f64,
     encoder_resolution_m: f64,
     force_limit_n: f64,
@@ -181,6 +183,7 @@ fn faults<'py>(
     duration_s: Option<f64>,
     seed: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let delay_samples = crate::count("delay_samples", delay_samples)?;
     let mut sc = self::scenario(scenario, scenario_toml, None, seed)?;
     if let Some(d) = duration_s {
         study::set_duration(&mut sc, d).map_err(study_error)?;

@@ -167,6 +167,27 @@ def test_bad_stiffnesses_are_refused_by_every_route(k):
         hi.limits(certificate="sampled", stiffness_n_per_m=[100.0, k])
 
 
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: hi.limits(delay_samples=-1),
+        lambda: hi.zwidth(delay_samples=-1),
+        lambda: hi.budget(delay_samples=-1),
+        lambda: hi.Controller("c2", delay_samples=-1),
+        lambda: hi.sweep(delay_samples=-1),
+    ],
+)
+def test_a_negative_count_is_a_value_error_naming_it(call):
+    with pytest.raises(ValueError, match="delay_samples = -1 is invalid"):
+        call()
+
+
+def test_a_normalization_without_the_sampled_certificate_is_refused():
+    with pytest.raises(ValueError, match="normalization"):
+        hi.limits(normalization="energy")
+    assert hi.limits(certificate="sampled", normalization="energy")["normalization"] == "energy"
+
+
 def test_iss_limits_of_zwidth_only_within_the_certified_delay():
     four, five = hi.zwidth(controller="c1", delay_samples=4), hi.zwidth(controller="c1", delay_samples=5)
     assert four["iss_alpha_n_per_m"] > 0 and five["iss_alpha_n_per_m"] is None

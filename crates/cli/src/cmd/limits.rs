@@ -102,10 +102,11 @@ pub struct Args {
 }
 
 /// The request's fields and the flags that set them (for error messages).
-pub const FLAGS: [(&str, &[&str]); 3] = [
+pub const FLAGS: [(&str, &[&str]); 4] = [
     ("stiffness_n_per_m", &["--stiffness-n-per-m", "--stiffness"]),
     ("lambda_per_s", &["--lambda-per-s"]),
     ("delay_samples", &["--delay-samples"]),
+    ("normalization is invalid", &["--normalization is invalid"]),
 ];
 
 impl Args {

@@ -35,7 +35,14 @@ pub struct Args {
     #[arg(long, default_value_t = 40)]
     pub points: usize,
     /// Wall stiffnesses, N/m, comma-separated or repeated, instead of the geometric grid
-    #[arg(long, alias = "stiffness", value_delimiter = ',', action = ArgAction::Append, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        alias = "stiffness",
+        value_delimiter = ',',
+        action = ArgAction::Append,
+        allow_negative_numbers = true,
+        conflicts_with_all = ["k_min_n_per_m", "k_max_n_per_m", "points"]
+    )]
     pub stiffness_n_per_m: Vec<f64>,
     /// Wall damping, N·s/m
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
