@@ -81,13 +81,22 @@ fn boundary_form(name: &str) -> PyResult<RateBoundaryForm> {
     }
 }
 
-/// The ISS model for a device, period and compensator: `H'(0) = −T/2` without one (eq 4),
-/// `H'(0)` of the compensator otherwise (eq 33, docs/ERRATA.md §3).
-pub(crate) fn model(device: DeviceParams, period: SamplingPeriod, comp: Option<Compensator>) -> PyResult<IssModel> {
-    let hprime_s = match comp {
-        Some(c) => c.hprime_s(period.seconds()),
-        None => -0.5 * period.seconds(),
-    };
+/// The ISS model for a device, period, compensator and delay: `H'(0) = −T/2` without a
+/// compensator (eq 4), the compensator's otherwise (eq 33, docs/ERRATA.md §3), less
+/// `D·T` for `D` samples of delay (at most `MAX_CERTIFIED_DELAY_SAMPLES`, as `limits`).
+pub(crate) fn delayed_model(
+    device: DeviceParams,
+    period: SamplingPeriod,
+    comp: Option<Compensator>,
+    delay_samples: usize,
+) -> PyResult<IssModel> {
+    let max = haptic_iss_core::sampled::MAX_CERTIFIED_DELAY_SAMPLES;
+    if delay_samples > max {
+        return Err(PyValueError::new_err(format!(
+            "delay_samples = {delay_samples} is invalid, expected at most {max} samples of delay"
+        )));
+    }
+    let hprime_s = Compensator::loop_hprime_s(comp.as_ref(), period.seconds(), delay_samples);
     IssModel::new(device, period, hprime_s).map_err(value_error)
 }
 
@@ -114,7 +123,8 @@ fn to_vec(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
 /// stiffness of the array (finite, ≥ 0), N/(m·s); NaN where it does not exist.
 #[pyfunction]
 #[pyo3(signature = (stiffness_n_per_m, *, mass_kg=0.285, damping_ns_per_m=0.739, coulomb_n=0.243,
-                    period_s=0.002, compensator="none", compensator_coefficients=None, boundary="exact"))]
+                    period_s=0.002, compensator="none", compensator_coefficients=None, boundary="exact",
+                    delay_samples=0))]
 #[allow(clippy::too_many_arguments)]
 fn rate_boundary<'py>(
     py: Python<'py>,
@@ -126,11 +136,13 @@ fn rate_boundary<'py>(
     compensator: &str,
     compensator_coefficients: Option<(f64, f64, f64)>,
     boundary: &str,
+    delay_samples: i64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let m = model(
+    let m = delayed_model(
         device(mass_kg, damping_ns_per_m, coulomb_n)?,
         period(period_s)?,
         self::compensator(compensator, compensator_coefficients)?,
+        count("delay_samples", delay_samples)?,
     )?;
     let form = boundary_form(boundary)?;
     m.check_boundary_form(form).map_err(value_error)?;
@@ -149,7 +161,8 @@ fn rate_boundary<'py>(
 /// where all four hold.
 #[pyfunction]
 #[pyo3(signature = (stiffness_n_per_m, rate_n_per_m_s, *, mass_kg=0.285, damping_ns_per_m=0.739,
-                    coulomb_n=0.243, period_s=0.002, compensator="none", compensator_coefficients=None))]
+                    coulomb_n=0.243, period_s=0.002, compensator="none", compensator_coefficients=None,
+                    delay_samples=0))]
 #[allow(clippy::too_many_arguments)]
 fn region<'py>(
     py: Python<'py>,
@@ -161,11 +174,13 @@ fn region<'py>(
     period_s: f64,
     compensator: &str,
     compensator_coefficients: Option<(f64, f64, f64)>,
+    delay_samples: i64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let m = model(
+    let m = delayed_model(
         device(mass_kg, damping_ns_per_m, coulomb_n)?,
         period(period_s)?,
         self::compensator(compensator, compensator_coefficients)?,
+        count("delay_samples", delay_samples)?,
     )?;
     let ks = to_vec("stiffness_n_per_m", &stiffness_n_per_m)?;
     let rs = to_vec("rate_n_per_m_s", &rate_n_per_m_s)?;

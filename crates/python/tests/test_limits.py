@@ -182,6 +182,19 @@ def test_a_negative_count_is_a_value_error_naming_it(call):
         call()
 
 
+def test_region_and_rate_boundary_take_the_delay_as_limits_does():
+    ks = np.array([10.0, 50.0, 100.0])
+    lim = hi.limits(delay_samples=2, stiffness_n_per_m=list(ks))
+    g = hi.rate_boundary(ks, delay_samples=2)
+    want = [r["max_rate_n_per_m_s"] for r in lim["rate_boundary"]]
+    assert [None if math.isnan(x) else x for x in g] == want
+    r = hi.region(ks, np.array([0.0, 10.0]), delay_samples=2)
+    assert r["alpha_n_per_m"] == lim["alpha_n_per_m"]
+    assert r["hprime_s"] == pytest.approx(-0.5 * 0.002 - 2 * 0.002, rel=1e-15)
+    with pytest.raises(ValueError, match="delay_samples = 5"):
+        hi.region(ks, np.array([0.0]), delay_samples=5)
+
+
 def test_a_normalization_without_the_sampled_certificate_is_refused():
     with pytest.raises(ValueError, match="normalization"):
         hi.limits(normalization="energy")

@@ -81,8 +81,10 @@ def rate_boundary(
     compensator: CompensatorName = "none",
     compensator_coefficients: Optional[Tuple[float, float, float]] = None,
     boundary: BoundaryName = "exact",
+    delay_samples: int = 0,
 ) -> FloatArray:
-    """g(k) (eq 24) or h(k) (eq 37), N/(m s), corrected per docs/ERRATA.md items 1-2; NaN where none."""
+    """g(k) (eq 24) or h(k) (eq 37), N/(m s), corrected per docs/ERRATA.md items 1-2; NaN where none.
+    With delay_samples (0-4) the loop's H'(0) is that of the hold and compensator minus D*T."""
 
 def region(
     stiffness_n_per_m: FloatArray,
@@ -94,6 +96,7 @@ def region(
     period_s: float = 0.002,
     compensator: CompensatorName = "none",
     compensator_coefficients: Optional[Tuple[float, float, float]] = None,
+    delay_samples: int = 0,
 ) -> Dict[str, Any]:
     """Conditions I-IV of Table 1 on a grid: keys i, ii, iii, iv (float arrays) and iss
     (bool array), shape (len(rate), len(stiffness)); plus the axes, alpha, condition-II
