@@ -12,7 +12,7 @@ use haptic_iss_analysis::{
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::registry::CompensatorKind;
 use haptic_iss_identify::{synthetic_log, ChirpSpec, LogNoise};
-use numpy::{IntoPyArray, PyReadonlyArray1};
+use numpy::{AllowTypeChange, IntoPyArray, PyArrayLike1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -69,7 +69,7 @@ fn bode<'py>(
     py: Python<'py>,
     num: Vec<f64>,
     den: Vec<f64>,
-    frequency_hz: PyReadonlyArray1<'py, f64>,
+    frequency_hz: PyArrayLike1<'py, f64, AllowTypeChange>,
     period_s: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let f: Vec<f64> = frequency_hz.as_array().iter().copied().collect();

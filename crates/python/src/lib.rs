@@ -15,7 +15,10 @@ use haptic_iss_core::{
     ParamError, RateBoundaryForm, Sample, SamplingPeriod,
 };
 use numpy::ndarray::{Array1, Array2};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2, PyReadonlyArray1, PyReadonlyArray2,
+    PyUntypedArrayMethods,
+};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -128,7 +131,7 @@ fn to_vec(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
 #[allow(clippy::too_many_arguments)]
 fn rate_boundary<'py>(
     py: Python<'py>,
-    stiffness_n_per_m: PyReadonlyArray1<'py, f64>,
+    stiffness_n_per_m: PyArrayLike1<'py, f64, AllowTypeChange>,
     mass_kg: f64,
     damping_ns_per_m: f64,
     coulomb_n: f64,
@@ -166,8 +169,8 @@ fn rate_boundary<'py>(
 #[allow(clippy::too_many_arguments)]
 fn region<'py>(
     py: Python<'py>,
-    stiffness_n_per_m: PyReadonlyArray1<'py, f64>,
-    rate_n_per_m_s: PyReadonlyArray1<'py, f64>,
+    stiffness_n_per_m: PyArrayLike1<'py, f64, AllowTypeChange>,
+    rate_n_per_m_s: PyArrayLike1<'py, f64, AllowTypeChange>,
     mass_kg: f64,
     damping_ns_per_m: f64,
     coulomb_n: f64,
@@ -423,9 +426,9 @@ impl Controller {
     fn replay<'py>(
         &mut self,
         py: Python<'py>,
-        position_m: PyReadonlyArray1<'py, f64>,
-        env_force_n: PyReadonlyArray1<'py, f64>,
-        velocity_m_per_s: Option<PyReadonlyArray1<'py, f64>>,
+        position_m: PyArrayLike1<'py, f64, AllowTypeChange>,
+        env_force_n: PyArrayLike1<'py, f64, AllowTypeChange>,
+        velocity_m_per_s: Option<PyArrayLike1<'py, f64, AllowTypeChange>>,
         reset: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let x = position_m.as_array();
@@ -613,9 +616,9 @@ impl MultiAxis {
     fn replay<'py>(
         &mut self,
         py: Python<'py>,
-        penetration_m: PyReadonlyArray2<'py, f64>,
-        env_force_n: PyReadonlyArray2<'py, f64>,
-        velocity_m_per_s: Option<PyReadonlyArray2<'py, f64>>,
+        penetration_m: PyArrayLike2<'py, f64, AllowTypeChange>,
+        env_force_n: PyArrayLike2<'py, f64, AllowTypeChange>,
+        velocity_m_per_s: Option<PyArrayLike2<'py, f64, AllowTypeChange>>,
         reset: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         replay_n3(
@@ -623,7 +626,7 @@ impl MultiAxis {
             &mut self.inner,
             &penetration_m,
             &env_force_n,
-            velocity_m_per_s.as_ref(),
+            velocity_m_per_s.as_deref(),
             reset,
         )
     }
@@ -696,9 +699,9 @@ impl NormalAxis {
     fn replay<'py>(
         &mut self,
         py: Python<'py>,
-        penetration_m: PyReadonlyArray2<'py, f64>,
-        env_force_n: PyReadonlyArray2<'py, f64>,
-        velocity_m_per_s: Option<PyReadonlyArray2<'py, f64>>,
+        penetration_m: PyArrayLike2<'py, f64, AllowTypeChange>,
+        env_force_n: PyArrayLike2<'py, f64, AllowTypeChange>,
+        velocity_m_per_s: Option<PyArrayLike2<'py, f64, AllowTypeChange>>,
         reset: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         replay_n3(
@@ -706,7 +709,7 @@ impl NormalAxis {
             &mut self.inner,
             &penetration_m,
             &env_force_n,
-            velocity_m_per_s.as_ref(),
+            velocity_m_per_s.as_deref(),
             reset,
         )
     }

@@ -195,6 +195,14 @@ def test_region_and_rate_boundary_take_the_delay_as_limits_does():
         hi.region(ks, np.array([0.0]), delay_samples=5)
 
 
+def test_arrays_may_be_lists_or_of_another_number_type():
+    want = hi.rate_boundary(np.array([100.0, 200.0]))
+    for given in ([100.0, 200.0], [100, 200], np.array([100, 200]), np.array([100.0, 200.0], dtype=np.float32)):
+        assert list(hi.rate_boundary(given)) == list(want)
+    with pytest.raises(TypeError, match="stiffness_n_per_m"):
+        hi.rate_boundary(np.zeros((2, 2)))
+
+
 def test_a_normalization_without_the_sampled_certificate_is_refused():
     with pytest.raises(ValueError, match="normalization"):
         hi.limits(normalization="energy")

@@ -10,6 +10,8 @@ __version__: str
 CompensatorName = Literal["none", "foh", "foh-rounded", "custom"]
 BoundaryName = Literal["exact", "linearised", "printed"]  # printed: eqs 41/42, the Omega.7 at 2 ms only
 FloatArray = npt.NDArray[np.float64]
+# Inputs: any array or sequence numpy converts to float64 (a list, an int array, ...).
+ArrayLike = npt.ArrayLike
 
 class BoundaryPoint(TypedDict):
     stiffness_n_per_m: float
@@ -72,7 +74,7 @@ def zwidth(
     the same loop: exactly the record of `haptic-iss zwidth --json` with the same flags."""
 
 def rate_boundary(
-    stiffness_n_per_m: FloatArray,
+    stiffness_n_per_m: ArrayLike,
     *,
     mass_kg: float = 0.285,
     damping_ns_per_m: float = 0.739,
@@ -87,8 +89,8 @@ def rate_boundary(
     With delay_samples (0-4) the loop's H'(0) is that of the hold and compensator minus D*T."""
 
 def region(
-    stiffness_n_per_m: FloatArray,
-    rate_n_per_m_s: FloatArray,
+    stiffness_n_per_m: ArrayLike,
+    rate_n_per_m_s: ArrayLike,
     *,
     mass_kg: float = 0.285,
     damping_ns_per_m: float = 0.739,
@@ -125,9 +127,9 @@ class Controller:
         """One step: the force to command, N (positive pushes out of the wall)."""
     def replay(
         self,
-        position_m: FloatArray,
-        env_force_n: FloatArray,
-        velocity_m_per_s: Optional[FloatArray] = None,
+        position_m: ArrayLike,
+        env_force_n: ArrayLike,
+        velocity_m_per_s: Optional[ArrayLike] = None,
         reset: bool = True,
     ) -> Dict[str, Any]:
         """Vectorised replay: force_n, displayed/rendered/max stiffness, uncompensated
@@ -151,9 +153,9 @@ class MultiAxis:
         """One step on x, y, z: the three forces, N."""
     def replay(
         self,
-        penetration_m: FloatArray,
-        env_force_n: FloatArray,
-        velocity_m_per_s: Optional[FloatArray] = None,
+        penetration_m: ArrayLike,
+        env_force_n: ArrayLike,
+        velocity_m_per_s: Optional[ArrayLike] = None,
         reset: bool = True,
     ) -> FloatArray:
         """Replay over (n, 3) arrays; returns the (n, 3) forces."""
@@ -176,9 +178,9 @@ class NormalAxis:
         """One step: the force vector, N."""
     def replay(
         self,
-        penetration_m: FloatArray,
-        env_force_n: FloatArray,
-        velocity_m_per_s: Optional[FloatArray] = None,
+        penetration_m: ArrayLike,
+        env_force_n: ArrayLike,
+        velocity_m_per_s: Optional[ArrayLike] = None,
         reset: bool = True,
     ) -> FloatArray:
         """Replay over (n, 3) arrays; returns the (n, 3) forces."""
@@ -203,7 +205,7 @@ def c2d(
 def bode(
     num: Sequence[float],
     den: Sequence[float],
-    frequency_hz: FloatArray,
+    frequency_hz: ArrayLike,
     period_s: Optional[float] = None,
 ) -> Dict[str, FloatArray]:
     """Bode data (continuous when period_s is None, else discrete in z):
