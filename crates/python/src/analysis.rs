@@ -2,12 +2,13 @@
 //! identification and simulation crates.
 
 use crate::{device, period, value_error};
+use haptic_iss_analysis::c2d_report::c2d_report;
 use haptic_iss_analysis::limits::{Certificate, LimitsRequest, LoopCompensator};
 use haptic_iss_analysis::tf::{DiscreteTf, TransferFunction};
 use haptic_iss_analysis::zwidth_report::ZwidthRequest;
 use haptic_iss_analysis::{
-    c2d as core_c2d, hold_taylor as core_hold_taylor, stiffness_budget, AnalysisError, BudgetInput, Method,
-    VelocityEstimate, Wall, ZwidthLoop,
+    hold_taylor as core_hold_taylor, stiffness_budget, AnalysisError, BudgetInput, Method, VelocityEstimate, Wall,
+    ZwidthLoop,
 };
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::registry::CompensatorKind;
@@ -37,28 +38,32 @@ fn method(name: &str, prewarp_hz: Option<f64>) -> PyResult<Method> {
     }
 }
 
-/// Continuous-to-discrete conversion of `num(s)/den(s)` (descending powers), paper
-/// Table 2 / paper Table 2. Returns `{"num", "den", "period_s", "method"}`, denominator
-/// normalised to a leading 1.
+/// Continuous-to-discrete conversion (paper Table 2): the record of `haptic-iss c2d
+/// --json` (docs/SCHEMAS.md) — `num`, `den` of H(z) (descending powers of z, `den`
+/// leading 1), the model, poles, zeros, DC gain and the inverse's causality and
+/// stability. Without `num` and `den`, the sampler/hold's Padé model `1/(T/2·s + 1)`.
 #[pyfunction]
-#[pyo3(signature = (num, den, period_s, method = "zoh", *, prewarp_hz = None))]
+#[pyo3(signature = (num = None, den = None, period_s = 0.002, method = "zoh", *, prewarp_hz = None))]
 fn c2d<'py>(
     py: Python<'py>,
-    num: Vec<f64>,
-    den: Vec<f64>,
+    num: Option<Vec<f64>>,
+    den: Option<Vec<f64>>,
     period_s: f64,
     method: &str,
     prewarp_hz: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = self::method(method, prewarp_hz)?;
-    let tf = TransferFunction::new(&num, &den).map_err(analysis_error)?;
-    let d = core_c2d(&tf, period_s, m).map_err(analysis_error)?;
-    let out = PyDict::new(py);
-    out.set_item("num", d.num().to_vec().into_pyarray(py))?;
-    out.set_item("den", d.den().to_vec().into_pyarray(py))?;
-    out.set_item("period_s", d.period_s())?;
-    out.set_item("method", m.name())?;
-    Ok(out)
+    let model = match (num, den) {
+        (Some(n), Some(d)) => Some(TransferFunction::new(&n, &d).map_err(analysis_error)?),
+        (None, None) => None,
+        _ => {
+            return Err(PyValueError::new_err(
+                "num and den are given together (a model G(s)), or neither (the Padé sampler/hold)",
+            ))
+        }
+    };
+    let r = c2d_report(model.as_ref(), period_s, m).map_err(analysis_error)?;
+    crate::record(py, &r)
 }
 
 /// Bode data of `num/den`: continuous in `s` when `period_s` is None, discrete in `z`

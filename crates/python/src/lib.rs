@@ -28,6 +28,15 @@ mod identify;
 mod runtime;
 mod studies;
 
+/// A record as the dict `json.loads` makes of its JSON (as the CLI prints it).
+pub(crate) fn record<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyDict>> {
+    let text = serde_json::to_string(value).map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    Ok(py
+        .import("json")?
+        .call_method1("loads", (text,))?
+        .downcast_into::<PyDict>()?)
+}
+
 /// A `ParamError` as a Python `ValueError`.
 pub(crate) fn value_error(e: ParamError) -> PyErr {
     PyValueError::new_err(format!(

@@ -2,6 +2,7 @@
 //! the Z-width sweep and the fault matrix, each returning the record of the CLI's
 //! `--json` (`simulate`, `sweep`, `faults`) as a dict, with the same defaults.
 
+use crate::record;
 use haptic_iss_core::controllers::{ControllerKind, RateReference};
 use haptic_iss_sim::faults::{run_fault_matrix, FaultMatrixRequest, FaultSizes};
 use haptic_iss_sim::paper::{self, ReproduceRequest};
@@ -19,15 +20,6 @@ fn study_error(e: StudyError) -> PyErr {
         StudyError::Input(m) => PyValueError::new_err(m),
         StudyError::Failed(m) => PyRuntimeError::new_err(m),
     }
-}
-
-/// A record as the dict `json.loads` makes of its JSON (as the CLI prints it).
-fn record<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyDict>> {
-    let text = serde_json::to_string(value).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    Ok(py
-        .import("json")?
-        .call_method1("loads", (text,))?
-        .downcast_into::<PyDict>()?)
 }
 
 /// The scenario: `scenario_toml` text, else a file path or built-in name; with the

@@ -1,6 +1,8 @@
 """c2d, Bode, hold Taylor coefficients and Z-width against closed forms (paper Table 2, docs/ERRATA.md item 3)."""
 
+import json
 import math
+import subprocess
 
 import numpy as np
 import pytest
@@ -30,6 +32,17 @@ def test_table2_discretizations():
     imp = hi.c2d(num, den, T, "impulse")
     np.testing.assert_allclose(np.trim_zeros(imp["num"], "b"), [2.0], atol=1e-12)
     assert tustin["method"] == "tustin" and foh["period_s"] == T
+
+
+def test_c2d_is_the_clis_record_with_the_pade_model_by_default(cli):
+    for method in ["zoh", "foh", "tustin", "impulse", "matched"]:
+        mine = hi.c2d(method=method)
+        out = subprocess.run([cli, "c2d", "--method", method, "--json"], check=True, capture_output=True, text=True)
+        theirs = json.loads(out.stdout)
+        assert mine == theirs, method
+    assert hi.c2d(*pade(), T, "zoh") == hi.c2d(period_s=T)
+    with pytest.raises(ValueError, match="num and den"):
+        hi.c2d([1.0])
 
 
 def test_bode_first_order_corner():

@@ -192,15 +192,17 @@ class NormalAxis:
 MethodName = Literal["zoh", "foh", "tustin", "impulse", "matched"]
 
 def c2d(
-    num: Sequence[float],
-    den: Sequence[float],
-    period_s: float,
+    num: Optional[Sequence[float]] = None,
+    den: Optional[Sequence[float]] = None,
+    period_s: float = 0.002,
     method: MethodName = "zoh",
     *,
     prewarp_hz: Optional[float] = None,
 ) -> Dict[str, Any]:
     """Continuous-to-discrete conversion of num(s)/den(s) (descending powers), Table 2:
-    {"num", "den" (leading 1), "period_s", "method"}."""
+    the record of `haptic-iss c2d --json` (num, den with leading 1, period_s, method, the
+    model, poles, zeros, dc_gain, the inverse's causality and stability). Without num
+    and den, the sampler/hold's Pade model 1/(T/2 s + 1)."""
 
 def bode(
     num: Sequence[float],
