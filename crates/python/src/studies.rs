@@ -111,7 +111,7 @@ fn simulate<'py>(
 #[pyfunction]
 #[pyo3(signature = (controllers = None, *, scenario = "zwidth", scenario_toml = None, k_min_n_per_m = 100.0,
     k_max_n_per_m = 20000.0, points = 40, stiffness_n_per_m = None, wall_damping_ns_per_m = 0.0,
-    initial_velocities_m_per_s = None, delay_samples = None, reference = None))]
+    initial_velocities_m_per_s = None, delay_samples = None, reference = None, monitor_every_iss = false))]
 #[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
@@ -126,6 +126,7 @@ fn sweep<'py>(
     initial_velocities_m_per_s: Option<Vec<f64>>,
     delay_samples: Option<i64>,
     reference: Option<&str>,
+    monitor_every_iss: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let points = crate::count("points", points)?;
     let delay_samples = delay_samples.map(|d| crate::count("delay_samples", d)).transpose()?;
@@ -142,7 +143,7 @@ fn sweep<'py>(
         wall_damping_ns_per_m,
         initial_velocities_m_per_s: initial_velocities_m_per_s.unwrap_or_default(),
         scenario: sc,
-        monitor_every_iss: false,
+        monitor_every_iss,
     };
     let report = py.allow_threads(|| run_sweep(&request)).map_err(study_error)?;
     record(py, &report)
@@ -156,7 +157,7 @@ fn sweep<'py>(
 #[pyo3(signature = (controllers = None, *, scenario = "paper", scenario_toml = None, stiffness = None,
     jitter_fraction = 0.1, missed_probability = 0.05, delay_samples = 1, noise_m = 5e-6,
     encoder_resolution_m = 1e-4, force_limit_n = 8.0, model_error = 0.3, c4_model_tolerance = 0.05,
-    duration_s = None, seed = None))]
+    duration_s = None, seed = None, monitor_every_iss = false))]
 #[allow(clippy::too_many_arguments)]
 fn faults<'py>(
     py: Python<'py>,
@@ -174,6 +175,7 @@ fn faults<'py>(
     c4_model_tolerance: f64,
     duration_s: Option<f64>,
     seed: Option<u64>,
+    monitor_every_iss: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let delay_samples = crate::count("delay_samples", delay_samples)?;
     let mut sc = self::scenario(scenario, scenario_toml, None, seed)?;
@@ -192,6 +194,7 @@ fn faults<'py>(
     let mut request = FaultMatrixRequest::new(sc, &sizes).map_err(study_error)?;
     request.controllers = kinds(controllers)?;
     request.c4_model_tolerance = c4_model_tolerance;
+    request.monitor_every_iss = monitor_every_iss;
     if let Some(ks) = stiffness.filter(|ks| !ks.is_empty()) {
         request.stiffnesses.clear();
         for k in ks {

@@ -83,3 +83,13 @@ def test_bad_values_name_the_keyword():
         hi.faults(jitter_fraction=1.5)
     with pytest.raises(ValueError, match="k_max_n_per_m = 50"):
         hi.sweep(k_max_n_per_m=50.0)
+
+
+def test_monitor_every_iss_watches_c1_too():
+    # C1 has no sampled-loop certificate of its own: watched only when asked, as the CLI's --monitor-every-iss.
+    plain = hi.sweep(["c1"], stiffness_n_per_m=[100.0])
+    watched = hi.sweep(["c1"], stiffness_n_per_m=[100.0], monitor_every_iss=True)
+    assert plain["cells"][0]["certificate_violations"] is None
+    assert isinstance(watched["cells"][0]["certificate_violations"], int)
+    rows = hi.faults(["c1"], stiffness=[5000.0], duration_s=1.0, monitor_every_iss=True)["rows"]
+    assert all(isinstance(r["certificate_violations"], int) for r in rows)

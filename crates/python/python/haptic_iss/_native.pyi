@@ -379,6 +379,7 @@ def sweep(
     initial_velocities_m_per_s: Optional[Sequence[float]] = None,
     delay_samples: Optional[int] = None,
     reference: Optional[Literal["measured", "rendered"]] = None,
+    monitor_every_iss: bool = False,
 ) -> Dict[str, Any]:
     """Simulated Z-width: the record of `haptic-iss sweep --json` with the same defaults
     (schema_version, scenario, stiffness_grid_n_per_m, zwidth: per controller the largest
@@ -400,6 +401,7 @@ def faults(
     c4_model_tolerance: float = 0.05,
     duration_s: Optional[float] = None,
     seed: Optional[int] = None,
+    monitor_every_iss: bool = False,
 ) -> Dict[str, Any]:
     """Fault-injection matrix: the record of `haptic-iss faults --json` with the same
     defaults (rows: controller x fault x wall with verdict, error ratios,
