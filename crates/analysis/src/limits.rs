@@ -373,7 +373,7 @@ pub fn limits(req: &LimitsRequest) -> Result<LimitsRecord, AnalysisError> {
     }
     let hprime_s = req.compensator.hprime_s(period, req.delay_samples);
     let model = IssModel::new(device, period, hprime_s)?;
-    model.check_boundary_form(req.boundary)?;
+    model.check_boundary_form_delayed(req.boundary, req.delay_samples)?;
     let ks: &[f64] = if req.stiffnesses_n_per_m.is_empty() {
         &DEFAULT_STIFFNESSES_N_PER_M
     } else {

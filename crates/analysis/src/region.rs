@@ -372,7 +372,7 @@ pub fn region(req: &RegionRequest) -> Result<Region, AnalysisError> {
     let (device, period) = (req.device, req.period);
     let hprime_s = req.compensator.hprime_s(period, req.delay_samples);
     let model = IssModel::new(device, period, hprime_s)?;
-    model.check_boundary_form(req.boundary)?;
+    model.check_boundary_form_delayed(req.boundary, req.delay_samples)?;
     let map = compute_region(&model, grid);
     let compensated = req.compensator.compensator().is_some();
     let boundary = Curve {

@@ -699,6 +699,12 @@ fn cases() -> Vec<Case> {
             &["stiffness", "1e308", "at most 1e9 N/m"],
         ),
         case(
+            "sweep-k-max-huge",
+            "sweep --controller passthrough --k-max-n-per-m 2e9 --out {out}",
+            2,
+            &["--k-max-n-per-m = 2000000000 is invalid", "at most 1e9 N/m"],
+        ),
+        case(
             "faults-stiffness-huge",
             "faults --controllers c2 --duration-s 1 --stiffness-n-per-m 1e308 --out {out}",
             2,
@@ -727,7 +733,7 @@ fn cases() -> Vec<Case> {
             "replay-period-mismatch",
             &replay("--period-s 0.001"),
             2,
-            &["time_s steps by 0.002 s", "period_s = 0.001"],
+            &["time_s median step = 0.002 s is invalid", "period_s = 0.001"],
         )
         .with_file("traj.csv", ok_traj.clone()),
         case(

@@ -264,6 +264,20 @@ impl IssModel {
         (lo < hi).then_some((lo, hi))
     }
 
+    /// [`Self::check_boundary_form`] for a loop with `delay_samples` of delay in its
+    /// `H'(0)`: a delay with the printed boundary is refused by its own name (the
+    /// delayed `H'(0)` is no value the user gave).
+    pub fn check_boundary_form_delayed(&self, form: RateBoundaryForm, delay_samples: usize) -> Result<(), ParamError> {
+        if form == RateBoundaryForm::Printed && delay_samples > 0 {
+            return Err(ParamError::new(
+                "delay_samples",
+                delay_samples as f64,
+                "0 with the printed boundary (eqs 41/42 are the undelayed loop's); use the exact or linearised one",
+            ));
+        }
+        self.check_boundary_form(form)
+    }
+
     /// `Ok` when `form` applies to this loop. [`RateBoundaryForm::Printed`] is the numeric
     /// eq 41 (no compensator) or eq 42 (the paper's FOH-inverse compensator, exact or
     /// rounded) of the Omega.7 at `T = 2 ms` without delay, so any other device, period,
@@ -432,9 +446,13 @@ mod tests {
         ] {
             let m = loop_of(d, t, hprime(c, 0));
             assert!(m.check_boundary_form(RateBoundaryForm::Printed).is_ok(), "{c:?}");
-            // Delayed, the same device and compensator: H'(0) − T.
-            let e = loop_of(d, t, hprime(c, 1)).check_boundary_form(RateBoundaryForm::Printed);
+            // Delayed, the same device and compensator: H'(0) − T, refused by its delay.
+            let delayed = loop_of(d, t, hprime(c, 1));
+            let e = delayed.check_boundary_form(RateBoundaryForm::Printed);
             assert_eq!(e.unwrap_err().field, "hprime_s", "{c:?} delayed");
+            let e = delayed.check_boundary_form_delayed(RateBoundaryForm::Printed, 1);
+            assert_eq!(e.unwrap_err().field, "delay_samples", "{c:?} delayed");
+            assert!(m.check_boundary_form_delayed(RateBoundaryForm::Printed, 0).is_ok());
         }
         let other = |m: f64, b: f64| DeviceParams::new(m, b, 0.243).unwrap();
         let t1 = SamplingPeriod::new(0.001).unwrap();

@@ -1358,9 +1358,13 @@ impl StiffnessLadder {
     ///
     /// The same rung and budget, to the bit, as calling `budget_after` for each rung, but
     /// in `O(|to − from|)` rather than `O(|to − from|²)`: each rung's factor is the one
-    /// before it plus one `ln c` term.
+    /// before it plus one `ln c` term. (Before this walk, a descent of three or more rungs
+    /// summed its `ln c` terms in another order; that differs in the last bits of the
+    /// budget, and so in the rung only where the budget lands within rounding of 0.)
+    /// `to` past the top rung walks to the top rung.
     #[inline]
     pub fn furthest_move(&self, budget: f64, from: usize, to: usize) -> (usize, f64) {
+        let to = to.min(self.rungs.saturating_sub(1));
         let stay = self.stay.get(from).copied().unwrap_or(0.0);
         // `budget_after`'s `(b − guaranteed) − ln factor`, its first difference formed once.
         let base = budget - (1.0 - self.spend_fraction) * -stay;
@@ -1789,5 +1793,16 @@ mod tests {
             }
         }
         assert!(ends.iter().all(|&e| e > 20), "{ends:?}");
+        // Past the top rung the walk ends at the top (the arrays beyond are not rungs).
+        let ladder = StiffnessLadder::build(d, t, None, 0, LadderOptions::default()).unwrap();
+        let top = ladder.rungs() - 1;
+        for from in [0, top / 2, top] {
+            let b = ladder.budget_max();
+            assert_eq!(
+                ladder.furthest_move(b, from, top + 5),
+                ladder.furthest_move(b, from, top)
+            );
+            assert!(ladder.furthest_move(b, from, usize::MAX).0 <= top);
+        }
     }
 }

@@ -150,14 +150,16 @@ fn rate_boundary<'py>(
     boundary: &str,
     delay_samples: i64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let delay_samples = count("delay_samples", delay_samples)?;
     let m = delayed_model(
         device(mass_kg, damping_ns_per_m, coulomb_n)?,
         period(period_s)?,
         self::compensator(compensator, compensator_coefficients)?,
-        count("delay_samples", delay_samples)?,
+        delay_samples,
     )?;
     let form = boundary_form(boundary)?;
-    m.check_boundary_form(form).map_err(value_error)?;
+    m.check_boundary_form_delayed(form, delay_samples)
+        .map_err(value_error)?;
     let ks = stiffness_n_per_m.as_array();
     if let Some(k) = ks.iter().find(|k| !(k.is_finite() && **k >= 0.0)) {
         return Err(PyValueError::new_err(format!(

@@ -153,8 +153,10 @@ def test_printed_boundary_only_on_the_papers_loop():
         hi.rate_boundary(np.array([100.0]), boundary="printed", period_s=0.001)
     with pytest.raises(ValueError, match="period_s"):
         hi.Controller("c2", boundary="printed", period_s=0.001)
-    with pytest.raises(ValueError, match="hprime_s"):
+    with pytest.raises(ValueError, match="delay_samples = 1"):
         hi.Controller("c1", boundary="printed", delay_samples=1)
+    with pytest.raises(ValueError, match="delay_samples = 1"):
+        hi.rate_boundary([100.0], boundary="printed", delay_samples=1)
 
 
 @pytest.mark.parametrize("k", [math.nan, -100.0, math.inf])

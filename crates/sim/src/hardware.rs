@@ -13,7 +13,8 @@
 use crate::metrics::Metrics;
 use crate::run::{simulate, TraceRow};
 use crate::scenario::{BoundaryToml, RateStartToml, ReferenceToml, ScenarioError, ValidScenario};
-use haptic_iss_core::controllers::{AnyController, ControllerKind};
+use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec};
+use haptic_iss_core::{Compensator, IssModel, RateBoundaryForm};
 use serde::Serialize;
 
 /// What the paper reports for one controller.
@@ -102,6 +103,15 @@ fn log_ratio(sim: f64, paper: f64) -> f64 {
     libm::log(sim.max(1e-12) / paper).abs()
 }
 
+/// Whether the printed boundary applies to the loop of `spec` (C1 or C2): the Omega.7
+/// at 2 ms, no delay, no compensator or the paper's.
+fn printed_applies(spec: &ControllerSpec) -> bool {
+    let compensator = (spec.kind == ControllerKind::C2).then_some(&spec.compensator);
+    let hprime_s = Compensator::loop_hprime_s(compensator, spec.period.seconds(), spec.delay_samples);
+    IssModel::new(spec.device, spec.period, hprime_s)
+        .is_ok_and(|m| m.check_boundary_form(RateBoundaryForm::Printed).is_ok())
+}
+
 /// Runs every combination for C1 and C2 on `scenario` (the paper's), in a fixed order:
 /// controller, reading, boundary, start.
 pub fn hypotheses(scenario: &ValidScenario) -> Result<Vec<Hypothesis>, ScenarioError> {
@@ -126,6 +136,11 @@ pub fn hypotheses(scenario: &ValidScenario) -> Result<Vec<Hypothesis>, ScenarioE
                     sc.controller.boundary = form;
                     sc.controller.rate_start = rate_start;
                     let spec = sc.controller_spec(kind)?;
+                    // The printed eqs 41/42 exist for the Omega.7 at 2 ms alone: on another
+                    // loop that hypothesis is skipped, the others still run.
+                    if form == BoundaryToml::Printed && !printed_applies(&spec) {
+                        continue;
+                    }
                     let mut c = AnyController::from_spec(&spec)
                         .map_err(|e| ScenarioError(format!("controller {}: {e}", obs.controller)))?;
                     let cap = match &c {
@@ -184,4 +199,31 @@ pub fn best_combined(rows: &[Hypothesis]) -> Option<(&'static str, &'static str,
         }
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Off the paper's loop (another device mass) the printed-boundary hypotheses are
+    /// skipped and the derived ones still run; on it, both.
+    #[test]
+    fn hypotheses_skip_only_the_printed_ones_off_the_papers_loop() {
+        let paper = ValidScenario::builtin("paper").unwrap();
+        let all = hypotheses(&paper).unwrap();
+        assert_eq!(all.len(), 16);
+        assert_eq!(all.iter().filter(|h| h.boundary == "printed").count(), 8);
+        let text = crate::scenario::builtin("paper")
+            .unwrap()
+            .replacen("mass_kg = 0.285", "mass_kg = 0.3", 1);
+        assert_ne!(
+            text,
+            crate::scenario::builtin("paper").unwrap(),
+            "paper.toml names mass_kg = 0.285"
+        );
+        let heavier = ValidScenario::from_toml(&text, "heavier").unwrap();
+        let some = hypotheses(&heavier).unwrap();
+        assert_eq!(some.len(), 8);
+        assert!(some.iter().all(|h| h.boundary == "exact"));
+    }
 }

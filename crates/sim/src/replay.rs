@@ -97,8 +97,10 @@ fn check_spacing(trajectory: &[TrajectoryRow], period_s: f64) -> Result<(), Stri
     if (median / period_s - 1.0).abs() <= PERIOD_TOLERANCE {
         Ok(())
     } else {
+        // Rounded to the nanosecond: a log's steps carry the rounding of its time column.
+        let shown = libm::round(median * 1e9) / 1e9;
         Err(format!(
-            "time_s steps by {median} s (median), expected the controller's period_s = {period_s} s within {} % (set the period to the log's)",
+            "time_s median step = {shown} s is invalid, expected the controller's period_s = {period_s} s within {} % (set the period to the log's)",
             100.0 * PERIOD_TOLERANCE
         ))
     }

@@ -95,9 +95,10 @@ impl LoopConfig {
         if self.samples() <= MAX_RUN_SAMPLES {
             Ok(())
         } else {
+            // Rounded to the microsecond (10⁷·T in floating point is not a round number).
+            let longest_s = libm::round(MAX_RUN_SAMPLES as f64 * self.period_s * 1e6) / 1e6;
             Err(format!(
-                "at most {} s at T = {} s ({MAX_RUN_SAMPLES} samples a run)",
-                MAX_RUN_SAMPLES as f64 * self.period_s,
+                "at most {longest_s} s at T = {} s ({MAX_RUN_SAMPLES} samples a run)",
                 self.period_s
             ))
         }

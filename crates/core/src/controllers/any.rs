@@ -163,14 +163,14 @@ impl AnyController {
                 IssControllerConfig::c1_delayed(spec.device, spec.period, spec.delay_samples)?
                     .with_reference(spec.reference)
                     .with_start(spec.rate_start)
-                    .with_checked_boundary_form(spec.boundary_form)?
+                    .with_checked_boundary_form_delayed(spec.boundary_form, spec.delay_samples)?
                     .with_force_limit(spec.force_limit_n)?,
             )),
             ControllerKind::C2 => AnyController::Iss(IssController::new(
                 IssControllerConfig::c2_delayed(spec.device, spec.period, spec.compensator, spec.delay_samples)?
                     .with_reference(spec.reference)
                     .with_start(spec.rate_start)
-                    .with_checked_boundary_form(spec.boundary_form)?
+                    .with_checked_boundary_form_delayed(spec.boundary_form, spec.delay_samples)?
                     .with_force_limit(spec.force_limit_n)?,
             )),
             ControllerKind::C3 => AnyController::Iss(IssController::new(
@@ -323,7 +323,7 @@ mod tests {
                 delay_samples: 1,
                 ..paper
             };
-            assert_eq!(AnyController::from_spec(&delayed).err().unwrap().field, "hprime_s");
+            assert_eq!(AnyController::from_spec(&delayed).err().unwrap().field, "delay_samples");
         }
     }
 

@@ -215,6 +215,17 @@ impl IssControllerConfig {
         Ok(self.with_boundary_form(form))
     }
 
+    /// [`Self::with_checked_boundary_form`] for a configuration built with
+    /// `delay_samples` of delay, which the printed boundary refuses by that name.
+    pub fn with_checked_boundary_form_delayed(
+        self,
+        form: RateBoundaryForm,
+        delay_samples: usize,
+    ) -> Result<Self, ParamError> {
+        self.model.check_boundary_form_delayed(form, delay_samples)?;
+        Ok(self.with_boundary_form(form))
+    }
+
     /// With a force saturation `> 0` (may be `+∞`).
     pub fn with_force_limit(mut self, force_limit_n: f64) -> Result<Self, ParamError> {
         self.force_limit_n = check_force_limit(force_limit_n)?;
