@@ -272,18 +272,18 @@ pub struct ControllerArgs {
     /// Force saturation, N [default: none]
     #[arg(long, allow_negative_numbers = true)]
     pub force_limit_n: Option<f64>,
-    /// Virtual coupling damping b_vc, N·s/m
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    pub vc_damping_ns_per_m: f64,
+    /// Virtual coupling damping b_vc, N·s/m [default: 0]
+    #[arg(long, allow_negative_numbers = true)]
+    pub vc_damping_ns_per_m: Option<f64>,
     /// Virtual coupling stiffness k_vc, N/m [default: 0.995 × 2(b_d − |b_vc|)/T]
     #[arg(long, allow_negative_numbers = true)]
     pub vc_stiffness_n_per_m: Option<f64>,
     /// FBA's damping scale β, 0 < β ≤ 1 [default: 0.5]
     #[arg(long, allow_negative_numbers = true)]
     pub fba_damping_scale: Option<f64>,
-    /// TDPA's passivity observer/controller (textbook: Hannaford & Ryu 2002; held-force: F(k−1)Δx(k), α ≤ m_d/T)
-    #[arg(long, value_enum, default_value_t = TdpaVariantArg::Textbook)]
-    pub tdpa_variant: TdpaVariantArg,
+    /// TDPA's passivity observer/controller (textbook: Hannaford & Ryu 2002; held-force: F(k−1)Δx(k), α ≤ m_d/T) [default: textbook]
+    #[arg(long, value_enum)]
+    pub tdpa_variant: Option<TdpaVariantArg>,
 }
 
 /// TDPA variant on the command line.
@@ -352,7 +352,40 @@ impl ControllerArgs {
         if let Some(f) = self.force_limit_n {
             spec.force_limit_n = positive_flag("--force-limit-n", f)?;
         }
-        spec.vc_damping_ns_per_m = finite_flag("--vc-damping-ns-per-m", self.vc_damping_ns_per_m)?;
+        // An option this kind does not read is refused, as Python and C refuse it.
+        use haptic_iss_core::registry::ControllerOption as O;
+        for (given, option, flag) in [
+            (
+                self.vc_damping_ns_per_m.is_some(),
+                O::VcDamping,
+                "--vc-damping-ns-per-m",
+            ),
+            (
+                self.vc_stiffness_n_per_m.is_some(),
+                O::VcStiffness,
+                "--vc-stiffness-n-per-m",
+            ),
+            (
+                self.fba_damping_scale.is_some(),
+                O::FbaDampingScale,
+                "--fba-damping-scale",
+            ),
+            (self.tdpa_variant.is_some(), O::TdpaVariant, "--tdpa-variant"),
+        ] {
+            if given && !self.controller.options().contains(&option) {
+                let readers: Vec<&str> = ControllerKind::ALL
+                    .iter()
+                    .filter(|k| k.options().contains(&option))
+                    .map(|k| k.as_str())
+                    .collect();
+                crate::input_error!(
+                    "{flag} is invalid with --controller {}: only {} read it",
+                    self.controller.as_str(),
+                    readers.join(", ")
+                );
+            }
+        }
+        spec.vc_damping_ns_per_m = finite_flag("--vc-damping-ns-per-m", self.vc_damping_ns_per_m.unwrap_or(0.0))?;
         if let Some(k) = self.vc_stiffness_n_per_m {
             spec.vc_stiffness_n_per_m = Some(positive_flag("--vc-stiffness-n-per-m", k)?);
         }
@@ -362,7 +395,7 @@ impl ControllerArgs {
             }
             spec.fba_damping_scale = beta;
         }
-        spec.tdpa_variant = self.tdpa_variant.variant();
+        spec.tdpa_variant = self.tdpa_variant.unwrap_or_default().variant();
         haptic_iss_core::controllers::AnyController::from_spec(&spec).map_err(|e| {
             // A field that is one of the controller's options is named by its flag.
             let option = haptic_iss_core::registry::ControllerOption::parse(&e.field.replace('_', "-"));

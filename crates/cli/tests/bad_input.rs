@@ -414,6 +414,28 @@ fn cases() -> Vec<Case> {
             2,
             &["--stiffness-n-per-m", "cannot be used with", "--points"],
         ),
+        case(
+            "replay-option-of-another-controller",
+            &replay("--vc-stiffness-n-per-m 100"),
+            2,
+            &[
+                "--vc-stiffness-n-per-m is invalid with --controller c1",
+                "only vc read it",
+            ],
+        )
+        .with_file("traj.csv", ok_traj.clone()),
+        case(
+            "identify-highpass-with-equation-error",
+            "identify --in log.csv --highpass-hz 5",
+            2,
+            &["--highpass-hz is invalid with --method equation-error"],
+        ),
+        case(
+            "run-peer-with-sim",
+            "run --device sim --peer 127.0.0.1:9",
+            2,
+            &["--peer is invalid with --device sim", "--device udp"],
+        ),
         // Settings named by their flags, not the library's fields (CLI audit).
         case(
             "run-udp-timeout",

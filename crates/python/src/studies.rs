@@ -109,8 +109,8 @@ fn simulate<'py>(
 /// `controllers`) on linear walls from `k_min_n_per_m` to `k_max_n_per_m` (`points`,
 /// geometric) or at `stiffness_n_per_m`, each run started at the static equilibrium.
 #[pyfunction]
-#[pyo3(signature = (controllers = None, *, scenario = "zwidth", scenario_toml = None, k_min_n_per_m = 100.0,
-    k_max_n_per_m = 20000.0, points = 40, stiffness_n_per_m = None, wall_damping_ns_per_m = 0.0,
+#[pyo3(signature = (controllers = None, *, scenario = "zwidth", scenario_toml = None, k_min_n_per_m = None,
+    k_max_n_per_m = None, points = None, stiffness_n_per_m = None, wall_damping_ns_per_m = 0.0,
     initial_velocities_m_per_s = None, delay_samples = None, reference = None, monitor_every_iss = false))]
 #[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
@@ -118,9 +118,9 @@ fn sweep<'py>(
     controllers: Option<Vec<String>>,
     scenario: &str,
     scenario_toml: Option<&str>,
-    k_min_n_per_m: f64,
-    k_max_n_per_m: f64,
-    points: i64,
+    k_min_n_per_m: Option<f64>,
+    k_max_n_per_m: Option<f64>,
+    points: Option<i64>,
     stiffness_n_per_m: Option<Vec<f64>>,
     wall_damping_ns_per_m: f64,
     initial_velocities_m_per_s: Option<Vec<f64>>,
@@ -128,7 +128,15 @@ fn sweep<'py>(
     reference: Option<&str>,
     monitor_every_iss: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let points = crate::count("points", points)?;
+    let grid_given = k_min_n_per_m.is_some() || k_max_n_per_m.is_some() || points.is_some();
+    if grid_given && stiffness_n_per_m.as_ref().is_some_and(|ks| !ks.is_empty()) {
+        return Err(PyValueError::new_err(
+            "stiffness_n_per_m is given with k_min_n_per_m, k_max_n_per_m or points, expected either the list or the grid (the CLI's --stiffness-n-per-m likewise)",
+        ));
+    }
+    // The CLI's defaults: 40 points from 100 to 20 000 N/m.
+    let (k_min_n_per_m, k_max_n_per_m) = (k_min_n_per_m.unwrap_or(100.0), k_max_n_per_m.unwrap_or(20_000.0));
+    let points = crate::count("points", points.unwrap_or(40))?;
     let delay_samples = delay_samples.map(|d| crate::count("delay_samples", d)).transpose()?;
     let mut sc = self::scenario(scenario, scenario_toml, reference, None)?;
     if let Some(d) = delay_samples {

@@ -93,3 +93,10 @@ def test_monitor_every_iss_watches_c1_too():
     assert isinstance(watched["cells"][0]["certificate_violations"], int)
     rows = hi.faults(["c1"], stiffness=[5000.0], duration_s=1.0, monitor_every_iss=True)["rows"]
     assert all(isinstance(r["certificate_violations"], int) for r in rows)
+
+
+def test_a_stiffness_list_and_grid_arguments_are_not_both_taken():
+    with pytest.raises(ValueError, match="stiffness_n_per_m is given with"):
+        hi.sweep(["c1"], stiffness_n_per_m=[100.0], points=5)
+    grid = hi.sweep(["c1"], points=2, k_min_n_per_m=100.0, k_max_n_per_m=200.0)["stiffness_grid_n_per_m"]
+    assert grid == pytest.approx([100.0, 200.0], rel=1e-12)

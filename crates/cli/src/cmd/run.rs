@@ -98,6 +98,25 @@ fn input(e: impl std::fmt::Display) -> anyhow::Error {
 
 /// Runs `run`.
 pub fn run(args: &Args) -> Result<()> {
+    // A device's own flags with another device would be ignored: refused instead.
+    let device_name = match args.device {
+        DeviceArg::Sim => "sim",
+        DeviceArg::Udp => "udp",
+        DeviceArg::C => "c",
+    };
+    for (given, flag, owner) in [
+        (args.peer.is_some(), "--peer", DeviceArg::Udp),
+        (args.bind.is_some(), "--bind", DeviceArg::Udp),
+        (args.device_lib.is_some(), "--device-lib", DeviceArg::C),
+        (!args.device_args.is_empty(), "--device-args", DeviceArg::C),
+    ] {
+        if given && args.device != owner {
+            return Err(input(format!(
+                "{flag} is invalid with --device {device_name}: only --device {} reads it",
+                if owner == DeviceArg::Udp { "udp" } else { "c" }
+            )));
+        }
+    }
     let kind = args.controller;
     let mut scenario = load_scenario(&args.scenario)?;
     if let Some(r) = args.rate_hz {

@@ -371,9 +371,9 @@ def sweep(
     *,
     scenario: str = "zwidth",
     scenario_toml: Optional[str] = None,
-    k_min_n_per_m: float = 100.0,
-    k_max_n_per_m: float = 20000.0,
-    points: int = 40,
+    k_min_n_per_m: Optional[float] = None,  # default 100 N/m
+    k_max_n_per_m: Optional[float] = None,  # default 20000 N/m
+    points: Optional[int] = None,  # default 40; the grid, or stiffness_n_per_m, not both
     stiffness_n_per_m: Optional[Sequence[float]] = None,
     wall_damping_ns_per_m: float = 0.0,
     initial_velocities_m_per_s: Optional[Sequence[float]] = None,
