@@ -18,6 +18,7 @@ pub mod chart;
 mod fonts;
 pub mod io;
 pub mod region;
+pub mod replay;
 pub mod study;
 pub mod trace;
 pub mod zwidth;

@@ -13,10 +13,10 @@
 
 use crate::args::{ControllerArgs, DeviceArgs, EnvironmentArgs, PeriodArgs};
 use crate::error::InputError;
-use anyhow::{Context, Result};
-use haptic_iss_report::io::write_atomic_with;
-use haptic_iss_sim::replay::{check_trajectory, replay, ReplayRequest, TrajectoryRow};
-use std::path::{Path, PathBuf};
+use anyhow::Result;
+use haptic_iss_report::replay::{read_trajectory, write_replay_csv};
+use haptic_iss_sim::replay::{replay, ReplayRequest};
+use std::path::PathBuf;
 
 /// Flags of `replay`.
 #[derive(Debug, Clone, clap::Args)]
@@ -40,80 +40,6 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Reads a trajectory CSV; errors name the line and column.
-pub fn read_trajectory(path: &Path) -> Result<Vec<TrajectoryRow>> {
-    let file = std::fs::File::open(path)
-        .with_context(|| format!("--in: cannot open {}", path.display()))
-        .map_err(|e| InputError::new(format!("{e:#}")))?;
-    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(file);
-    let headers = reader
-        .headers()
-        .map_err(|e| InputError::new(format!("{}: cannot read the header: {e}", path.display())))?
-        .clone();
-    let col = |name: &str| headers.iter().position(|h| h == name);
-    let mut idx = [0usize; 3];
-    for (slot, name) in idx.iter_mut().zip(["time_s", "position_m", "env_force_n"]) {
-        *slot = col(name).ok_or_else(|| {
-            InputError::new(format!(
-                "{}: missing column '{name}', expected a header with time_s,position_m,env_force_n (found: {})",
-                path.display(),
-                headers.iter().collect::<Vec<_>>().join(",")
-            ))
-        })?;
-    }
-    let vel = col("velocity_m_per_s");
-    let mut rows = Vec::new();
-    for (n, record) in reader.records().enumerate() {
-        let line = n + 2;
-        let record = record.map_err(|e| InputError::new(format!("{}: line {line}: {e}", path.display())))?;
-        let get = |i: usize, name: &str| -> Result<f64> {
-            let text = record.get(i).unwrap_or("");
-            text.parse().map_err(|_| {
-                InputError::new(format!(
-                    "{}: line {line}, column {name}: '{text}' is not a number",
-                    path.display()
-                ))
-                .into()
-            })
-        };
-        rows.push(TrajectoryRow {
-            time_s: get(idx[0], "time_s")?,
-            position_m: get(idx[1], "position_m")?,
-            env_force_n: get(idx[2], "env_force_n")?,
-            velocity_m_per_s: vel.map(|i| get(i, "velocity_m_per_s")).transpose()?,
-        });
-    }
-    // The library's check names the sample (0-based) and column; the file's line is sample + 2.
-    check_trajectory(&rows).map_err(|e| {
-        let e = match e.strip_prefix("sample ").and_then(|r| r.split_once(',')) {
-            Some((i, rest)) => match i.parse::<usize>() {
-                Ok(i) => format!("line {}, column{rest}", i + 2),
-                Err(_) => e,
-            },
-            None => format!("no data rows, expected at least one sample after the header ({e})"),
-        };
-        InputError::new(format!("{}: {e}", path.display()))
-    })?;
-    Ok(rows)
-}
-
-/// The CSV columns, in the record's key names.
-pub const COLUMNS: [&str; 13] = [
-    "time_s",
-    "position_m",
-    "env_force_n",
-    "velocity_m_per_s",
-    "rendered_force_n",
-    "in_contact",
-    "displayed_stiffness_n_per_m",
-    "rendered_stiffness_n_per_m",
-    "max_stiffness_n_per_m",
-    "active_limit",
-    "uncompensated_force_n",
-    "observed_energy_j",
-    "nonfinite_inputs",
-];
-
 /// Runs `replay`.
 pub fn run(args: &Args) -> Result<()> {
     let device = args.device.resolve()?;
@@ -129,33 +55,10 @@ pub fn run(args: &Args) -> Result<()> {
             .into());
         }
     }
-    let trajectory = read_trajectory(&args.input)?;
+    let trajectory = read_trajectory(&args.input).map_err(InputError::new)?;
     // Both of replay's errors come from the input: the controller's options or the log.
     let r = replay(&ReplayRequest { spec, trajectory }).map_err(InputError::new)?;
-    write_atomic_with(&args.output, |w| {
-        writeln!(w, "{}", COLUMNS.join(","))?;
-        for i in 0..r.samples {
-            let max_k = r.max_stiffness_n_per_m[i].to_f64();
-            writeln!(
-                w,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                r.time_s[i],
-                r.position_m[i],
-                r.env_force_n[i],
-                r.velocity_m_per_s[i],
-                r.rendered_force_n[i],
-                u8::from(r.in_contact[i]),
-                r.displayed_stiffness_n_per_m[i],
-                r.rendered_stiffness_n_per_m[i],
-                haptic_iss_report::io::format_number(max_k),
-                r.active_limit[i],
-                r.uncompensated_force_n[i],
-                r.observed_energy_j[i],
-                r.nonfinite_inputs
-            )?;
-        }
-        Ok(())
-    })?;
+    write_replay_csv(&args.output, &r)?;
     if args.json {
         println!("{}", serde_json::to_string(&r)?);
     } else {
