@@ -372,10 +372,10 @@ impl ControllerArgs {
             ),
             (self.tdpa_variant.is_some(), O::TdpaVariant, "--tdpa-variant"),
         ] {
-            if given && !self.controller.options().contains(&option) {
+            if given && !self.controller.accepts(option) {
                 let readers: Vec<&str> = ControllerKind::ALL
                     .iter()
-                    .filter(|k| k.options().contains(&option))
+                    .filter(|k| k.accepts(option))
                     .map(|k| k.as_str())
                     .collect();
                 crate::input_error!(

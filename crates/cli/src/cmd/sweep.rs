@@ -111,14 +111,9 @@ pub fn run(args: &Args) -> Result<()> {
     );
     let kmin = crate::args::positive_flag(kmin_flag, args.k_min_n_per_m)?;
     let kmax = crate::args::positive_flag(kmax_flag, args.k_max_n_per_m)?;
-    let max = haptic_iss_sim::study::MAX_WALL_STIFFNESS_N_PER_M;
-    for (flag, k) in [(kmin_flag, kmin), (kmax_flag, kmax)] {
-        if k > max {
-            crate::input_error!(
-                "{flag} = {} is invalid, expected a finite stiffness > 0 and at most {max:e} N/m",
-                haptic_iss_core::error::ShortFloat(k)
-            );
-        }
+    // The studies' own range (at most MAX_WALL_STIFFNESS_N_PER_M), named by the flag.
+    for (field, flag, k) in [("k_min_n_per_m", kmin_flag, kmin), ("k_max_n_per_m", kmax_flag, kmax)] {
+        study::wall_stiffness_in_range(field, k).map_err(|e| study_flag_error(e, &[(field, flag)]))?;
     }
     if kmax <= kmin {
         crate::input_error!("{kmax_flag} = {kmax} is invalid, expected a value > {kmin_flag} = {kmin}");
