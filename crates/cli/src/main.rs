@@ -69,7 +69,9 @@ fn main() {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::from_arg_matches(&command().get_matches()).unwrap_or_else(|e| e.exit());
-    let result = match cli.command {
+    // Every file a command writes is renamed into place only when all of them are written
+    // (`io::all_or_none`): a command that fails part-way leaves its old outputs as they were.
+    let result = haptic_iss_report::io::all_or_none(|| match cli.command {
         Command::Limits(a) => cmd::limits::run(&a),
         Command::Region(a) => cmd::region::run(&a),
         Command::Replay(a) => cmd::replay::run(&a),
@@ -84,7 +86,7 @@ fn main() {
         Command::Reproduce(a) => cmd::reproduce::run(&a),
         Command::Faults(a) => cmd::faults::run(&a),
         Command::Run(a) => cmd::run::run(&a),
-    };
+    });
     if let Err(err) = result {
         eprintln!("error: {err:#}");
         std::process::exit(exit_code(&err));

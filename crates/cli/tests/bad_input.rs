@@ -1019,6 +1019,20 @@ fn a_writer_killed_midway_leaves_only_complete_files() {
         if !finished {
             killed_mid_write += 1;
         }
+        // The set is renamed into place only when all six files are written: a kill with at
+        // least two figures still to draw leaves the old set, not the first new files.
+        if !finished && kill_after <= 4 {
+            assert_eq!(
+                files,
+                std::slice::from_ref(&csv),
+                "kill after {kill_after} temp files: new files appeared"
+            );
+            assert_eq!(
+                std::fs::read_to_string(&csv).unwrap(),
+                old,
+                "kill after {kill_after}: the CSV is new"
+            );
+        }
         for f in &files {
             if f == &csv && std::fs::read_to_string(f).map(|t| t == old).unwrap_or(false) {
                 continue; // the old file, untouched
@@ -1076,7 +1090,8 @@ fn the_completeness_check_catches_truncated_files() {
 
 /// `reproduce` (a long run writing ~100 files in several directories, REPORT.md
 /// last) killed midway leaves only complete files: the old REPORT.md or a complete
-/// new one, and no partial CSV, PNG, SVG or JSON anywhere.
+/// new one, and no partial CSV, PNG, SVG or JSON anywhere (all of them are renamed
+/// into place at the end, so a kill before then leaves only the old REPORT.md).
 #[cfg(unix)]
 #[test]
 fn reproduce_killed_midway_leaves_no_partial_file() {
@@ -1092,6 +1107,17 @@ fn reproduce_killed_midway_leaves_no_partial_file() {
         let (files, hidden, finished) = kill_midway(&args, &out, kill_after);
         if !finished {
             killed_mid_write += 1;
+            // Tens of files were still to come: nothing new is visible yet.
+            assert_eq!(
+                files,
+                std::slice::from_ref(&report),
+                "kill after {kill_after} temp files: new files appeared"
+            );
+            assert_eq!(
+                std::fs::read_to_string(&report).unwrap(),
+                old,
+                "kill after {kill_after}: REPORT.md is new"
+            );
         }
         for f in &files {
             if f == &report && std::fs::read_to_string(f).map(|t| t == old).unwrap_or(false) {

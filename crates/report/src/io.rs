@@ -1,9 +1,77 @@
 //! Output files are written whole or not at all: a temporary file in the same
-//! directory is written, flushed, synced and renamed over the target.
+//! directory is written, flushed, synced and renamed over the target. Inside
+//! [`all_or_none`] the renames wait until every file of the set is written, so a set of
+//! files (a command's output directory) is also new as a whole or left as it was.
 
 use anyhow::{Context, Result};
+use std::cell::RefCell;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+thread_local! {
+    /// The `(temporary, target)` pairs written inside [`all_or_none`] on this thread and
+    /// not yet renamed; `None` outside it.
+    static STAGED: RefCell<Option<Vec<(PathBuf, PathBuf)>>> = const { RefCell::new(None) };
+}
+
+/// Runs `write` with every file it writes through this module staged: each is written
+/// whole to its temporary sibling as usual, but renamed over its target only when
+/// `write` has returned `Ok`, all in the order written. When `write` fails part-way (a
+/// full disk, a figure that cannot be drawn, a target that cannot be created) the
+/// temporary files are removed and every target keeps its old content, so a reader
+/// never sees half of a new set beside half of an old one.
+///
+/// The renames themselves are the one step left between the two states: a rename within
+/// a directory needs no space and fails only when the target cannot be replaced, which
+/// [`check_targets`] tests before any file is written. A nested call joins the outer
+/// set. Files are staged per thread, and every writer of this crate runs on the caller's.
+pub fn all_or_none<T>(write: impl FnOnce() -> Result<T>) -> Result<T> {
+    if STAGED.with(|s| s.borrow().is_some()) {
+        return write();
+    }
+    /// Removes what is still staged when `write` fails or panics.
+    struct Discard;
+    impl Drop for Discard {
+        fn drop(&mut self) {
+            for (tmp, _) in STAGED.with(|s| s.borrow_mut().take()).unwrap_or_default() {
+                let _ = std::fs::remove_file(tmp);
+            }
+        }
+    }
+    STAGED.with(|s| *s.borrow_mut() = Some(Vec::new()));
+    let discard = Discard;
+    let value = write()?;
+    let staged = STAGED.with(|s| s.borrow_mut().take()).unwrap_or_default();
+    drop(discard);
+    let mut pending = staged.into_iter();
+    while let Some((tmp, path)) = pending.next() {
+        if let Err(e) = std::fs::rename(&tmp, &path) {
+            let _ = std::fs::remove_file(&tmp);
+            for (tmp, _) in pending {
+                let _ = std::fs::remove_file(tmp);
+            }
+            return Err(e).with_context(|| format!("cannot write {}", path.display()));
+        }
+    }
+    Ok(value)
+}
+
+/// Renames `tmp` over `path` now, or stages the pair when inside [`all_or_none`].
+fn commit(tmp: &Path, path: &Path) -> std::io::Result<()> {
+    let staged = STAGED.with(|s| {
+        let mut s = s.borrow_mut();
+        let list = s.as_mut()?;
+        // A target written twice in one set: its temporary file already holds the newer content.
+        if !list.iter().any(|(_, p)| p == path) {
+            list.push((tmp.to_path_buf(), path.to_path_buf()));
+        }
+        Some(())
+    });
+    match staged {
+        Some(()) => Ok(()),
+        None => std::fs::rename(tmp, path),
+    }
+}
 
 /// Writes `bytes` to `path` atomically (temp file + rename in the same directory).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
@@ -32,7 +100,7 @@ pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Resul
             .map_err(|e| anyhow::anyhow!("cannot write {}: {}", path.display(), e.error()))?;
         file.sync_all()
             .with_context(|| format!("cannot write {}", path.display()))?;
-        std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+        commit(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -51,7 +119,7 @@ pub fn temp_path_for(path: &Path) -> PathBuf {
 
 /// Fails, naming it, when one of `paths` is a directory. A command that writes several
 /// files checks them all before it writes the first, so that a target it cannot replace
-/// does not leave the set half new and half old (each file is whole either way).
+/// is refused before any work is staged (see [`all_or_none`]; each file is whole either way).
 pub fn check_targets<P: AsRef<Path>>(paths: &[P]) -> Result<()> {
     for p in paths {
         let p = p.as_ref();
@@ -122,6 +190,61 @@ mod tests {
         assert!(r.is_err());
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
         assert!(!temp_path_for(&p).exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("hiss-io-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn a_set_that_fails_part_way_leaves_every_old_file() {
+        let dir = scratch("set-fails");
+        let (a, b, c) = (dir.join("a.csv"), dir.join("b.json"), dir.join("c.png"));
+        for p in [&a, &b, &c] {
+            write_atomic(p, b"old").unwrap();
+        }
+        let r: Result<()> = all_or_none(|| {
+            write_atomic(&a, b"new a")?;
+            write_atomic(&b, b"new b")?;
+            write_atomic_with(&c, |w| {
+                w.write_all(b"half")?;
+                anyhow::bail!("disk full")
+            })
+        });
+        assert_eq!(r.unwrap_err().to_string(), "disk full");
+        for p in [&a, &b, &c] {
+            assert_eq!(std::fs::read(p).unwrap(), b"old", "{}", p.display());
+            assert!(!temp_path_for(p).exists(), "{} left a temporary file", p.display());
+        }
+        // Nothing stays staged for the next set on this thread.
+        write_atomic(&a, b"after").unwrap();
+        assert_eq!(std::fs::read(&a).unwrap(), b"after");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_set_that_succeeds_is_renamed_whole_and_nested_sets_join_it() {
+        let dir = scratch("set-ok");
+        let (a, b) = (dir.join("a.csv"), dir.join("sub").join("b.json"));
+        write_atomic(&a, b"old").unwrap();
+        let n = all_or_none(|| {
+            write_atomic(&a, b"first")?;
+            write_atomic(&a, b"second")?;
+            // Until the set is done the target keeps its old content.
+            assert_eq!(std::fs::read(&a).unwrap(), b"old");
+            all_or_none(|| write_json(&b, &[1, 2]))?;
+            assert!(!b.exists(), "the nested set renamed before the outer one finished");
+            Ok(7)
+        })
+        .unwrap();
+        assert_eq!(n, 7);
+        assert_eq!(std::fs::read(&a).unwrap(), b"second");
+        assert_eq!(std::fs::read_to_string(&b).unwrap(), "[\n  1,\n  2\n]\n");
+        assert!(!temp_path_for(&a).exists() && !temp_path_for(&b).exists());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -4,6 +4,7 @@
 //! front-end) produces the same files from the same library records:
 //!
 //! - [`io`]: output files written whole or not at all (temporary file, sync, rename),
+//!   sets of them renamed together ([`io::all_or_none`]),
 //!   JSON and CSV;
 //! - [`chart`]: line charts and heat maps (PNG or SVG by extension);
 //! - [`bode`]: Bode figures (paper Figs 6 and 8) and logarithmic line charts.
