@@ -203,9 +203,9 @@ pub struct EnvironmentArgs {
         allow_negative_numbers = true
     )]
     pub env_damping: f64,
-    /// Hunt–Crossley exponent n
-    #[arg(long, default_value_t = 1.5, allow_negative_numbers = true)]
-    pub env_exponent: f64,
+    /// Hunt–Crossley exponent n [default: 1.5]
+    #[arg(long, allow_negative_numbers = true)]
+    pub env_exponent: Option<f64>,
 }
 
 /// Which environment.
@@ -235,8 +235,16 @@ impl EnvironmentArgs {
         };
         Ok(match self.kind {
             EnvironmentKind::HuntCrossley => AnyEnvironment::HuntCrossley(
-                HuntCrossley::new(self.env_stiffness, self.env_damping, self.env_exponent).map_err(bad)?,
+                HuntCrossley::new(
+                    self.env_stiffness,
+                    self.env_damping,
+                    self.env_exponent.unwrap_or(HuntCrossley::PAPER.parameters().2),
+                )
+                .map_err(bad)?,
             ),
+            EnvironmentKind::Linear if self.env_exponent.is_some() => {
+                crate::input_error!("--env-exponent is invalid with --environment linear: only hunt-crossley reads it")
+            }
             EnvironmentKind::Linear => {
                 AnyEnvironment::Linear(LinearWall::new(self.env_stiffness, self.env_damping).map_err(bad)?)
             }

@@ -425,6 +425,16 @@ fn cases() -> Vec<Case> {
         )
         .with_file("traj.csv", ok_traj.clone()),
         case(
+            "replay-exponent-with-linear-wall",
+            &replay("--environment linear --env-exponent 2"),
+            2,
+            &[
+                "--env-exponent is invalid with --environment linear",
+                "only hunt-crossley",
+            ],
+        )
+        .with_file("traj.csv", ok_traj.clone()),
+        case(
             "identify-highpass-with-equation-error",
             "identify --in log.csv --highpass-hz 5",
             2,
