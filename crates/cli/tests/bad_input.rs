@@ -878,6 +878,12 @@ fn a_blocked_target_leaves_the_old_results_untouched() {
             "region_none_iss.png",
             "region_none.csv",
         ),
+        (
+            "region-sampled",
+            "region --resolution 20 --certificate sampled --out {out}",
+            "region_none_sampled.csv",
+            "region_none.csv",
+        ),
         ("bode", "bode --out {out}", "bode_summary.json", "fig6_bode.csv"),
         (
             "faults",

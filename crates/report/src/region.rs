@@ -14,13 +14,23 @@ use std::path::{Path, PathBuf};
 pub fn write_region_files(dir: &Path, r: &Region, comp: &str) -> Result<Vec<PathBuf>> {
     ensure_dir(dir)?;
     let (map, tag) = (&r.map, comp.replace('-', "_"));
-    // The map and its five figures checked before any is written (the comparison files
-    // of a weighted or sampled certificate are checked as they come).
+    // Every file of the set checked before any is written: the map, its five figures and
+    // the comparison files of a weighted or sampled certificate.
+    let sampled = r.summary.sampled_static_limit_n_per_m.is_some();
     let mut targets = vec![dir.join(format!("region_{tag}.csv"))];
     targets.extend(
         ["condition1", "condition2", "condition3", "condition4", "iss"]
             .map(|name| dir.join(format!("region_{tag}_{name}.png"))),
     );
+    if r.weighted.is_some() {
+        targets.extend(["weighted.csv", "weighted.png"].map(|f| dir.join(format!("region_{tag}_{f}"))));
+        if sampled {
+            targets.push(dir.join(format!("region_{tag}_sampled.png")));
+        }
+    }
+    if sampled {
+        targets.push(dir.join(format!("region_{tag}_sampled.csv")));
+    }
     check_targets(&targets)?;
     let mut files = vec![dir.join(format!("region_{tag}.csv"))];
     write_atomic_with(&files[0], |w| {
@@ -65,15 +75,9 @@ pub fn write_region_files(dir: &Path, r: &Region, comp: &str) -> Result<Vec<Path
         files.push(path);
     }
     if let Some(w) = &r.weighted {
-        files.extend(write_weighted(
-            dir,
-            &tag,
-            w,
-            comp,
-            r.summary.sampled_static_limit_n_per_m.is_some(),
-        )?);
+        files.extend(write_weighted(dir, &tag, w, comp, sampled)?);
     }
-    if r.summary.sampled_static_limit_n_per_m.is_some() {
+    if sampled {
         let path = dir.join(format!("region_{tag}_sampled.csv"));
         let rows = r.summary.sampled_rate_boundary.iter().map(|p| {
             let nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
