@@ -4,7 +4,7 @@ use crate::error::InputError;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use haptic_iss_core::{Compensator, DeviceParams, SamplingPeriod};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// Built-in device presets.
@@ -109,58 +109,18 @@ fn flag_error(e: haptic_iss_core::ParamError) -> String {
     )
 }
 
-/// A device TOML file: `[device]` with `mass_kg`, `damping_ns_per_m`, `coulomb_n`,
-/// and an optional free-form `[identification]` table describing where it came from.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DeviceFile {
-    /// The parameters.
-    pub device: DeviceToml,
-    /// Provenance (method, relative error, log file …); not used by the tools.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub identification: Option<toml::Table>,
-}
-
-/// The `[device]` table.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DeviceToml {
-    /// m_d, kg.
-    pub mass_kg: f64,
-    /// b_d, N·s/m.
-    pub damping_ns_per_m: f64,
-    /// f_c, N.
-    #[serde(default)]
-    pub coulomb_n: f64,
-}
-
-/// Loads and validates a device TOML file.
+/// Loads and validates a device TOML file ([`haptic_iss_sim::device_file`]).
 pub fn load_device_file(path: &Path) -> Result<DeviceParams> {
+    use haptic_iss_sim::device_file::{DeviceFile, DeviceFileError};
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("--device-file: cannot read {}", path.display()))
         .map_err(|e| InputError::new(format!("{e:#}")))?;
-    let file: DeviceFile = toml::from_str(&text).map_err(|e| {
-        InputError::new(format!(
-            "--device-file {}:{}",
-            path.display(),
-            haptic_iss_sim::scenario::toml_error_message(&text, &e)
-        ))
-    })?;
-    DeviceParams::new(file.device.mass_kg, file.device.damping_ns_per_m, file.device.coulomb_n)
-        .map_err(|e| InputError::new(format!("--device-file {}: [device] {}", path.display(), flag_error(e))).into())
-}
-
-/// Renders a device TOML file.
-pub fn device_file_text(device: DeviceParams, identification: Option<toml::Table>) -> Result<String> {
-    let file = DeviceFile {
-        device: DeviceToml {
-            mass_kg: device.mass_kg(),
-            damping_ns_per_m: device.damping_ns_per_m(),
-            coulomb_n: device.coulomb_n(),
-        },
-        identification,
+    let message = match DeviceFile::parse(&text) {
+        Ok((_, device)) => return Ok(device),
+        Err(DeviceFileError::Syntax(m)) => format!("--device-file {}:{m}", path.display()),
+        Err(DeviceFileError::Param(e)) => format!("--device-file {}: [device] {}", path.display(), flag_error(e)),
     };
-    Ok(toml::to_string_pretty(&file)?)
+    Err(InputError::new(message).into())
 }
 
 /// Checks a finite value from a flag, naming the flag on error.
@@ -531,5 +491,30 @@ impl CompensatorChoice {
     /// The loop compensator of this choice.
     pub fn loop_compensator(self) -> haptic_iss_analysis::limits::LoopCompensator {
         haptic_iss_analysis::limits::LoopCompensator::Kind(self.kind())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `--device NAME` is the library's preset of that name, for every name the flag takes.
+    #[test]
+    fn every_device_flag_preset_is_the_librarys() {
+        for preset in DevicePreset::value_variants() {
+            let name = preset
+                .to_possible_value()
+                .map(|v| v.get_name().to_string())
+                .unwrap_or_default();
+            let args = DeviceArgs {
+                device: Some(*preset),
+                mass_kg: None,
+                damping_ns_per_m: None,
+                coulomb_n: None,
+                device_file: None,
+            };
+            assert_eq!(args.resolve().ok(), DeviceParams::preset(&name), "{name}");
+        }
+        assert_eq!(DevicePreset::value_variants().len(), DeviceParams::PRESETS.len());
     }
 }

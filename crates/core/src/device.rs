@@ -56,6 +56,14 @@ impl DeviceParams {
         Self::OMEGA7
     }
 
+    /// The built-in presets by name, as every front-end spells them (`--device omega7`).
+    pub const PRESETS: [(&'static str, DeviceParams); 1] = [("omega7", Self::OMEGA7)];
+
+    /// The preset called `name` (see [`Self::PRESETS`]).
+    pub fn preset(name: &str) -> Option<Self> {
+        Self::PRESETS.iter().find(|(n, _)| *n == name).map(|&(_, d)| d)
+    }
+
     /// Device mass `m_d`, kg.
     pub const fn mass_kg(&self) -> f64 {
         self.mass_kg

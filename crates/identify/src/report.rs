@@ -259,6 +259,50 @@ pub fn device_to_save(id: &Identification) -> Result<DeviceParams, IdentifyError
     p.to_device()
 }
 
+/// Where a saved device came from: the `[identification]` table of the device file that
+/// `haptic-iss identify --save-device` and Python's `identify(save_device=...)` write.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Provenance {
+    /// File name of the log (no directory).
+    pub log: String,
+    /// The fit.
+    pub method: &'static str,
+    /// `‖F̄ − F̂‖/‖F̄‖` of the fit.
+    pub relative_error: f64,
+    /// Condition number of the regression.
+    pub condition_number: f64,
+    /// Samples of the log.
+    pub samples: usize,
+    /// Sampling rate of the log, Hz.
+    pub rate_hz: f64,
+    /// Cut-off of the zero-phase derivative filter, Hz.
+    pub cutoff_hz: f64,
+    /// Standard error of `m_d`, kg.
+    pub mass_kg_std_error: f64,
+    /// Standard error of `b_d`, N·s/m.
+    pub damping_ns_per_m_std_error: f64,
+    /// Standard error of `f_c`, N.
+    pub coulomb_n_std_error: f64,
+}
+
+impl Provenance {
+    /// The provenance of `id`, fitted to the log named `log`.
+    pub fn of(id: &Identification, log: &str) -> Self {
+        Self {
+            log: log.to_string(),
+            method: id.method.as_str(),
+            relative_error: id.relative_error,
+            condition_number: id.condition_number,
+            samples: id.sampling.samples,
+            rate_hz: 1.0 / id.sampling.period_s,
+            cutoff_hz: id.cutoff_hz,
+            mass_kg_std_error: id.std_errors.mass_kg,
+            damping_ns_per_m_std_error: id.std_errors.damping_ns_per_m,
+            coulomb_n_std_error: id.std_errors.coulomb_n,
+        }
+    }
+}
+
 /// The excitation to build: a chirp, and optionally a device to simulate under it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChirpRequest {

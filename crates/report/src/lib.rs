@@ -7,7 +7,8 @@
 //!   sets of them renamed together ([`io::all_or_none`]),
 //!   JSON and CSV;
 //! - [`chart`]: line charts and heat maps (PNG or SVG by extension);
-//! - [`bode`]: Bode figures (paper Figs 6 and 8) and logarithmic line charts.
+//! - [`bode`]: Bode figures (paper Figs 6 and 8) and logarithmic line charts;
+//! - [`device`]: the device files of identified devices.
 //!
 //! Figures are drawn in memory with plotters and written through [`io::write_atomic`].
 
@@ -16,6 +17,7 @@
 
 pub mod bode;
 pub mod chart;
+pub mod device;
 mod fonts;
 pub mod io;
 pub mod region;

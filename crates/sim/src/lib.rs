@@ -6,7 +6,8 @@
 //! velocity estimate, zero-order hold and saturation with fault-injection knobs
 //! ([`run`]), the operator is a force source or a hand impedance ([`operator`]),
 //! and every run yields force-error, energy and stability metrics ([`metrics`]).
-//! Scenarios are TOML files ([`scenario`]); the paper's is built in.
+//! Scenarios are TOML files ([`scenario`]); the paper's is built in. Devices can be
+//! read from and saved to their own TOML files ([`device_file`]).
 //!
 //! The data path reads one way: scenario → set-up → loop (plant, operator,
 //! environment, any [`haptic_iss_core::Controller`]) → metrics.
@@ -22,6 +23,7 @@
 //! ```
 
 pub mod cache;
+pub mod device_file;
 pub mod faults;
 pub mod hardware;
 pub mod limits_check;

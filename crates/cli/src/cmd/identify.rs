@@ -2,16 +2,14 @@
 //! standard errors, the paper's relative force error, the fit's condition number, optional
 //! plots and a device TOML that every other command accepts through `--device-file`.
 
-use crate::args::device_file_text;
 use crate::error::InputError;
 use anyhow::Result;
 use clap::ValueEnum;
-use haptic_iss_core::DeviceParams;
 use haptic_iss_identify::report::check_options;
 use haptic_iss_identify::{
     identify_report, Columns, Identification, IdentifyError, IdentifyReport, IdentifyRequest, Log, Method, Options,
 };
-use haptic_iss_report::io::write_atomic;
+use haptic_iss_report::device::{identified_device_file, write_device_file};
 use std::path::{Path, PathBuf};
 
 /// Which fit to report.
@@ -142,39 +140,6 @@ pub fn compute(args: &Args) -> Result<(IdentifyReport, Identification)> {
     identify_report(&log, &request).map_err(|e| map_error(path, e))
 }
 
-/// The device to save (see [`haptic_iss_identify::report::device_to_save`]).
-pub fn device_to_save(id: &Identification) -> Result<DeviceParams> {
-    haptic_iss_identify::report::device_to_save(id)
-        .map_err(|e| anyhow::anyhow!("cannot save the device: {e}; check the log and the filter settings"))
-}
-
-/// Text of the saved device file, with the provenance in `[identification]`.
-pub fn device_toml(log: &Path, id: &Identification) -> Result<String> {
-    let device = device_to_save(id)?;
-    let mut t = toml::Table::new();
-    let name = log
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    t.insert("log".into(), toml::Value::String(name));
-    t.insert("method".into(), toml::Value::String(id.method.as_str().into()));
-    t.insert("relative_error".into(), toml::Value::Float(id.relative_error));
-    t.insert("condition_number".into(), toml::Value::Float(id.condition_number));
-    t.insert("samples".into(), toml::Value::Integer(id.sampling.samples as i64));
-    t.insert("rate_hz".into(), toml::Value::Float(1.0 / id.sampling.period_s));
-    t.insert("cutoff_hz".into(), toml::Value::Float(id.cutoff_hz));
-    t.insert("mass_kg_std_error".into(), toml::Value::Float(id.std_errors.mass_kg));
-    t.insert(
-        "damping_ns_per_m_std_error".into(),
-        toml::Value::Float(id.std_errors.damping_ns_per_m),
-    );
-    t.insert(
-        "coulomb_n_std_error".into(),
-        toml::Value::Float(id.std_errors.coulomb_n),
-    );
-    device_file_text(device, Some(t))
-}
-
 /// Human-readable report.
 pub fn render_text(r: &IdentifyReport) -> String {
     let mut s = String::new();
@@ -246,15 +211,22 @@ pub fn render_text(r: &IdentifyReport) -> String {
 pub fn run(args: &Args) -> Result<()> {
     let (report, id) = compute(args)?;
     // Check the device before writing anything, so a failed save leaves no partial output.
-    let device_text = match &args.save_device {
-        Some(_) => Some(device_toml(args.log_path()?, &id)?),
+    let device_file = match &args.save_device {
+        Some(_) => {
+            let log = args.log_path()?;
+            let name = log
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            Some(identified_device_file(&id, &name)?)
+        }
         None => None,
     };
     if let Some(dir) = &args.plot {
         haptic_iss_report::trace::write_identification_plots(dir, &id)?;
     }
-    if let (Some(path), Some(text)) = (&args.save_device, device_text) {
-        write_atomic(path, text.as_bytes())?;
+    if let (Some(path), Some(file)) = (&args.save_device, device_file) {
+        write_device_file(path, &file)?;
     }
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
