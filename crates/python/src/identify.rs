@@ -6,10 +6,14 @@ use crate::{device, spec_from};
 use haptic_iss_core::DeviceParams;
 use haptic_iss_identify::report::{chirp as lib_chirp, identify_report, ChirpRequest, IdentifyRequest};
 use haptic_iss_identify::{IdentifyError, Log, LogNoise, Method, Options, Sweep};
+use haptic_iss_report::device::{identified_device_file, write_device_file};
+use haptic_iss_report::io::write_atomic_with;
+use haptic_iss_sim::device_file::{DeviceFile, DeviceFileError};
 use haptic_iss_sim::replay::{check_trajectory, replay as lib_replay, ReplayRequest, TrajectoryRow};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::path::Path;
 
 fn to_dict<'py>(py: Python<'py>, record: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
     let text = serde_json::to_string(record).map_err(|e| PyValueError::new_err(e.to_string()))?;
@@ -35,7 +39,7 @@ fn id_error(e: IdentifyError) -> PyErr {
 /// record of `haptic-iss identify --json` (`log` names the data in it).
 #[pyfunction]
 #[pyo3(signature = (time_s, force_n, position_m, *, method = "equation-error", filter_order = 4, cutoff_hz = None,
-                    stick_velocity_m_per_s = None, highpass_hz = None, log = "<arrays>"))]
+                    stick_velocity_m_per_s = None, highpass_hz = None, log = "<arrays>", save_device = None))]
 #[allow(clippy::too_many_arguments)]
 fn identify<'py>(
     py: Python<'py>,
@@ -48,6 +52,7 @@ fn identify<'py>(
     stick_velocity_m_per_s: Option<f64>,
     highpass_hz: Option<f64>,
     log: &str,
+    save_device: Option<&str>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let filter_order = crate::count("filter_order", filter_order)?;
     let method = match method {
@@ -74,8 +79,78 @@ fn identify<'py>(
             output_error_highpass_hz: highpass_hz,
         },
     };
-    let (report, _) = identify_report(&data, &request).map_err(id_error)?;
+    let (report, id) = identify_report(&data, &request).map_err(id_error)?;
+    if let Some(path) = save_device {
+        let file = identified_device_file(&id, log).map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
+        write_device_file(Path::new(path), &file).map_err(os_error)?;
+    }
     to_dict(py, &report)
+}
+
+fn os_error(e: anyhow::Error) -> PyErr {
+    PyOSError::new_err(format!("{e:#}"))
+}
+
+/// The built-in device presets' names (`device_preset(name)`).
+#[pyfunction]
+fn device_presets() -> Vec<&'static str> {
+    DeviceParams::PRESETS.iter().map(|(name, _)| *name).collect()
+}
+
+fn device_dict<'py>(py: Python<'py>, d: DeviceParams) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    out.set_item("mass_kg", d.mass_kg())?;
+    out.set_item("damping_ns_per_m", d.damping_ns_per_m())?;
+    out.set_item("coulomb_n", d.coulomb_n())?;
+    Ok(out)
+}
+
+/// A built-in device (`--device NAME`): `{"mass_kg", "damping_ns_per_m", "coulomb_n"}`,
+/// the keywords of every analysis and simulation (`limits(**device_preset("omega7"))`).
+#[pyfunction]
+#[pyo3(signature = (name = "omega7"))]
+fn device_preset<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>> {
+    match DeviceParams::preset(name) {
+        Some(d) => device_dict(py, d),
+        None => Err(PyValueError::new_err(format!(
+            "name = '{name}' is invalid, expected one of {}",
+            device_presets().join(", ")
+        ))),
+    }
+}
+
+/// The device of a device TOML file (`--device-file`; written by `save_device`, by
+/// `identify(save_device=...)` and by `haptic-iss identify --save-device`): the keywords
+/// `{"mass_kg", "damping_ns_per_m", "coulomb_n"}`. With `identification=True`, the pair
+/// `(device, provenance)`, the file's `[identification]` table as a dict or None.
+#[pyfunction]
+#[pyo3(signature = (path, *, identification = false))]
+fn load_device<'py>(py: Python<'py>, path: &str, identification: bool) -> PyResult<Bound<'py, PyAny>> {
+    let text = std::fs::read_to_string(path).map_err(|e| PyOSError::new_err(format!("cannot read {path}: {e}")))?;
+    let (file, device) = DeviceFile::parse(&text).map_err(|e| {
+        PyValueError::new_err(match e {
+            DeviceFileError::Syntax(m) => format!("{path}:{m}"),
+            DeviceFileError::Param(e) => format!("{path}: [device] {e}"),
+        })
+    })?;
+    let d = device_dict(py, device)?.into_any();
+    if !identification {
+        return Ok(d);
+    }
+    let provenance = match &file.identification {
+        Some(t) => to_dict(py, t)?,
+        None => py.None().into_bound(py),
+    };
+    Ok((d, provenance).into_pyobject(py)?.into_any())
+}
+
+/// Writes a device TOML file of `m_d, b_d, f_c` (whole or not at all), for `--device-file`
+/// and `load_device`.
+#[pyfunction]
+#[pyo3(signature = (path, *, mass_kg, damping_ns_per_m, coulomb_n = 0.0))]
+fn save_device(path: &str, mass_kg: f64, damping_ns_per_m: f64, coulomb_n: f64) -> PyResult<()> {
+    let d = device(mass_kg, damping_ns_per_m, coulomb_n)?;
+    write_device_file(Path::new(path), &DeviceFile::new(d, None)).map_err(os_error)
 }
 
 /// The identification chirp (paper section V), or with `simulate_device=True` a synthetic
@@ -139,9 +214,7 @@ fn chirp<'py>(
     };
     let (mut report, data) = lib_chirp(&request).map_err(id_error)?;
     if let Some(path) = out {
-        let file = std::fs::File::create(path).map_err(|e| PyOSError::new_err(format!("{path}: {e}")))?;
-        data.write_csv(std::io::BufWriter::new(file))
-            .map_err(|e| PyOSError::new_err(format!("{path}: {e}")))?;
+        write_atomic_with(Path::new(path), |w| data.write_csv(w).map_err(Into::into)).map_err(os_error)?;
         report.out = Some(path.to_string());
     }
     to_dict(py, &report)
@@ -192,5 +265,9 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_function(wrap_pyfunction!(chirp, m)?)?;
     m.add_function(wrap_pyfunction!(replay, m)?)?;
+    m.add_function(wrap_pyfunction!(device_presets, m)?)?;
+    m.add_function(wrap_pyfunction!(device_preset, m)?)?;
+    m.add_function(wrap_pyfunction!(load_device, m)?)?;
+    m.add_function(wrap_pyfunction!(save_device, m)?)?;
     Ok(())
 }

@@ -57,3 +57,54 @@ def test_replay_rejects_bad_input():
         hi.replay("c1", [0.0, 0.002], [0.001], [1.0, 1.0])
     with pytest.raises(ValueError, match="time_s"):
         hi.replay("c1", [0.0, 0.0], [0.001, 0.001], [1.0, 1.0])
+
+
+def test_device_files_are_shared_with_the_cli(cli, tmp_path):
+    log = str(tmp_path / "log.csv")
+    hi.chirp(simulate_device=True, duration_s=3.0, seed=4, out=log)
+    t, f, p = np.loadtxt(log, delimiter=",", skiprows=1).T
+    # identify(save_device=...) writes the CLI's file, byte for byte.
+    cli_dev, py_dev = str(tmp_path / "cli.toml"), str(tmp_path / "py.toml")
+    subprocess.run([cli, "identify", "--in", log, "--save-device", cli_dev], check=True, capture_output=True)
+    rec = hi.identify(t, f, p, log="log.csv", save_device=py_dev)
+    assert open(py_dev).read() == open(cli_dev).read()
+    device, provenance = hi.load_device(py_dev, identification=True)
+    assert device == {k: rec[k] for k in ("mass_kg", "damping_ns_per_m", "coulomb_n")}
+    assert provenance["log"] == "log.csv" and provenance["method"] == "equation-error"
+    assert provenance["samples"] == rec["sampling"]["samples"]
+    # The loaded device drives the analyses as --device-file drives the CLI's.
+    want = cli_json(cli, "limits", "--device-file", cli_dev, "--json")
+    assert hi.limits(**hi.load_device(cli_dev)) == want
+
+    # save_device round-trips to the bit and is read by the CLI.
+    own = str(tmp_path / "own.toml")
+    hi.save_device(own, mass_kg=0.1 + 0.2, damping_ns_per_m=1 / 3)
+    assert hi.load_device(own) == {"mass_kg": 0.1 + 0.2, "damping_ns_per_m": 1 / 3, "coulomb_n": 0.0}
+    assert hi.load_device(own, identification=True)[1] is None
+    got = cli_json(cli, "limits", "--device-file", own, "--json")
+    assert got == hi.limits(mass_kg=0.1 + 0.2, damping_ns_per_m=1 / 3, coulomb_n=0.0)
+
+
+def test_device_presets_and_bad_device_files(tmp_path):
+    assert hi.device_presets() == ["omega7"]
+    # The paper's Omega.7 (section V).
+    assert hi.device_preset() == {"mass_kg": 0.285, "damping_ns_per_m": 0.739, "coulomb_n": 0.243}
+    assert hi.limits(**hi.device_preset("omega7")) == hi.limits()
+    with pytest.raises(ValueError, match="name = 'phantom' is invalid, expected one of omega7"):
+        hi.device_preset("phantom")
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[device]\nmass_kg = "heavy"\ndamping_ns_per_m = 1\n')
+    with pytest.raises(ValueError, match="line 2"):
+        hi.load_device(str(bad))
+    bad.write_text("[device]\nmass_kg = -1\ndamping_ns_per_m = 1\n")
+    with pytest.raises(ValueError, match=r"\[device\] .*mass_kg.*-1"):
+        hi.load_device(str(bad))
+    with pytest.raises(OSError, match="cannot read"):
+        hi.load_device(str(tmp_path / "missing.toml"))
+    with pytest.raises(ValueError, match="mass_kg"):
+        hi.save_device(str(tmp_path / "x.toml"), mass_kg=0.0, damping_ns_per_m=1.0)
+    assert not (tmp_path / "x.toml").exists()
+    # A directory in the file's place: refused, nothing written.
+    (tmp_path / "d.toml").mkdir()
+    with pytest.raises(OSError, match="is a directory"):
+        hi.save_device(str(tmp_path / "d.toml"), mass_kg=0.2, damping_ns_per_m=1.0)

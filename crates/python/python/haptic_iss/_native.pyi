@@ -310,10 +310,32 @@ def identify(
     stick_velocity_m_per_s: Optional[float] = None,
     highpass_hz: Optional[float] = None,
     log: str = "<arrays>",
+    save_device: Optional[str] = None,
 ) -> Dict[str, Any]:
     """m_d, b_d, f_c of eq 40 from a log: the record of `haptic-iss identify --json`
     (schema_version, log, method, mass_kg, damping_ns_per_m, coulomb_n, relative_error,
-    std_errors, confidence_95, condition_number, sampling, ..., output_error, notes)."""
+    std_errors, confidence_95, condition_number, sampling, ..., output_error, notes).
+    With `save_device`, also writes the device TOML file that `haptic-iss identify
+    --save-device` writes (its provenance names `log`)."""
+
+class Device(TypedDict):
+    mass_kg: float
+    damping_ns_per_m: float
+    coulomb_n: float
+
+def device_presets() -> List[str]:
+    """Names of the built-in devices (`--device NAME`)."""
+
+def device_preset(name: str = "omega7") -> Device:
+    """A built-in device as the keywords of every analysis: `limits(**device_preset())`."""
+
+def load_device(path: str, *, identification: bool = False) -> Any:
+    """The device of a device TOML file (`--device-file`) as keywords (a `Device`); with
+    `identification=True` the pair `(device, provenance)`, the `[identification]` table
+    as a dict or None."""
+
+def save_device(path: str, *, mass_kg: float, damping_ns_per_m: float, coulomb_n: float = 0.0) -> None:
+    """Writes a device TOML file (whole or not at all) for `--device-file` and `load_device`."""
 
 def chirp(
     *,
