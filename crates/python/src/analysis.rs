@@ -13,7 +13,7 @@ use haptic_iss_analysis::{
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::registry::CompensatorKind;
 use haptic_iss_identify::{synthetic_log, ChirpSpec, LogNoise};
-use numpy::{AllowTypeChange, IntoPyArray, PyArrayLike1};
+use numpy::IntoPyArray;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -74,7 +74,7 @@ fn bode<'py>(
     py: Python<'py>,
     num: Vec<f64>,
     den: Vec<f64>,
-    frequency_hz: PyArrayLike1<'py, f64, AllowTypeChange>,
+    frequency_hz: crate::Floats1<'py>,
     period_s: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let f: Vec<f64> = frequency_hz.as_array().iter().copied().collect();
@@ -280,8 +280,9 @@ fn chirp_log<'py>(
     sweep: &str,
     force_std_n: f64,
     encoder_resolution_m: f64,
-    seed: u64,
+    seed: i128,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let seed = crate::seed("seed", seed)?;
     let dev = device(mass_kg, damping_ns_per_m, coulomb_n)?;
     let sweep = crate::identify::sweep_law(sweep)?;
     let err = |e: haptic_iss_identify::IdentifyError| PyValueError::new_err(e.to_string());

@@ -14,9 +14,9 @@ use haptic_iss_core::{
     AnyEnvironment, Compensator, Controller as _, DeviceParams, Diagnostics, HuntCrossley, IssModel, LinearWall,
     ParamError, RateBoundaryForm, Sample, SamplingPeriod,
 };
-use numpy::ndarray::{Array1, Array2};
+use numpy::ndarray::{Array1, Array2, Dimension, Ix1, Ix2};
 use numpy::{
-    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLike1, PyArrayLike2, PyReadonlyArray1, PyReadonlyArray2,
+    AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLike, PyReadonlyArray, PyReadonlyArray1, PyReadonlyArray2,
     PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -52,6 +52,16 @@ pub(crate) fn value_error(e: ParamError) -> PyErr {
 pub(crate) fn count(name: &str, value: i64) -> PyResult<usize> {
     usize::try_from(value)
         .map_err(|_| PyValueError::new_err(format!("{name} = {value} is invalid, expected an integer >= 0")))
+}
+
+/// A generator seed from Python (`int`, 0 to 2⁶⁴ − 1): out of range is a `ValueError`
+/// naming it (pyo3's conversion to `u64` raises an `OverflowError` that names nothing).
+pub(crate) fn seed(name: &str, value: i128) -> PyResult<u64> {
+    u64::try_from(value).map_err(|_| {
+        PyValueError::new_err(format!(
+            "{name} = {value} is invalid, expected an integer from 0 to 2**64 - 1"
+        ))
+    })
 }
 
 /// Validated device from keyword values.
@@ -122,6 +132,47 @@ fn finite_all(name: &str, values: &[f64]) -> PyResult<()> {
     }
 }
 
+/// An array argument of `D` dimensions: anything numpy converts to `float64` (a list, an
+/// integer array). Another number of dimensions is a `TypeError` that gives the shape it
+/// got and the one expected, where numpy's conversion names only its own types.
+pub(crate) struct Floats<'py, D: Dimension>(PyArrayLike<'py, f64, D, AllowTypeChange>);
+
+/// A 1-d [`Floats`].
+pub(crate) type Floats1<'py> = Floats<'py, Ix1>;
+/// A 2-d [`Floats`].
+pub(crate) type Floats2<'py> = Floats<'py, Ix2>;
+
+impl<'py, D: Dimension> std::ops::Deref for Floats<'py, D> {
+    type Target = PyReadonlyArray<'py, f64, D>;
+    fn deref(&self) -> &Self::Target {
+        &self.0
+    }
+}
+
+impl<'py, D: Dimension + 'py> FromPyObject<'py> for Floats<'py, D>
+where
+    PyArrayLike<'py, f64, D, AllowTypeChange>: FromPyObject<'py>,
+{
+    fn extract_bound(ob: &Bound<'py, PyAny>) -> PyResult<Self> {
+        ob.extract().map(Self).map_err(|e| {
+            let n = D::NDIM.unwrap_or(0);
+            let shape = ob.py().import("numpy").and_then(|np| np.call_method1("shape", (ob,)));
+            match shape.and_then(|s| s.extract::<Vec<usize>>()) {
+                Ok(shape) if shape.len() != n => {
+                    let dims: Vec<String> = shape.iter().map(usize::to_string).collect();
+                    let comma = if shape.len() == 1 { "," } else { "" };
+                    PyTypeError::new_err(format!(
+                        "got an array of shape ({}{comma}), expected a {n}-d array or sequence of numbers",
+                        dims.join(", ")
+                    ))
+                }
+                // Ragged, or not numbers: numpy's reason, under the argument's name.
+                _ => PyTypeError::new_err(format!("expected a {n}-d array or sequence of numbers ({e})")),
+            }
+        })
+    }
+}
+
 fn to_vec(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
     let v: Vec<f64> = a.as_array().iter().copied().collect();
     finite_all(name, &v)?;
@@ -140,7 +191,7 @@ fn to_vec(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
 #[allow(clippy::too_many_arguments)]
 fn rate_boundary<'py>(
     py: Python<'py>,
-    stiffness_n_per_m: PyArrayLike1<'py, f64, AllowTypeChange>,
+    stiffness_n_per_m: Floats1<'py>,
     mass_kg: f64,
     damping_ns_per_m: f64,
     coulomb_n: f64,
@@ -180,8 +231,8 @@ fn rate_boundary<'py>(
 #[allow(clippy::too_many_arguments)]
 fn region<'py>(
     py: Python<'py>,
-    stiffness_n_per_m: PyArrayLike1<'py, f64, AllowTypeChange>,
-    rate_n_per_m_s: PyArrayLike1<'py, f64, AllowTypeChange>,
+    stiffness_n_per_m: Floats1<'py>,
+    rate_n_per_m_s: Floats1<'py>,
     mass_kg: f64,
     damping_ns_per_m: f64,
     coulomb_n: f64,
@@ -437,9 +488,9 @@ impl Controller {
     fn replay<'py>(
         &mut self,
         py: Python<'py>,
-        position_m: PyArrayLike1<'py, f64, AllowTypeChange>,
-        env_force_n: PyArrayLike1<'py, f64, AllowTypeChange>,
-        velocity_m_per_s: Option<PyArrayLike1<'py, f64, AllowTypeChange>>,
+        position_m: Floats1<'py>,
+        env_force_n: Floats1<'py>,
+        velocity_m_per_s: Option<Floats1<'py>>,
         reset: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let x = position_m.as_array();
@@ -627,9 +678,9 @@ impl MultiAxis {
     fn replay<'py>(
         &mut self,
         py: Python<'py>,
-        penetration_m: PyArrayLike2<'py, f64, AllowTypeChange>,
-        env_force_n: PyArrayLike2<'py, f64, AllowTypeChange>,
-        velocity_m_per_s: Option<PyArrayLike2<'py, f64, AllowTypeChange>>,
+        penetration_m: Floats2<'py>,
+        env_force_n: Floats2<'py>,
+        velocity_m_per_s: Option<Floats2<'py>>,
         reset: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         replay_n3(
@@ -710,9 +761,9 @@ impl NormalAxis {
     fn replay<'py>(
         &mut self,
         py: Python<'py>,
-        penetration_m: PyArrayLike2<'py, f64, AllowTypeChange>,
-        env_force_n: PyArrayLike2<'py, f64, AllowTypeChange>,
-        velocity_m_per_s: Option<PyArrayLike2<'py, f64, AllowTypeChange>>,
+        penetration_m: Floats2<'py>,
+        env_force_n: Floats2<'py>,
+        velocity_m_per_s: Option<Floats2<'py>>,
         reset: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         replay_n3(

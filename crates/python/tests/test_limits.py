@@ -201,8 +201,29 @@ def test_arrays_may_be_lists_or_of_another_number_type():
     want = hi.rate_boundary(np.array([100.0, 200.0]))
     for given in ([100.0, 200.0], [100, 200], np.array([100, 200]), np.array([100.0, 200.0], dtype=np.float32)):
         assert list(hi.rate_boundary(given)) == list(want)
-    with pytest.raises(TypeError, match="stiffness_n_per_m"):
+    with pytest.raises(TypeError, match=r"stiffness_n_per_m': got an array of shape \(2, 2\), expected a 1-d"):
         hi.rate_boundary(np.zeros((2, 2)))
+    with pytest.raises(TypeError, match=r"stiffness_n_per_m': got an array of shape \(\), expected a 1-d"):
+        hi.rate_boundary(100.0)
+    with pytest.raises(TypeError, match=r"stiffness_n_per_m': expected a 1-d array .*could not convert string"):
+        hi.rate_boundary(["stiff"])
+    axes = hi.MultiAxis("c2")
+    with pytest.raises(TypeError, match=r"penetration_m': got an array of shape \(3,\), expected a 2-d"):
+        axes.replay(np.zeros(3), np.zeros(3))
+
+
+def test_seeds_out_of_range_name_the_seed():
+    for call in (
+        lambda s: hi.chirp_log(duration_s=1.0, seed=s),
+        lambda s: hi.chirp(simulate_device=True, duration_s=1.0, seed=s),
+        lambda s: hi.simulate("passthrough", "paper", seed=s),
+    ):
+        for bad in (-1, 2**64):
+            with pytest.raises(ValueError, match=f"seed = {bad} is invalid, expected an integer from 0 to 2\\*\\*64 - 1"):
+                call(bad)
+    # The whole range of the generator's seed is accepted, and the seed is used.
+    top = hi.chirp_log(duration_s=1.0, seed=2**64 - 1)["position_m"]
+    assert not np.array_equal(top, hi.chirp_log(duration_s=1.0, seed=1)["position_m"])
 
 
 def test_a_normalization_without_the_sampled_certificate_is_refused():
