@@ -100,6 +100,59 @@ fn bode<'py>(
     Ok(out)
 }
 
+fn curves<'py>(py: Python<'py>, curves: Vec<haptic_iss_analysis::freq::Curve>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    curves
+        .into_iter()
+        .map(|c| {
+            let d = PyDict::new(py);
+            d.set_item("name", c.name)?;
+            d.set_item("frequency_hz", c.bode.frequency_hz.into_pyarray(py))?;
+            d.set_item("magnitude_db", c.bode.magnitude_db.into_pyarray(py))?;
+            d.set_item("phase_deg", c.bode.phase_deg.into_pyarray(py))?;
+            Ok(d)
+        })
+        .collect()
+}
+
+/// What `haptic-iss bode` computes: `{"summary", "fig6", "fig8"}`. `summary` is its
+/// `bode_summary.json` record (`C(z)`'s causality and stability, `H(0)`, `H'(0)`,
+/// `H''(0)` of `H(s) = ZOH·sampler·C(e^{sT})`, Table 2; `files` empty); `fig6` (sampler +
+/// ZOH, its Padé model and each discretization) and `fig8` (`H(s)` and `H(0) + H'(0)s`)
+/// are lists of curves `{"name", "frequency_hz", "magnitude_db", "phase_deg"}`, the
+/// columns of its CSVs. `C(z)` is a `compensator` by name, or any `c_num`/`c_den`
+/// (descending powers of z), named `"user"` as `--c-num/--c-den` are.
+#[pyfunction]
+#[pyo3(signature = (*, period_s = 0.002, compensator = "foh", compensator_coefficients = None, c_num = None, c_den = None))]
+fn bode_figures<'py>(
+    py: Python<'py>,
+    period_s: f64,
+    compensator: &str,
+    compensator_coefficients: Option<(f64, f64, f64)>,
+    c_num: Option<Vec<f64>>,
+    c_den: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let per = period(period_s)?;
+    let t = per.seconds();
+    let (label, c) = match (c_num, c_den) {
+        (Some(num), Some(den)) => ("user", DiscreteTf::new(&num, &den, t).map_err(analysis_error)?),
+        (None, None) => {
+            let c = match crate::compensator(compensator, compensator_coefficients)? {
+                Some(c) => DiscreteTf::from_core_compensator(&c, t),
+                None => DiscreteTf::new(&[1.0], &[1.0], t),
+            };
+            let label = if compensator == "custom" { "user" } else { compensator };
+            (label, c.map_err(analysis_error)?)
+        }
+        _ => return Err(PyValueError::new_err("c_num and c_den are given together, or neither")),
+    };
+    let (summary, fig6, fig8) = haptic_iss_analysis::freq::bode_summary(per, label, &c).map_err(analysis_error)?;
+    let out = PyDict::new(py);
+    out.set_item("summary", crate::record(py, &summary)?)?;
+    out.set_item("fig6", curves(py, fig6)?)?;
+    out.set_item("fig8", curves(py, fig8)?)?;
+    Ok(out)
+}
+
 /// Taylor coefficients of `H(s) = ZOH·sampler·C(e^{sT})` at `s = 0` (eq 33, docs/ERRATA.md item 3):
 /// `{"dc_gain", "hprime_s", "hsecond_s2"}`.
 #[pyfunction]
@@ -515,6 +568,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(zwidth, m)?)?;
     m.add_function(wrap_pyfunction!(c2d, m)?)?;
     m.add_function(wrap_pyfunction!(bode, m)?)?;
+    m.add_function(wrap_pyfunction!(bode_figures, m)?)?;
     m.add_function(wrap_pyfunction!(hold_taylor, m)?)?;
     m.add_function(wrap_pyfunction!(design_compensator, m)?)?;
     m.add_function(wrap_pyfunction!(max_stable_stiffness, m)?)?;

@@ -125,3 +125,43 @@ def test_design_compensator_table2_inverses():
     # Tustin: inverse of (z+1)/(2z) has its pole at z = -1: not strictly stable.
     tus = hi.design_compensator(T, "tustin")
     assert tus["pole_radius"] == pytest.approx(1.0) and not tus["stable"]
+
+
+def test_bode_figures_are_the_cli_bode_and_the_hold_closed_form(cli, tmp_path):
+    out = tmp_path / "bode"
+    subprocess.run([cli, "bode", "--out", str(out)], check=True, capture_output=True)
+    b = hi.bode_figures()
+    want = json.loads((out / "bode_summary.json").read_text())
+    assert {**b["summary"], "files": want["files"]} == want
+    for fig, curves in (("fig6", b["fig6"]), ("fig8", b["fig8"])):
+        csv = np.genfromtxt(out / f"{fig}_bode.csv", delimiter=",", names=True)
+        cols = csv.dtype.names
+        assert list(csv["frequency_hz"]) == list(curves[0]["frequency_hz"])
+        for i, c in enumerate(curves):
+            assert list(csv[cols[1 + 2 * i]]) == list(c["magnitude_db"]), (fig, c["name"])
+            assert list(csv[cols[2 + 2 * i]]) == list(c["phase_deg"]), (fig, c["name"])
+    # The sampler and ZOH: |sinc(wT/2)| and a delay of T/2 (paper Fig 6).
+    exact = b["fig6"][0]
+    f = exact["frequency_hz"]
+    w_half = np.pi * f * T
+    np.testing.assert_allclose(exact["magnitude_db"], 20 * np.log10(np.sin(w_half) / w_half), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(exact["phase_deg"], -180.0 * f * T, rtol=1e-12)
+    # H'(0) of the plain hold is -T/2 (eq 4); the exact FOH inverse cancels it (Table 2).
+    assert b["summary"]["hprime_s"] == pytest.approx(0.0, abs=1e-15)
+    none = hi.bode_figures(compensator="none")["summary"]
+    assert none["hprime_s"] == pytest.approx(-T / 2, rel=1e-12) and none["dc_gain"] == pytest.approx(1.0, rel=1e-15)
+
+
+def test_bode_figures_of_user_coefficients_are_the_cli_c_num_c_den(cli, tmp_path):
+    out = tmp_path / "bode"
+    num, den = [1.0, -0.13], [0.57, 0.30]
+    subprocess.run(
+        [cli, "bode", "--c-num", "1,-0.13", "--c-den", "0.57,0.30", "--out", str(out)], check=True, capture_output=True
+    )
+    want = json.loads((out / "bode_summary.json").read_text())
+    got = hi.bode_figures(c_num=num, c_den=den)["summary"]
+    assert {**got, "files": want["files"]} == want and got["compensator"] == "user"
+    with pytest.raises(ValueError, match="c_num and c_den"):
+        hi.bode_figures(c_num=num)
+    with pytest.raises(ValueError, match="period_s"):
+        hi.bode_figures(period_s=0.0)

@@ -213,6 +213,19 @@ def bode(
     """Bode data (continuous when period_s is None, else discrete in z):
     {"frequency_hz", "magnitude_db", "phase_deg"}."""
 
+def bode_figures(
+    *,
+    period_s: float = 0.002,
+    compensator: CompensatorName = "foh",
+    compensator_coefficients: Optional[Tuple[float, float, float]] = None,
+    c_num: Optional[Sequence[float]] = None,
+    c_den: Optional[Sequence[float]] = None,
+) -> Dict[str, Any]:
+    """What `haptic-iss bode` computes: {"summary", "fig6", "fig8"}. `summary` is its
+    bode_summary.json record (files empty); fig6 and fig8 are lists of curves
+    {"name", "frequency_hz", "magnitude_db", "phase_deg"}. C(z) by name, or any
+    c_num/c_den (descending z), named "user" as --c-num/--c-den are."""
+
 def hold_taylor(
     *,
     period_s: float = 0.002,
