@@ -325,6 +325,33 @@ fn kind_names() -> String {
         .join(", ")
 }
 
+/// The controller kind a NUL-terminated name gives (`field` names it in the message).
+///
+/// # Safety
+/// `name` is NULL or a NUL-terminated string.
+unsafe fn kind_from(name: *const c_char, field: &str) -> Result<ControllerKind, Failure> {
+    if name.is_null() {
+        return Err(Failure(
+            HissStatus::NullPointer,
+            format!("{field} is NULL, expected a kind name"),
+        ));
+    }
+    // SAFETY: non-null and NUL-terminated by the caller's contract.
+    let name = unsafe { CStr::from_ptr(name) };
+    let name = name.to_str().map_err(|_| {
+        Failure(
+            HissStatus::UnknownKind,
+            format!("{field} is not UTF-8, expected one of {}", kind_names()),
+        )
+    })?;
+    ControllerKind::parse(name).ok_or_else(|| {
+        Failure(
+            HissStatus::UnknownKind,
+            format!("{field} = \"{name}\" is unknown, expected one of {}", kind_names()),
+        )
+    })
+}
+
 fn device_of(d: &HissDevice) -> Result<DeviceParams, Failure> {
     Ok(DeviceParams::new(d.mass_kg, d.damping_ns_per_m, d.coulomb_n)?)
 }
@@ -361,26 +388,8 @@ fn environment(e: &HissEnvironment) -> Result<AnyEnvironment, Failure> {
 /// # Safety
 /// `spec.kind` is NULL or a NUL-terminated string.
 unsafe fn core_spec(spec: &HissControllerSpec) -> Result<ControllerSpec, Failure> {
-    if spec.kind.is_null() {
-        return Err(Failure(
-            HissStatus::NullPointer,
-            "spec.kind is NULL, expected a kind name".into(),
-        ));
-    }
-    // SAFETY: non-null and NUL-terminated by the caller's contract.
-    let name = unsafe { CStr::from_ptr(spec.kind) };
-    let name = name.to_str().map_err(|_| {
-        Failure(
-            HissStatus::UnknownKind,
-            format!("spec.kind is not UTF-8, expected one of {}", kind_names()),
-        )
-    })?;
-    let kind = ControllerKind::parse(name).ok_or_else(|| {
-        Failure(
-            HissStatus::UnknownKind,
-            format!("spec.kind = \"{name}\" is unknown, expected one of {}", kind_names()),
-        )
-    })?;
+    // SAFETY: forwarded from the caller.
+    let kind = unsafe { kind_from(spec.kind, "spec.kind") }?;
     let mut out = ControllerSpec::paper(kind);
     out.device = device_of(&spec.device)?;
     out.period = SamplingPeriod::new(spec.period_s)?;
