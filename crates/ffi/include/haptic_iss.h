@@ -95,6 +95,9 @@ typedef enum HissStatus {
   HISS_STATUS_BUFFER_TOO_SMALL = 5,
   // An internal panic was caught (a bug: please report it).
   HISS_STATUS_PANIC = 6,
+  // An analysis failed numerically (an iteration did not converge or gave a
+  // non-finite value; the message says where).
+  HISS_STATUS_NUMERICAL = 7,
 } HissStatus;
 
 // A running loop (opaque).
@@ -222,6 +225,66 @@ typedef struct HissSample3 {
   // Environment force vector, N.
   double env_force_n[3];
 } HissSample3;
+
+// What [`hiss_zwidth`] computes. Start from [`hiss_zwidth_request_default`] (the CLI's
+// and Python's defaults) and change what you need.
+typedef struct HissZwidthRequest {
+  // NUL-terminated controller name whose loop renders the wall: `"passthrough"`,
+  // `"c1"`, `"c3"`, `"c4"` (the spring `k·x`), `"vc"` (the coupling), `"c2"`,
+  // `"c3-foh"`, `"c4-foh"` (`C(z)` in the force path, eq 32). The force-bounding and
+  // passivity controllers are not linear loops and are refused.
+  const char *controller;
+  // The device (its Coulomb friction is ignored: the loop is linear).
+  struct HissDevice device;
+  // Sampling period `T`, s (0 < T < 2).
+  double period_s;
+  // `HISS_COMPENSATOR_NONE` for the uncompensated controllers; `EXACT_FOH` (the CLI's
+  // default) or `PAPER_ROUNDED` for `c2`, `c3-foh`, `c4-foh`. `CUSTOM` is refused,
+  // as by the CLI's and Python's `zwidth`.
+  struct HissCompensator compensator;
+  // `k_vc` of `"vc"`, N/m; 0 selects the core's passive default 0.995·2(b_d − b_vc)/T.
+  // Non-zero with another controller is refused.
+  double vc_stiffness_n_per_m;
+  // `b_vc` of `"vc"`, N·s/m (≥ 0; 0 by default). Non-zero with another controller is refused.
+  double vc_damping_ns_per_m;
+  // Wall damping `B` of `F = k·x + B·v̂`, N·s/m (finite; negative allowed for analysis).
+  double wall_damping_ns_per_m;
+  // Cut-off of a first-order low-pass on the wall's velocity estimate `v̂`, Hz;
+  // 0 selects the raw backward difference (no filter).
+  double velocity_filter_hz;
+  // Samples of computation delay between sampling and force output (0..=50; the ISS
+  // limits of the same loop are given up to 4).
+  uint32_t delay_samples;
+} HissZwidthRequest;
+
+// The exact Z-width of one loop (docs/ANALYSIS.md §4): the stable stiffnesses are the
+// interval `(0, max_stiffness_n_per_m)`, beside the ISS limits of the same loop.
+typedef struct HissZwidth {
+  // False when no positive stiffness is stable (the library's "no interval"; then
+  // `max_stiffness_n_per_m` is 0).
+  bool has_stable_interval;
+  // Largest stable wall stiffness `k_max`, N/m (spectral radius of the closed loop
+  // `< 1` below it); `INFINITY` when stable up to `search_cap_n_per_m` ("unbounded").
+  double max_stiffness_n_per_m;
+  // Upper end of the stiffness search, N/m (10⁸).
+  double search_cap_n_per_m;
+  // `H'(0)` of hold, compensator and delay (eq 33, minus `D·T`), s.
+  double hprime_s;
+  // True when the ISS certificates cover the delay (at most 4 samples); otherwise
+  // both ISS limits are `NaN`.
+  bool iss_certified;
+  // `α` of the same loop (eq 25), N/m; `INFINITY` when unbounded, `NaN` when no
+  // stiffness satisfies conditions I–IV (or not certified).
+  double iss_alpha_n_per_m;
+  // The condition-II limit of the same loop (eq 22), N/m; `INFINITY`/`NaN` as above.
+  double iss_condition2_limit_n_per_m;
+  // Colgate's `2b_d/T`, N/m.
+  double two_bd_over_t_n_per_m;
+  // `k_vc` the loop used, N/m (`NaN` unless `"vc"`).
+  double vc_stiffness_n_per_m;
+  // `b_vc` the loop used, N·s/m (`NaN` unless `"vc"`).
+  double vc_damping_ns_per_m;
+} HissZwidth;
 
 // How the loop runs; start from [`hiss_loop_config_default`].
 typedef struct HissLoopConfig {
@@ -441,6 +504,36 @@ enum HissStatus hiss_multi_axis_diagnostics(const HissMultiAxis3 *multi, struct 
 // # Safety
 // `multi` NULL or a handle from [`hiss_multi_axis_new`], not used afterwards.
 enum HissStatus hiss_multi_axis_destroy(HissMultiAxis3 *multi);
+
+// Fills `out` with the defaults of `haptic-iss zwidth` and Python's `zwidth()`:
+// `"passthrough"`, the Omega.7 (0.285 kg, 0.739 N·s/m, 0.243 N), T = 2 ms, no
+// compensator, the passive default coupling, no wall damping, the backward
+// difference, no delay.
+//
+// # Safety
+// `out` is NULL or valid for writes.
+enum HissStatus hiss_zwidth_request_default(struct HissZwidthRequest *out);
+
+// The exact discrete-time stability boundary (Z-width, Colgate & Brown 1994;
+// docs/ANALYSIS.md §4) of a spring–damper wall `F = k·x + B·v̂` rendered through the
+// loop of `request->controller`, and the ISS limits α (eq 25) and condition II (eq 22)
+// of the same loop with its delay (`H'(0) − D·T`): the main line of `haptic-iss
+// zwidth` and Python's `zwidth()` (`haptic_iss_analysis::zwidth_report::row`).
+//
+// The device `m_d ẍ + b_d ẋ = −F` is discretised exactly with a zero-order hold; the
+// loop is stable at `k` iff the spectral radius of its closed-loop matrix is `< 1`,
+// searched on `k > 0` by a geometric scan and a bisection to 10⁻¹² relative width.
+// "Unbounded" (stable up to 10⁸ N/m) is `max_stiffness_n_per_m = INFINITY`; "no stable
+// stiffness" is `has_stable_interval = false` with `max_stiffness_n_per_m = 0`.
+//
+// Returns `HISS_STATUS_UNKNOWN_KIND` for an unknown controller name and
+// `HISS_STATUS_INVALID_ARGUMENT` for a bad value or combination (the message names it,
+// e.g. `delay_samples = 51 is invalid, expected at most 50 samples`).
+//
+// # Safety
+// `request` and `out` are NULL or valid; `request->controller` is NULL or
+// NUL-terminated; `err` is NULL or valid for `err_len` bytes.
+enum HissStatus hiss_zwidth(const struct HissZwidthRequest *request, struct HissZwidth *out, char *err, size_t err_len);
 
 // The defaults: 1 kHz, until stopped, 20 N, watchdog at 3 periods, `SCHED_FIFO` 80.
 //

@@ -37,8 +37,10 @@ use haptic_iss_core::{
 };
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod analysis;
 mod plugin;
 mod runtime;
+pub use analysis::*;
 pub use plugin::{load_device_plugin, HissDevicePluginFn, PluginDevice, HISS_DEVICE_PLUGIN_SYMBOL};
 pub use runtime::*;
 
@@ -60,6 +62,9 @@ pub enum HissStatus {
     BufferTooSmall = 5,
     /// An internal panic was caught (a bug: please report it).
     Panic = 6,
+    /// An analysis failed numerically (an iteration did not converge or gave a
+    /// non-finite value; the message says where).
+    Numerical = 7,
 }
 
 /// No compensator (`H'(0) = −T/2`, eq 4). Only valid for the ISS limits, not for C2.
@@ -356,6 +361,16 @@ fn device_of(d: &HissDevice) -> Result<DeviceParams, Failure> {
     Ok(DeviceParams::new(d.mass_kg, d.damping_ns_per_m, d.coulomb_n)?)
 }
 
+impl From<DeviceParams> for HissDevice {
+    fn from(d: DeviceParams) -> Self {
+        Self {
+            mass_kg: d.mass_kg(),
+            damping_ns_per_m: d.damping_ns_per_m(),
+            coulomb_n: d.coulomb_n(),
+        }
+    }
+}
+
 fn compensator(c: &HissCompensator) -> Result<Option<Compensator>, Failure> {
     match c.kind {
         HISS_COMPENSATOR_NONE => Ok(None),
@@ -566,6 +581,7 @@ pub extern "C" fn hiss_status_name(status: i32) -> *const c_char {
         4 => c"unknown controller kind",
         5 => c"buffer too small",
         6 => c"internal panic",
+        7 => c"numerical failure",
         _ => c"unknown status",
     };
     s.as_ptr()

@@ -40,6 +40,8 @@ fn committed_header_is_current() {
         "hiss_multi_axis_new",
         "hiss_multi_axis_step",
         "hiss_iss_limits",
+        "hiss_zwidth_request_default",
+        "hiss_zwidth",
     ] {
         assert!(text.contains(&format!(" {f}(")), "{f} missing from the header");
     }

@@ -1,0 +1,264 @@
+//! The start-up analyses of `haptic-iss-analysis` for C: the exact Z-width of the loop a
+//! controller renders a wall through ([`hiss_zwidth`], the CLI's `zwidth`). Each is one
+//! call of the typed library function; this file only converts the C structs and the
+//! library's `Option`s (no maths of its own).
+//!
+//! Limits that the library reports as absent are written as numbers: `INFINITY` for
+//! "unbounded" (stable up to the search cap of 10⁸ N/m, or no limit at all) and `NaN`
+//! for "none" (an empty interval, or a certificate that does not apply), each with a
+//! flag where both can occur.
+
+use super::{device_of, guard, report, Failure, HissCompensator, HissDevice, HissStatus};
+use super::{
+    HISS_COMPENSATOR_CUSTOM, HISS_COMPENSATOR_EXACT_FOH, HISS_COMPENSATOR_NONE, HISS_COMPENSATOR_PAPER_ROUNDED,
+};
+use core::ffi::c_char;
+use haptic_iss_analysis::zwidth::STIFFNESS_SEARCH_CAP_N_PER_M;
+use haptic_iss_analysis::zwidth_report::{loop_name, resolve_loop, row, ZwidthRequest};
+use haptic_iss_analysis::{AnalysisError, VelocityEstimate, Wall};
+use haptic_iss_core::registry::{CompensatorKind, ControllerOption};
+use haptic_iss_core::SamplingPeriod;
+
+/// The status and message of a library error (its message names the value and what
+/// was expected).
+fn analysis_failure(e: AnalysisError) -> Failure {
+    match e {
+        AnalysisError::Param(p) => Failure::from(p),
+        AnalysisError::Numerical(_) => Failure(HissStatus::Numerical, e.to_string()),
+        other => Failure::invalid(other.to_string()),
+    }
+}
+
+/// The wall damper `B` on the backward difference, or on its low-pass of cut-off `f_c`
+/// (0: none); the library checks both values.
+fn wall_of(damping_ns_per_m: f64, velocity_filter_hz: f64) -> Wall {
+    Wall {
+        damping_ns_per_m,
+        velocity: if velocity_filter_hz == 0.0 {
+            VelocityEstimate::BackwardDifference
+        } else {
+            VelocityEstimate::LowPass {
+                cutoff_hz: velocity_filter_hz,
+            }
+        },
+    }
+}
+
+/// `Some(k)` as `k`, `None` as `none`.
+fn or(v: Option<f64>, none: f64) -> f64 {
+    v.unwrap_or(none)
+}
+
+/// A named compensator as the C struct.
+fn compensator_code(k: CompensatorKind) -> HissCompensator {
+    HissCompensator {
+        kind: match k {
+            CompensatorKind::None => HISS_COMPENSATOR_NONE,
+            CompensatorKind::Foh => HISS_COMPENSATOR_EXACT_FOH,
+            CompensatorKind::FohRounded => HISS_COMPENSATOR_PAPER_ROUNDED,
+        },
+        zero: 0.0,
+        den_z: 0.0,
+        den_1: 0.0,
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Z-width (docs/ANALYSIS.md §4)
+
+/// What [`hiss_zwidth`] computes. Start from [`hiss_zwidth_request_default`] (the CLI's
+/// and Python's defaults) and change what you need.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HissZwidthRequest {
+    /// NUL-terminated controller name whose loop renders the wall: `"passthrough"`,
+    /// `"c1"`, `"c3"`, `"c4"` (the spring `k·x`), `"vc"` (the coupling), `"c2"`,
+    /// `"c3-foh"`, `"c4-foh"` (`C(z)` in the force path, eq 32). The force-bounding and
+    /// passivity controllers are not linear loops and are refused.
+    pub controller: *const c_char,
+    /// The device (its Coulomb friction is ignored: the loop is linear).
+    pub device: HissDevice,
+    /// Sampling period `T`, s (0 < T < 2).
+    pub period_s: f64,
+    /// `HISS_COMPENSATOR_NONE` for the uncompensated controllers; `EXACT_FOH` (the CLI's
+    /// default) or `PAPER_ROUNDED` for `c2`, `c3-foh`, `c4-foh`. `CUSTOM` is refused,
+    /// as by the CLI's and Python's `zwidth`.
+    pub compensator: HissCompensator,
+    /// `k_vc` of `"vc"`, N/m; 0 selects the core's passive default 0.995·2(b_d − b_vc)/T.
+    /// Non-zero with another controller is refused.
+    pub vc_stiffness_n_per_m: f64,
+    /// `b_vc` of `"vc"`, N·s/m (≥ 0; 0 by default). Non-zero with another controller is refused.
+    pub vc_damping_ns_per_m: f64,
+    /// Wall damping `B` of `F = k·x + B·v̂`, N·s/m (finite; negative allowed for analysis).
+    pub wall_damping_ns_per_m: f64,
+    /// Cut-off of a first-order low-pass on the wall's velocity estimate `v̂`, Hz;
+    /// 0 selects the raw backward difference (no filter).
+    pub velocity_filter_hz: f64,
+    /// Samples of computation delay between sampling and force output (0..=50; the ISS
+    /// limits of the same loop are given up to 4).
+    pub delay_samples: u32,
+}
+
+/// The exact Z-width of one loop (docs/ANALYSIS.md §4): the stable stiffnesses are the
+/// interval `(0, max_stiffness_n_per_m)`, beside the ISS limits of the same loop.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HissZwidth {
+    /// False when no positive stiffness is stable (the library's "no interval"; then
+    /// `max_stiffness_n_per_m` is 0).
+    pub has_stable_interval: bool,
+    /// Largest stable wall stiffness `k_max`, N/m (spectral radius of the closed loop
+    /// `< 1` below it); `INFINITY` when stable up to `search_cap_n_per_m` ("unbounded").
+    pub max_stiffness_n_per_m: f64,
+    /// Upper end of the stiffness search, N/m (10⁸).
+    pub search_cap_n_per_m: f64,
+    /// `H'(0)` of hold, compensator and delay (eq 33, minus `D·T`), s.
+    pub hprime_s: f64,
+    /// True when the ISS certificates cover the delay (at most 4 samples); otherwise
+    /// both ISS limits are `NaN`.
+    pub iss_certified: bool,
+    /// `α` of the same loop (eq 25), N/m; `INFINITY` when unbounded, `NaN` when no
+    /// stiffness satisfies conditions I–IV (or not certified).
+    pub iss_alpha_n_per_m: f64,
+    /// The condition-II limit of the same loop (eq 22), N/m; `INFINITY`/`NaN` as above.
+    pub iss_condition2_limit_n_per_m: f64,
+    /// Colgate's `2b_d/T`, N/m.
+    pub two_bd_over_t_n_per_m: f64,
+    /// `k_vc` the loop used, N/m (`NaN` unless `"vc"`).
+    pub vc_stiffness_n_per_m: f64,
+    /// `b_vc` the loop used, N·s/m (`NaN` unless `"vc"`).
+    pub vc_damping_ns_per_m: f64,
+}
+
+/// `0` as "not given" (the C spec's convention for optional values).
+fn given(v: f64) -> Option<f64> {
+    (v != 0.0).then_some(v)
+}
+
+/// Fills `out` with the defaults of `haptic-iss zwidth` and Python's `zwidth()`:
+/// `"passthrough"`, the Omega.7 (0.285 kg, 0.739 N·s/m, 0.243 N), T = 2 ms, no
+/// compensator, the passive default coupling, no wall damping, the backward
+/// difference, no delay.
+///
+/// # Safety
+/// `out` is NULL or valid for writes.
+#[no_mangle]
+pub unsafe extern "C" fn hiss_zwidth_request_default(out: *mut HissZwidthRequest) -> HissStatus {
+    guard(|| {
+        if out.is_null() {
+            return HissStatus::NullPointer;
+        }
+        let r = ZwidthRequest::default();
+        let req = HissZwidthRequest {
+            controller: c"passthrough".as_ptr(),
+            device: r.device.into(),
+            period_s: r.period.seconds(),
+            compensator: compensator_code(r.compensator.unwrap_or_default()),
+            vc_stiffness_n_per_m: r.vc_stiffness_n_per_m.unwrap_or(0.0),
+            vc_damping_ns_per_m: r.vc_damping_ns_per_m.unwrap_or(0.0),
+            wall_damping_ns_per_m: r.wall.damping_ns_per_m,
+            velocity_filter_hz: match r.wall.velocity {
+                VelocityEstimate::LowPass { cutoff_hz } => cutoff_hz,
+                VelocityEstimate::BackwardDifference => 0.0,
+            },
+            delay_samples: r.delay_samples as u32,
+        };
+        // SAFETY: non-null; validity is the caller's contract.
+        unsafe { out.write(req) };
+        HissStatus::Ok
+    })
+}
+
+/// The exact discrete-time stability boundary (Z-width, Colgate & Brown 1994;
+/// docs/ANALYSIS.md §4) of a spring–damper wall `F = k·x + B·v̂` rendered through the
+/// loop of `request->controller`, and the ISS limits α (eq 25) and condition II (eq 22)
+/// of the same loop with its delay (`H'(0) − D·T`): the main line of `haptic-iss
+/// zwidth` and Python's `zwidth()` (`haptic_iss_analysis::zwidth_report::row`).
+///
+/// The device `m_d ẍ + b_d ẋ = −F` is discretised exactly with a zero-order hold; the
+/// loop is stable at `k` iff the spectral radius of its closed-loop matrix is `< 1`,
+/// searched on `k > 0` by a geometric scan and a bisection to 10⁻¹² relative width.
+/// "Unbounded" (stable up to 10⁸ N/m) is `max_stiffness_n_per_m = INFINITY`; "no stable
+/// stiffness" is `has_stable_interval = false` with `max_stiffness_n_per_m = 0`.
+///
+/// Returns `HISS_STATUS_UNKNOWN_KIND` for an unknown controller name and
+/// `HISS_STATUS_INVALID_ARGUMENT` for a bad value or combination (the message names it,
+/// e.g. `delay_samples = 51 is invalid, expected at most 50 samples`).
+///
+/// # Safety
+/// `request` and `out` are NULL or valid; `request->controller` is NULL or
+/// NUL-terminated; `err` is NULL or valid for `err_len` bytes.
+#[no_mangle]
+pub unsafe extern "C" fn hiss_zwidth(
+    request: *const HissZwidthRequest,
+    out: *mut HissZwidth,
+    err: *mut c_char,
+    err_len: usize,
+) -> HissStatus {
+    // SAFETY: pointers are checked for NULL; validity is the caller's contract.
+    unsafe {
+        report(err, err_len, || {
+            let (Some(r), false) = (request.as_ref(), out.is_null()) else {
+                return Err(Failure(
+                    HissStatus::NullPointer,
+                    "request and out must not be NULL".into(),
+                ));
+            };
+            let controller = super::kind_from(r.controller, "request.controller")?;
+            let compensator = match r.compensator.kind {
+                // None means none: refused by the library for the compensated controllers.
+                HISS_COMPENSATOR_NONE => controller
+                    .accepts(ControllerOption::Compensator)
+                    .then_some(CompensatorKind::None),
+                HISS_COMPENSATOR_EXACT_FOH => Some(CompensatorKind::Foh),
+                HISS_COMPENSATOR_PAPER_ROUNDED => Some(CompensatorKind::FohRounded),
+                HISS_COMPENSATOR_CUSTOM => {
+                    return Err(Failure::invalid(
+                        "compensator.kind = HISS_COMPENSATOR_CUSTOM is invalid for hiss_zwidth, expected \
+                         HISS_COMPENSATOR_NONE (0), EXACT_FOH (1) or PAPER_ROUNDED (2), as the CLI's zwidth",
+                    ))
+                }
+                other => {
+                    return Err(Failure::invalid(format!(
+                        "compensator.kind = {other} is invalid, expected HISS_COMPENSATOR_NONE (0), EXACT_FOH (1) \
+                         or PAPER_ROUNDED (2)"
+                    )))
+                }
+            };
+            let req = ZwidthRequest {
+                device: device_of(&r.device)?,
+                period: SamplingPeriod::new(r.period_s)?,
+                controller,
+                compensator,
+                vc_stiffness_n_per_m: given(r.vc_stiffness_n_per_m),
+                vc_damping_ns_per_m: given(r.vc_damping_ns_per_m),
+                delay_samples: r.delay_samples as usize,
+                wall: wall_of(r.wall_damping_ns_per_m, r.velocity_filter_hz),
+            };
+            let (lp, comp, vc) = resolve_loop(&req).map_err(analysis_failure)?;
+            let main = row(
+                &loop_name(&lp, comp),
+                &lp,
+                &req.device,
+                req.period,
+                &req.wall,
+                req.delay_samples,
+            )
+            .map_err(analysis_failure)?;
+            let certified = req.delay_samples <= haptic_iss_core::sampled::MAX_CERTIFIED_DELAY_SAMPLES;
+            out.write(HissZwidth {
+                has_stable_interval: main.max_stiffness_n_per_m > 0.0,
+                max_stiffness_n_per_m: main.max_stiffness_n_per_m,
+                search_cap_n_per_m: STIFFNESS_SEARCH_CAP_N_PER_M,
+                hprime_s: main.hprime_s,
+                iss_certified: certified,
+                iss_alpha_n_per_m: or(main.iss_alpha_n_per_m, f64::NAN),
+                iss_condition2_limit_n_per_m: or(main.iss_condition2_limit_n_per_m, f64::NAN),
+                two_bd_over_t_n_per_m: 2.0 * req.device.damping_ns_per_m() / req.period.seconds(),
+                vc_stiffness_n_per_m: or(vc.map(|v| v.0), f64::NAN),
+                vc_damping_ns_per_m: or(vc.map(|v| v.1), f64::NAN),
+            });
+            Ok(())
+        })
+    }
+}

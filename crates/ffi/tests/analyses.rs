@@ -1,0 +1,453 @@
+//! The analyses of the C ABI (`hiss_zwidth`) called through the rlib: each equals the
+//! typed library call it wraps, to the bit, for the Omega.7 at 2 ms and for another
+//! device, period and delay; agrees with values known independently of the code (Jury's
+//! closed form of the pass-through Z-width); and refuses bad input with a status and a
+//! message naming the value.
+#![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test helpers
+
+use haptic_iss_analysis::zwidth::passthrough_closed_form_n_per_m;
+use haptic_iss_analysis::zwidth_report::{zwidth, ZwidthRequest};
+use haptic_iss_analysis::{max_stable_stiffness_for_wall_n_per_m, VelocityEstimate, Wall, ZwidthLoop};
+use haptic_iss_core::controllers::ControllerKind;
+use haptic_iss_core::iss::StiffnessInterval;
+use haptic_iss_core::registry::CompensatorKind;
+use haptic_iss_core::{DeviceParams, IssModel, SamplingPeriod};
+use haptic_iss_ffi::*;
+use std::ffi::{c_char, CStr};
+use std::mem::MaybeUninit;
+use std::ptr;
+
+/// Runs `f` with a message buffer; returns its status and message.
+fn with_err(f: impl FnOnce(*mut c_char, usize) -> HissStatus) -> (HissStatus, String) {
+    let mut err = [1 as c_char; 256];
+    let st = f(err.as_mut_ptr(), err.len());
+    let msg = unsafe { CStr::from_ptr(err.as_ptr()) }.to_str().unwrap().to_string();
+    assert_eq!(st == HissStatus::Ok, msg.is_empty(), "{st:?}: {msg:?}");
+    (st, msg)
+}
+
+/// `None` as the C ABI writes it.
+fn or(v: Option<f64>, none: f64) -> f64 {
+    v.unwrap_or(none)
+}
+
+/// Same bits (NaN equals NaN).
+#[track_caller]
+fn same(got: f64, want: f64, what: &str) {
+    assert_eq!(got.to_bits(), want.to_bits(), "{what}: {got} vs {want}");
+}
+
+fn device(m: f64, b: f64, f: f64) -> HissDevice {
+    HissDevice {
+        mass_kg: m,
+        damping_ns_per_m: b,
+        coulomb_n: f,
+    }
+}
+
+fn comp(kind: i32) -> HissCompensator {
+    HissCompensator {
+        kind,
+        zero: 0.0,
+        den_z: 0.0,
+        den_1: 0.0,
+    }
+}
+
+fn zwidth_default() -> HissZwidthRequest {
+    let mut r = MaybeUninit::uninit();
+    assert_eq!(unsafe { hiss_zwidth_request_default(r.as_mut_ptr()) }, HissStatus::Ok);
+    unsafe { r.assume_init() }
+}
+
+fn c_zwidth(r: &HissZwidthRequest) -> Result<HissZwidth, (HissStatus, String)> {
+    let mut out = MaybeUninit::uninit();
+    let (st, msg) = with_err(|e, n| unsafe { hiss_zwidth(r, out.as_mut_ptr(), e, n) });
+    if st == HissStatus::Ok {
+        Ok(unsafe { out.assume_init() })
+    } else {
+        Err((st, msg))
+    }
+}
+
+/// The status added for the analyses has a name.
+#[test]
+fn numerical_status_has_a_name() {
+    assert_eq!(
+        unsafe { CStr::from_ptr(hiss_status_name(HissStatus::Numerical as i32)) },
+        c"numerical failure"
+    );
+}
+
+// ---------------------------------------------------------------------------
+// Z-width
+
+/// The default request is the paper's loop: the Omega.7 of section V at 2 ms,
+/// pass-through, no compensator, no wall damping, no delay (the CLI's and Python's
+/// defaults, `ZwidthRequest::default()`).
+#[test]
+fn zwidth_default_request_is_the_omega7_at_2ms() {
+    let r = zwidth_default();
+    assert_eq!(unsafe { CStr::from_ptr(r.controller) }, c"passthrough");
+    assert_eq!(r.device, device(0.285, 0.739, 0.243));
+    assert_eq!(r.period_s, 0.002);
+    assert_eq!(r.compensator.kind, HISS_COMPENSATOR_NONE);
+    assert_eq!(
+        (
+            r.vc_stiffness_n_per_m,
+            r.vc_damping_ns_per_m,
+            r.wall_damping_ns_per_m,
+            r.velocity_filter_hz
+        ),
+        (0.0, 0.0, 0.0, 0.0)
+    );
+    assert_eq!(r.delay_samples, 0);
+    let lib = ZwidthRequest::default();
+    assert_eq!(lib.device, DeviceParams::new(0.285, 0.739, 0.243).unwrap());
+    assert_eq!(lib.period.seconds(), r.period_s);
+    assert_eq!(lib.controller, ControllerKind::PassThrough);
+    assert_eq!(
+        unsafe { hiss_zwidth_request_default(ptr::null_mut()) },
+        HissStatus::NullPointer
+    );
+}
+
+/// Every linear controller, on the Omega.7 at 2 ms, on a light, well-damped device at
+/// 1 ms with a delay, a damped wall and a filtered velocity, and with a delay beyond
+/// the ISS certificates: the C Z-width is the typed library call's
+/// (`max_stable_stiffness_for_wall_n_per_m`) to the bit, on the loop each controller
+/// renders (the spring for pass-through, C1, C4; the core's passive coupling
+/// `0.995·2b_d/T` for VC; `C(z)` for C2, C3-foh, C4-foh), and `H'(0)` is the hold's
+/// `−T/2` or the compensator's, minus `D·T`, with α and condition II of that `H'(0)`.
+/// One controller of two loops is compared with the library's whole `zwidth` report
+/// (the CLI's and Python's record), field by field.
+#[test]
+fn zwidth_equals_the_library_to_the_bit() {
+    type Case = (&'static CStr, i32, Option<CompensatorKind>);
+    let cases: [Case; 8] = [
+        (c"passthrough", HISS_COMPENSATOR_NONE, None),
+        (c"c1", HISS_COMPENSATOR_NONE, None),
+        (c"c4", HISS_COMPENSATOR_NONE, None),
+        (c"vc", HISS_COMPENSATOR_NONE, None),
+        (c"c2", HISS_COMPENSATOR_EXACT_FOH, Some(CompensatorKind::Foh)),
+        (c"c2", HISS_COMPENSATOR_PAPER_ROUNDED, Some(CompensatorKind::FohRounded)),
+        (c"c3-foh", HISS_COMPENSATOR_EXACT_FOH, Some(CompensatorKind::Foh)),
+        (
+            c"c4-foh",
+            HISS_COMPENSATOR_PAPER_ROUNDED,
+            Some(CompensatorKind::FohRounded),
+        ),
+    ];
+    // (device, period, delay, wall damping, velocity filter, the cases run, the case
+    // compared with the whole report); the Omega.7 runs every controller.
+    type Loop = (HissDevice, f64, u32, f64, f64, &'static [usize], usize);
+    let loops: [Loop; 3] = [
+        (
+            device(0.285, 0.739, 0.243),
+            0.002,
+            0,
+            0.0,
+            0.0,
+            &[0, 1, 2, 3, 4, 5, 6, 7],
+            4,
+        ),
+        (device(0.1, 2.0, 0.05), 0.001, 2, 0.4, 150.0, &[0, 3, 5, 6], 3),
+        (device(0.285, 0.739, 0.243), 0.002, 7, 0.0, 0.0, &[1, 5], usize::MAX),
+    ];
+    let mut finite = 0;
+    for (dev, t, d, b, fc, run, full) in loops {
+        let lib_dev = DeviceParams::new(dev.mass_kg, dev.damping_ns_per_m, dev.coulomb_n).unwrap();
+        let period = SamplingPeriod::new(t).unwrap();
+        let wall = Wall {
+            damping_ns_per_m: b,
+            velocity: if fc > 0.0 {
+                VelocityEstimate::LowPass { cutoff_hz: fc }
+            } else {
+                VelocityEstimate::BackwardDifference
+            },
+        };
+        for (i, (kind, ck, lib_comp)) in cases.into_iter().enumerate() {
+            if !run.contains(&i) {
+                continue;
+            }
+            let mut r = zwidth_default();
+            r.controller = kind.as_ptr();
+            r.device = dev;
+            r.period_s = t;
+            r.compensator = comp(ck);
+            r.delay_samples = d;
+            r.wall_damping_ns_per_m = b;
+            r.velocity_filter_hz = fc;
+            let got = c_zwidth(&r).unwrap_or_else(|e| panic!("{kind:?}: {e:?}"));
+            let what = format!("{kind:?} compensator {ck} T = {t} d = {d}");
+            let k_vc = 0.995 * 2.0 * dev.damping_ns_per_m / t;
+            let (lp, hprime) = match lib_comp.and_then(CompensatorKind::compensator) {
+                Some(c) => (ZwidthLoop::Compensated(c), c.hprime_s(t) - f64::from(d) * t),
+                None if kind == c"vc" => (
+                    ZwidthLoop::VirtualCoupling {
+                        coupling_stiffness_n_per_m: k_vc,
+                        coupling_damping_ns_per_m: 0.0,
+                    },
+                    -0.5 * t - f64::from(d) * t,
+                ),
+                None => (ZwidthLoop::PassThrough, -0.5 * t - f64::from(d) * t),
+            };
+            let k = max_stable_stiffness_for_wall_n_per_m(&lib_dev, period, &lp, &wall, d as usize).unwrap();
+            same(got.max_stiffness_n_per_m, or(k, f64::INFINITY), &what);
+            assert!(
+                (got.hprime_s - hprime).abs() < 1e-15,
+                "{what}: H'(0) = {}",
+                got.hprime_s
+            );
+            assert_eq!(got.search_cap_n_per_m, 1e8);
+            assert!((got.two_bd_over_t_n_per_m - 2.0 * dev.damping_ns_per_m / t).abs() < 1e-9);
+            if kind == c"vc" {
+                assert!((got.vc_stiffness_n_per_m - k_vc).abs() < 1e-9 * k_vc, "{what}");
+                assert_eq!(got.vc_damping_ns_per_m, 0.0);
+            } else {
+                assert!(got.vc_stiffness_n_per_m.is_nan() && got.vc_damping_ns_per_m.is_nan());
+            }
+            // α (eq 25) and condition II (eq 22) of the ISS model at that H'(0), up to 4
+            // samples of delay.
+            let iss = IssModel::new(lib_dev, period, got.hprime_s).unwrap();
+            let upper = |i: StiffnessInterval| {
+                if d > 4 || i.is_empty() {
+                    f64::NAN
+                } else {
+                    i.upper_n_per_m
+                }
+            };
+            same(got.iss_alpha_n_per_m, upper(iss.static_interval()), &what);
+            same(
+                got.iss_condition2_limit_n_per_m,
+                upper(iss.condition2_interval()),
+                &what,
+            );
+            assert_eq!(got.iss_certified, d <= 4, "{what}");
+            assert!(got.has_stable_interval, "{what}");
+            finite += usize::from(got.max_stiffness_n_per_m.is_finite());
+            if i != full {
+                continue;
+            }
+            let want = zwidth(&ZwidthRequest {
+                device: lib_dev,
+                period,
+                controller: ControllerKind::parse(kind.to_str().unwrap()).unwrap(),
+                compensator: lib_comp,
+                vc_stiffness_n_per_m: None,
+                vc_damping_ns_per_m: None,
+                delay_samples: d as usize,
+                wall,
+            })
+            .unwrap();
+            same(got.max_stiffness_n_per_m, want.max_stiffness_n_per_m, &what);
+            same(got.search_cap_n_per_m, want.search_cap_n_per_m, &what);
+            same(got.hprime_s, want.hprime_s, &what);
+            same(got.iss_alpha_n_per_m, or(want.iss_alpha_n_per_m, f64::NAN), &what);
+            same(
+                got.iss_condition2_limit_n_per_m,
+                or(want.iss_condition2_limit_n_per_m, f64::NAN),
+                &what,
+            );
+            same(got.two_bd_over_t_n_per_m, want.two_bd_over_t_n_per_m, &what);
+            same(got.vc_stiffness_n_per_m, or(want.vc_stiffness_n_per_m, f64::NAN), &what);
+            same(got.vc_damping_ns_per_m, or(want.vc_damping_ns_per_m, f64::NAN), &what);
+        }
+    }
+    assert!(finite >= 8, "{finite} finite Z-widths");
+}
+
+/// Pass-through without delay or wall damping: the exact Z-width is Jury's closed form
+/// `b_d(1 − E)/a₀` (docs/ANALYSIS.md §4), `2b_d/T` to first order in `T/τ`.
+#[test]
+fn passthrough_zwidth_is_jurys_closed_form() {
+    for (m, b, t) in [(0.285, 0.739, 0.002), (0.1, 2.0, 0.001), (1.2, 5.0, 0.0005)] {
+        let mut r = zwidth_default();
+        r.device = device(m, b, 0.0);
+        r.period_s = t;
+        let got = c_zwidth(&r).unwrap();
+        let jury =
+            passthrough_closed_form_n_per_m(&DeviceParams::new(m, b, 0.0).unwrap(), SamplingPeriod::new(t).unwrap());
+        assert!(
+            (got.max_stiffness_n_per_m / jury - 1.0).abs() < 1e-9,
+            "m {m} b {b} T {t}: {} vs Jury {jury}",
+            got.max_stiffness_n_per_m
+        );
+        // Colgate's 2b_d/T, to first order in T/τ (τ = m/b): k_max/(2b/T) − 1 ≈ T/(6τ).
+        let colgate = 2.0 * b / t;
+        same(got.two_bd_over_t_n_per_m, colgate, "2b_d/T");
+        let tau = m / b;
+        assert!(((got.max_stiffness_n_per_m / colgate - 1.0) / (t / (6.0 * tau)) - 1.0).abs() < 0.05);
+    }
+    // Omega.7 at 2 ms: 739.6 N/m (docs/ANALYSIS.md §4).
+    let got = c_zwidth(&zwidth_default()).unwrap();
+    assert!(
+        (got.max_stiffness_n_per_m - 739.6).abs() < 0.05,
+        "{}",
+        got.max_stiffness_n_per_m
+    );
+}
+
+/// "Unbounded", "no interval" and "not certified" are told apart.
+#[test]
+fn zwidth_unbounded_none_and_uncertified() {
+    // A passive coupling (k_vc < 2(b_d − b_vc)/T) keeps the loop stable for every wall:
+    // unbounded, INFINITY.
+    let mut r = zwidth_default();
+    r.controller = c"vc".as_ptr();
+    let vc = c_zwidth(&r).unwrap();
+    assert!(vc.has_stable_interval);
+    assert_eq!(vc.max_stiffness_n_per_m, f64::INFINITY);
+    assert!((vc.vc_stiffness_n_per_m - 0.995 * 2.0 * 0.739 / 0.002).abs() < 1e-9);
+    assert_eq!(vc.vc_damping_ns_per_m, 0.0);
+    let lib = max_stable_stiffness_for_wall_n_per_m(
+        &DeviceParams::OMEGA7,
+        SamplingPeriod::PAPER,
+        &ZwidthLoop::VirtualCoupling {
+            coupling_stiffness_n_per_m: vc.vc_stiffness_n_per_m,
+            coupling_damping_ns_per_m: 0.0,
+        },
+        &Wall::default(),
+        0,
+    )
+    .unwrap();
+    assert_eq!(lib, None);
+    // A wall damper of −2b_d leaves the device negatively damped at every k: no interval.
+    let mut r = zwidth_default();
+    r.wall_damping_ns_per_m = -2.0 * 0.739;
+    let none = c_zwidth(&r).unwrap();
+    assert!(!none.has_stable_interval);
+    assert_eq!(none.max_stiffness_n_per_m, 0.0);
+    let lib = max_stable_stiffness_for_wall_n_per_m(
+        &DeviceParams::OMEGA7,
+        SamplingPeriod::PAPER,
+        &ZwidthLoop::PassThrough,
+        &Wall::backward_difference(-2.0 * 0.739),
+        0,
+    )
+    .unwrap();
+    assert_eq!(lib, Some(0.0));
+    // The exact FOH inverse has H'(0) = 0: no ISS cap (eq 25), INFINITY.
+    let mut r = zwidth_default();
+    r.controller = c"c2".as_ptr();
+    r.compensator = comp(HISS_COMPENSATOR_EXACT_FOH);
+    let c2 = c_zwidth(&r).unwrap();
+    assert!(c2.iss_certified);
+    assert_eq!(c2.iss_alpha_n_per_m, f64::INFINITY);
+    assert_eq!(c2.iss_condition2_limit_n_per_m, f64::INFINITY);
+    // m_d > b_d: condition II (eq 22, k < 2(b_d − m_d)/T) holds for no stiffness: NaN.
+    let mut r = zwidth_default();
+    r.device = device(1.0, 0.5, 0.0);
+    let heavy = c_zwidth(&r).unwrap();
+    assert!(heavy.iss_certified);
+    assert!(heavy.iss_alpha_n_per_m.is_nan() && heavy.iss_condition2_limit_n_per_m.is_nan());
+    // Beyond 4 samples of delay the ISS certificates do not apply (NaN); the Z-width does.
+    let mut r = zwidth_default();
+    r.delay_samples = 5;
+    let late = c_zwidth(&r).unwrap();
+    assert!(!late.iss_certified && late.iss_alpha_n_per_m.is_nan());
+    assert!(late.max_stiffness_n_per_m > 0.0 && late.max_stiffness_n_per_m < 739.0 / 3.0);
+}
+
+#[test]
+fn zwidth_bad_input_names_the_value() {
+    type Case = (fn(&mut HissZwidthRequest), HissStatus, &'static [&'static str]);
+    let cases: [Case; 13] = [
+        (
+            |r| r.wall_damping_ns_per_m = f64::NAN,
+            HissStatus::InvalidArgument,
+            &["wall_damping_ns_per_m = NaN"],
+        ),
+        (
+            |r| r.period_s = -0.001,
+            HissStatus::InvalidArgument,
+            &["period_s = -0.001"],
+        ),
+        (
+            |r| r.period_s = f64::NAN,
+            HissStatus::InvalidArgument,
+            &["period_s", "NaN"],
+        ),
+        (
+            |r| r.delay_samples = 51,
+            HissStatus::InvalidArgument,
+            &["delay_samples = 51", "50"],
+        ),
+        (
+            |r| r.device.mass_kg = -1.0,
+            HissStatus::InvalidArgument,
+            &["mass_kg = -1"],
+        ),
+        (
+            |r| r.velocity_filter_hz = -5.0,
+            HissStatus::InvalidArgument,
+            &["velocity_filter_hz = -5"],
+        ),
+        (
+            |r| r.controller = c"c9".as_ptr(),
+            HissStatus::UnknownKind,
+            &["request.controller = \"c9\"", "passthrough"],
+        ),
+        (
+            |r| r.controller = c"fba".as_ptr(),
+            HissStatus::InvalidArgument,
+            &["controller = fba", "linear loop"],
+        ),
+        (
+            |r| r.controller = c"c2".as_ptr(),
+            HissStatus::InvalidArgument,
+            &["compensator = none", "c2"],
+        ),
+        (
+            |r| r.compensator = comp(HISS_COMPENSATOR_EXACT_FOH),
+            HissStatus::InvalidArgument,
+            &["compensator = foh", "passthrough"],
+        ),
+        (
+            |r| r.compensator = comp(HISS_COMPENSATOR_CUSTOM),
+            HissStatus::InvalidArgument,
+            &["HISS_COMPENSATOR_CUSTOM"],
+        ),
+        (
+            |r| r.compensator = comp(9),
+            HissStatus::InvalidArgument,
+            &["compensator.kind = 9"],
+        ),
+        (
+            |r| r.vc_stiffness_n_per_m = 500.0,
+            HissStatus::InvalidArgument,
+            &["vc_stiffness_n_per_m = 500", "only vc"],
+        ),
+    ];
+    for (edit, want, words) in cases {
+        let mut r = zwidth_default();
+        edit(&mut r);
+        let (st, msg) = c_zwidth(&r).unwrap_err();
+        assert_eq!(st, want, "{msg}");
+        for w in words {
+            assert!(msg.contains(w), "{msg:?} should contain {w:?}");
+        }
+    }
+    // vc with a negative coupling stiffness.
+    let mut r = zwidth_default();
+    r.controller = c"vc".as_ptr();
+    r.vc_stiffness_n_per_m = -1.0;
+    let (st, msg) = c_zwidth(&r).unwrap_err();
+    assert_eq!(st, HissStatus::InvalidArgument);
+    assert!(msg.contains("vc_stiffness_n_per_m = -1"), "{msg}");
+    // NULL pointers.
+    let r = zwidth_default();
+    let mut out = MaybeUninit::uninit();
+    let (st, msg) = with_err(|e, n| unsafe { hiss_zwidth(ptr::null(), out.as_mut_ptr(), e, n) });
+    assert_eq!(st, HissStatus::NullPointer);
+    assert!(msg.contains("request"), "{msg}");
+    assert_eq!(
+        unsafe { hiss_zwidth(&r, ptr::null_mut(), ptr::null_mut(), 0) },
+        HissStatus::NullPointer
+    );
+    let mut r = zwidth_default();
+    r.controller = ptr::null();
+    let (st, msg) = c_zwidth(&r).unwrap_err();
+    assert_eq!(st, HissStatus::NullPointer);
+    assert!(msg.contains("request.controller is NULL"), "{msg}");
+}
