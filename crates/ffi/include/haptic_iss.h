@@ -46,6 +46,21 @@ typedef struct HissMultiAxis3 HissMultiAxis3;
 // Linear spring–damper wall `F = k x + b ẋ`.
 #define HISS_ENVIRONMENT_LINEAR 1
 
+// Budget criterion kind: passivity of the rendered wall.
+#define HISS_CRITERION_PASSIVITY 0
+
+// Budget criterion kind: asymptotic stability of the linear sampled loop.
+#define HISS_CRITERION_STABILITY 1
+
+// Budget criterion kind: a sufficient ISS certificate.
+#define HISS_CRITERION_CERTIFICATE 2
+
+// Capacity of [`HissBudget::criteria`] (the library lists at most 9 today).
+#define HISS_BUDGET_MAX_CRITERIA 16
+
+// Capacity of the NUL-terminated names of [`HissBudget`] and [`HissBudgetCriterion`].
+#define HISS_NAME_LEN 32
+
 // A device callback succeeded.
 #define HISS_DEVICE_OK 0
 
@@ -285,6 +300,65 @@ typedef struct HissZwidth {
   // `b_vc` the loop used, N·s/m (`NaN` unless `"vc"`).
   double vc_damping_ns_per_m;
 } HissZwidth;
+
+// What [`hiss_budget`] computes. Start from [`hiss_budget_request_default`] (the CLI's
+// and Python's defaults) and change what you need.
+typedef struct HissBudgetRequest {
+  // The device (`m_d`, `b_d`, `f_c`; the friction enters Abbott & Okamura's bound).
+  struct HissDevice device;
+  // Sampling period `T`, s (0 < T < 2).
+  double period_s;
+  // C2's compensator `C(z)` in the force path, or `HISS_COMPENSATOR_NONE` (default).
+  struct HissCompensator compensator;
+  // Samples of computation delay (0..=50; the certificates up to 4).
+  uint32_t delay_samples;
+  // Wall damping `B` of `F = K·x + B·v̂`, N·s/m (finite).
+  double wall_damping_ns_per_m;
+  // Cut-off of a first-order low-pass on `v̂`, Hz; 0 selects the raw backward difference.
+  double velocity_filter_hz;
+  // Encoder quantum `Δ`, m (≥ 0; 0: no quantization).
+  double encoder_quantum_m;
+} HissBudgetRequest;
+
+// One criterion of the stiffness budget.
+typedef struct HissBudgetCriterion {
+  // NUL-terminated name: `"colgate-schenkel"`, `"gil-avello-rubio"`, `"hulin"`,
+  // `"abbott-okamura"`, `"exact-zwidth"`, `"iss-alpha"`, `"weighted-envelope"`,
+  // `"sampled-loop"`, `"sampled-loop-c4-cap"` (docs/ANALYSIS.md, "The stiffness budget").
+  char name[HISS_NAME_LEN];
+  // `HISS_CRITERION_PASSIVITY`, `_STABILITY` or `_CERTIFICATE`.
+  int32_t kind;
+  // Largest stiffness the criterion allows, N/m; `INFINITY` when the library reports
+  // no limit (for `exact-zwidth`: stable up to the search cap of 10⁸ N/m). For
+  // `iss-alpha` the library's "no limit" also covers a loop where no stiffness meets
+  // conditions I–IV (e.g. `m_d > b_d` without compensator); [`hiss_zwidth`] tells
+  // the two apart (`NaN` for none).
+  double max_stiffness_n_per_m;
+} HissBudgetCriterion;
+
+// The stiffness budget of a device (`haptic-iss budget`): every published criterion,
+// the exact Z-width and the ISS certificates, in the library's order, and the
+// recommended cap. The full record (conditions, sources, what each ignores) is
+// `haptic-iss budget --json`.
+typedef struct HissBudget {
+  // `"none"`, `"foh"`, `"foh-rounded"` or `"custom"`, NUL-terminated.
+  char compensator[HISS_NAME_LEN];
+  // `H'(0)` of hold, compensator and delay used by the certificates, s.
+  double hprime_s;
+  // Entries of `criteria` in use (5 to 9 today; criteria beyond depend on the delay
+  // and the wall: the certificates only up to 4 samples, the sampled loop only
+  // without wall damping or filter).
+  size_t criteria_count;
+  // The criteria; `criteria[criteria_count..]` are zeroed.
+  struct HissBudgetCriterion criteria[HISS_BUDGET_MAX_CRITERIA];
+  // Name of the criterion the recommended cap comes from; `""` when there is none.
+  char recommended_criterion[HISS_NAME_LEN];
+  // The recommended cap, N/m; `NaN` when there is none.
+  double recommended_max_stiffness_n_per_m;
+  // `k_zwidth/k_cap − 1`; `NaN` without a cap or when the exact loop is stable up to
+  // the search cap.
+  double recommended_margin_to_exact_zwidth;
+} HissBudget;
 
 // How the loop runs; start from [`hiss_loop_config_default`].
 typedef struct HissLoopConfig {
@@ -534,6 +608,34 @@ enum HissStatus hiss_zwidth_request_default(struct HissZwidthRequest *out);
 // `request` and `out` are NULL or valid; `request->controller` is NULL or
 // NUL-terminated; `err` is NULL or valid for `err_len` bytes.
 enum HissStatus hiss_zwidth(const struct HissZwidthRequest *request, struct HissZwidth *out, char *err, size_t err_len);
+
+// Fills `out` with the defaults of `haptic-iss budget` and Python's `budget()`
+// (`BudgetInput::paper`): the Omega.7 (0.285 kg, 0.739 N·s/m, 0.243 N), T = 2 ms, no
+// compensator, no delay, no wall damping, the backward difference, no encoder quantum.
+//
+// # Safety
+// `out` is NULL or valid for writes.
+enum HissStatus hiss_budget_request_default(struct HissBudgetRequest *out);
+
+// The stiffness budget of a device (`haptic_iss_analysis::budget::stiffness_budget`;
+// `haptic-iss budget`, Python's `budget()`; docs/ANALYSIS.md, "The stiffness
+// budget"): the largest wall stiffness under Colgate & Schenkel's passivity condition
+// `b_d > KT/2 + |B|`, Gil, Avello & Rubio's `K < 2(b_d + B)/T`, Hulin et al.'s
+// `K < (b_d + B)/(T/2 + t_d)`, Abbott & Okamura's `K ≤ min(2b_d/T, 2f_c/Δ)`, the exact
+// Z-width, Kim & Lee's α (eqs 25 and 28), the weighted envelope `b_d/|H'(0)|` and the
+// sampled-loop certificate (docs/CERTIFICATE.md §10), with the recommended cap: the
+// largest certified stiffness that the exact Z-width confirms.
+//
+// If the library ever lists more than `HISS_BUDGET_MAX_CRITERIA` criteria, the first
+// ones are written and `HISS_STATUS_BUFFER_TOO_SMALL` is returned.
+//
+// # Safety
+// `request` and `out` are NULL or valid; `err` is NULL or valid for `err_len` bytes.
+enum HissStatus hiss_budget(const struct HissBudgetRequest *request, struct HissBudget *out, char *err, size_t err_len);
+
+// A static NUL-terminated name of a `HissBudgetCriterion.kind` (`"passivity"`,
+// `"stability"`, `"certificate"`; `"unknown"` for other codes).
+const char *hiss_criterion_kind_name(int32_t kind);
 
 // The defaults: 1 kHz, until stopped, 20 N, watchdog at 3 periods, `SCHED_FIFO` 80.
 //

@@ -1,6 +1,7 @@
 //! The start-up analyses of `haptic-iss-analysis` for C: the exact Z-width of the loop a
-//! controller renders a wall through ([`hiss_zwidth`], the CLI's `zwidth`). Each is one
-//! call of the typed library function; this file only converts the C structs and the
+//! controller renders a wall through ([`hiss_zwidth`], the CLI's `zwidth`) and the
+//! per-device stiffness budget ([`hiss_budget`], the CLI's `budget`). Each is one call
+//! of the typed library function; this file only converts the C structs and the
 //! library's `Option`s (no maths of its own).
 //!
 //! Limits that the library reports as absent are written as numbers: `INFINITY` for
@@ -8,14 +9,15 @@
 //! for "none" (an empty interval, or a certificate that does not apply), each with a
 //! flag where both can occur.
 
-use super::{device_of, guard, report, Failure, HissCompensator, HissDevice, HissStatus};
+use super::{compensator, device_of, guard, report, Failure, HissCompensator, HissDevice, HissStatus};
 use super::{
     HISS_COMPENSATOR_CUSTOM, HISS_COMPENSATOR_EXACT_FOH, HISS_COMPENSATOR_NONE, HISS_COMPENSATOR_PAPER_ROUNDED,
 };
-use core::ffi::c_char;
+use core::ffi::{c_char, CStr};
+use haptic_iss_analysis::budget::{stiffness_budget, BudgetInput};
 use haptic_iss_analysis::zwidth::STIFFNESS_SEARCH_CAP_N_PER_M;
 use haptic_iss_analysis::zwidth_report::{loop_name, resolve_loop, row, ZwidthRequest};
-use haptic_iss_analysis::{AnalysisError, VelocityEstimate, Wall};
+use haptic_iss_analysis::{AnalysisError, CriterionKind, VelocityEstimate, Wall};
 use haptic_iss_core::registry::{CompensatorKind, ControllerOption};
 use haptic_iss_core::SamplingPeriod;
 
@@ -261,4 +263,222 @@ pub unsafe extern "C" fn hiss_zwidth(
             Ok(())
         })
     }
+}
+
+// ---------------------------------------------------------------------------
+// Stiffness budget (docs/ANALYSIS.md, "The stiffness budget")
+
+/// Budget criterion kind: passivity of the rendered wall.
+pub const HISS_CRITERION_PASSIVITY: i32 = 0;
+/// Budget criterion kind: asymptotic stability of the linear sampled loop.
+pub const HISS_CRITERION_STABILITY: i32 = 1;
+/// Budget criterion kind: a sufficient ISS certificate.
+pub const HISS_CRITERION_CERTIFICATE: i32 = 2;
+
+/// Capacity of [`HissBudget::criteria`] (the library lists at most 9 today).
+pub const HISS_BUDGET_MAX_CRITERIA: usize = 16;
+/// Capacity of the NUL-terminated names of [`HissBudget`] and [`HissBudgetCriterion`].
+pub const HISS_NAME_LEN: usize = 32;
+
+/// What [`hiss_budget`] computes. Start from [`hiss_budget_request_default`] (the CLI's
+/// and Python's defaults) and change what you need.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HissBudgetRequest {
+    /// The device (`m_d`, `b_d`, `f_c`; the friction enters Abbott & Okamura's bound).
+    pub device: HissDevice,
+    /// Sampling period `T`, s (0 < T < 2).
+    pub period_s: f64,
+    /// C2's compensator `C(z)` in the force path, or `HISS_COMPENSATOR_NONE` (default).
+    pub compensator: HissCompensator,
+    /// Samples of computation delay (0..=50; the certificates up to 4).
+    pub delay_samples: u32,
+    /// Wall damping `B` of `F = K·x + B·v̂`, N·s/m (finite).
+    pub wall_damping_ns_per_m: f64,
+    /// Cut-off of a first-order low-pass on `v̂`, Hz; 0 selects the raw backward difference.
+    pub velocity_filter_hz: f64,
+    /// Encoder quantum `Δ`, m (≥ 0; 0: no quantization).
+    pub encoder_quantum_m: f64,
+}
+
+/// One criterion of the stiffness budget.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HissBudgetCriterion {
+    /// NUL-terminated name: `"colgate-schenkel"`, `"gil-avello-rubio"`, `"hulin"`,
+    /// `"abbott-okamura"`, `"exact-zwidth"`, `"iss-alpha"`, `"weighted-envelope"`,
+    /// `"sampled-loop"`, `"sampled-loop-c4-cap"` (docs/ANALYSIS.md, "The stiffness budget").
+    pub name: [c_char; HISS_NAME_LEN],
+    /// `HISS_CRITERION_PASSIVITY`, `_STABILITY` or `_CERTIFICATE`.
+    pub kind: i32,
+    /// Largest stiffness the criterion allows, N/m; `INFINITY` when the library reports
+    /// no limit (for `exact-zwidth`: stable up to the search cap of 10⁸ N/m). For
+    /// `iss-alpha` the library's "no limit" also covers a loop where no stiffness meets
+    /// conditions I–IV (e.g. `m_d > b_d` without compensator); [`hiss_zwidth`] tells
+    /// the two apart (`NaN` for none).
+    pub max_stiffness_n_per_m: f64,
+}
+
+/// The stiffness budget of a device (`haptic-iss budget`): every published criterion,
+/// the exact Z-width and the ISS certificates, in the library's order, and the
+/// recommended cap. The full record (conditions, sources, what each ignores) is
+/// `haptic-iss budget --json`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HissBudget {
+    /// `"none"`, `"foh"`, `"foh-rounded"` or `"custom"`, NUL-terminated.
+    pub compensator: [c_char; HISS_NAME_LEN],
+    /// `H'(0)` of hold, compensator and delay used by the certificates, s.
+    pub hprime_s: f64,
+    /// Entries of `criteria` in use (5 to 9 today; criteria beyond depend on the delay
+    /// and the wall: the certificates only up to 4 samples, the sampled loop only
+    /// without wall damping or filter).
+    pub criteria_count: usize,
+    /// The criteria; `criteria[criteria_count..]` are zeroed.
+    pub criteria: [HissBudgetCriterion; HISS_BUDGET_MAX_CRITERIA],
+    /// Name of the criterion the recommended cap comes from; `""` when there is none.
+    pub recommended_criterion: [c_char; HISS_NAME_LEN],
+    /// The recommended cap, N/m; `NaN` when there is none.
+    pub recommended_max_stiffness_n_per_m: f64,
+    /// `k_zwidth/k_cap − 1`; `NaN` without a cap or when the exact loop is stable up to
+    /// the search cap.
+    pub recommended_margin_to_exact_zwidth: f64,
+}
+
+/// A `&str` as a NUL-terminated `char[N]`, truncated at `N − 1` bytes.
+fn fixed_name<const N: usize>(s: &str) -> [c_char; N] {
+    let mut out = [0 as c_char; N];
+    for (o, b) in out.iter_mut().take(N.saturating_sub(1)).zip(s.bytes()) {
+        *o = b as c_char;
+    }
+    out
+}
+
+/// Fills `out` with the defaults of `haptic-iss budget` and Python's `budget()`
+/// (`BudgetInput::paper`): the Omega.7 (0.285 kg, 0.739 N·s/m, 0.243 N), T = 2 ms, no
+/// compensator, no delay, no wall damping, the backward difference, no encoder quantum.
+///
+/// # Safety
+/// `out` is NULL or valid for writes.
+#[no_mangle]
+pub unsafe extern "C" fn hiss_budget_request_default(out: *mut HissBudgetRequest) -> HissStatus {
+    guard(|| {
+        if out.is_null() {
+            return HissStatus::NullPointer;
+        }
+        let b = BudgetInput::paper();
+        let comp = CompensatorKind::ALL
+            .iter()
+            .copied()
+            .find(|k| k.compensator() == b.compensator)
+            .unwrap_or_default();
+        let req = HissBudgetRequest {
+            device: b.device.into(),
+            period_s: b.period.seconds(),
+            compensator: compensator_code(comp),
+            delay_samples: b.delay_samples as u32,
+            wall_damping_ns_per_m: b.wall.damping_ns_per_m,
+            velocity_filter_hz: match b.wall.velocity {
+                VelocityEstimate::LowPass { cutoff_hz } => cutoff_hz,
+                VelocityEstimate::BackwardDifference => 0.0,
+            },
+            encoder_quantum_m: b.encoder_quantum_m,
+        };
+        // SAFETY: non-null; validity is the caller's contract.
+        unsafe { out.write(req) };
+        HissStatus::Ok
+    })
+}
+
+/// The stiffness budget of a device (`haptic_iss_analysis::budget::stiffness_budget`;
+/// `haptic-iss budget`, Python's `budget()`; docs/ANALYSIS.md, "The stiffness
+/// budget"): the largest wall stiffness under Colgate & Schenkel's passivity condition
+/// `b_d > KT/2 + |B|`, Gil, Avello & Rubio's `K < 2(b_d + B)/T`, Hulin et al.'s
+/// `K < (b_d + B)/(T/2 + t_d)`, Abbott & Okamura's `K ≤ min(2b_d/T, 2f_c/Δ)`, the exact
+/// Z-width, Kim & Lee's α (eqs 25 and 28), the weighted envelope `b_d/|H'(0)|` and the
+/// sampled-loop certificate (docs/CERTIFICATE.md §10), with the recommended cap: the
+/// largest certified stiffness that the exact Z-width confirms.
+///
+/// If the library ever lists more than `HISS_BUDGET_MAX_CRITERIA` criteria, the first
+/// ones are written and `HISS_STATUS_BUFFER_TOO_SMALL` is returned.
+///
+/// # Safety
+/// `request` and `out` are NULL or valid; `err` is NULL or valid for `err_len` bytes.
+#[no_mangle]
+pub unsafe extern "C" fn hiss_budget(
+    request: *const HissBudgetRequest,
+    out: *mut HissBudget,
+    err: *mut c_char,
+    err_len: usize,
+) -> HissStatus {
+    // SAFETY: pointers are checked for NULL; validity is the caller's contract.
+    unsafe {
+        report(err, err_len, || {
+            let (Some(r), false) = (request.as_ref(), out.is_null()) else {
+                return Err(Failure(
+                    HissStatus::NullPointer,
+                    "request and out must not be NULL".into(),
+                ));
+            };
+            let input = BudgetInput {
+                device: device_of(&r.device)?,
+                period: SamplingPeriod::new(r.period_s)?,
+                delay_samples: r.delay_samples as usize,
+                compensator: compensator(&r.compensator)?,
+                wall: wall_of(r.wall_damping_ns_per_m, r.velocity_filter_hz),
+                encoder_quantum_m: r.encoder_quantum_m,
+            };
+            let b = stiffness_budget(&input).map_err(analysis_failure)?;
+            let empty = HissBudgetCriterion {
+                name: [0; HISS_NAME_LEN],
+                kind: 0,
+                max_stiffness_n_per_m: 0.0,
+            };
+            let mut criteria = [empty; HISS_BUDGET_MAX_CRITERIA];
+            for (slot, c) in criteria.iter_mut().zip(&b.criteria) {
+                *slot = HissBudgetCriterion {
+                    name: fixed_name(c.criterion),
+                    kind: match c.kind {
+                        CriterionKind::Passivity => HISS_CRITERION_PASSIVITY,
+                        CriterionKind::Stability => HISS_CRITERION_STABILITY,
+                        CriterionKind::Certificate => HISS_CRITERION_CERTIFICATE,
+                    },
+                    max_stiffness_n_per_m: or(c.max_stiffness_n_per_m, f64::INFINITY),
+                };
+            }
+            let rec = &b.recommended;
+            out.write(HissBudget {
+                compensator: fixed_name(b.compensator),
+                hprime_s: b.hprime_s,
+                criteria_count: b.criteria.len().min(HISS_BUDGET_MAX_CRITERIA),
+                criteria,
+                recommended_criterion: fixed_name(rec.criterion.unwrap_or("")),
+                recommended_max_stiffness_n_per_m: or(rec.max_stiffness_n_per_m, f64::NAN),
+                recommended_margin_to_exact_zwidth: or(rec.margin_to_exact_zwidth, f64::NAN),
+            });
+            if b.criteria.len() > HISS_BUDGET_MAX_CRITERIA {
+                return Err(Failure(
+                    HissStatus::BufferTooSmall,
+                    format!(
+                        "the budget has {} criteria, HISS_BUDGET_MAX_CRITERIA = {HISS_BUDGET_MAX_CRITERIA} were written",
+                        b.criteria.len()
+                    ),
+                ));
+            }
+            Ok(())
+        })
+    }
+}
+
+/// A static NUL-terminated name of a `HissBudgetCriterion.kind` (`"passivity"`,
+/// `"stability"`, `"certificate"`; `"unknown"` for other codes).
+#[no_mangle]
+pub extern "C" fn hiss_criterion_kind_name(kind: i32) -> *const c_char {
+    let s: &CStr = match kind {
+        HISS_CRITERION_PASSIVITY => c"passivity",
+        HISS_CRITERION_STABILITY => c"stability",
+        HISS_CRITERION_CERTIFICATE => c"certificate",
+        _ => c"unknown",
+    };
+    s.as_ptr()
 }

@@ -1,17 +1,19 @@
-//! The analyses of the C ABI (`hiss_zwidth`) called through the rlib: each equals the
-//! typed library call it wraps, to the bit, for the Omega.7 at 2 ms and for another
-//! device, period and delay; agrees with values known independently of the code (Jury's
-//! closed form of the pass-through Z-width); and refuses bad input with a status and a
-//! message naming the value.
+//! The analyses of the C ABI (`hiss_zwidth`, `hiss_budget`) called through the rlib:
+//! each equals the typed library call it wraps, to the bit, for the Omega.7 at 2 ms and
+//! for another device, period and delay; agrees with values known independently of the
+//! code (Jury's closed form of the pass-through Z-width, the published criteria
+//! evaluated by hand); and refuses bad input with a status and a message naming the
+//! value.
 #![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test helpers
 
+use haptic_iss_analysis::budget::{stiffness_budget, BudgetInput};
 use haptic_iss_analysis::zwidth::passthrough_closed_form_n_per_m;
 use haptic_iss_analysis::zwidth_report::{zwidth, ZwidthRequest};
-use haptic_iss_analysis::{max_stable_stiffness_for_wall_n_per_m, VelocityEstimate, Wall, ZwidthLoop};
+use haptic_iss_analysis::{max_stable_stiffness_for_wall_n_per_m, CriterionKind, VelocityEstimate, Wall, ZwidthLoop};
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::iss::StiffnessInterval;
 use haptic_iss_core::registry::CompensatorKind;
-use haptic_iss_core::{DeviceParams, IssModel, SamplingPeriod};
+use haptic_iss_core::{Compensator, DeviceParams, IssModel, SamplingPeriod};
 use haptic_iss_ffi::*;
 use std::ffi::{c_char, CStr};
 use std::mem::MaybeUninit;
@@ -450,4 +452,259 @@ fn zwidth_bad_input_names_the_value() {
     let (st, msg) = c_zwidth(&r).unwrap_err();
     assert_eq!(st, HissStatus::NullPointer);
     assert!(msg.contains("request.controller is NULL"), "{msg}");
+}
+
+// ---------------------------------------------------------------------------
+// Stiffness budget
+
+fn name(buf: &[c_char]) -> &str {
+    unsafe { CStr::from_ptr(buf.as_ptr()) }.to_str().unwrap()
+}
+
+fn budget_default() -> HissBudgetRequest {
+    let mut r = MaybeUninit::uninit();
+    assert_eq!(unsafe { hiss_budget_request_default(r.as_mut_ptr()) }, HissStatus::Ok);
+    unsafe { r.assume_init() }
+}
+
+fn c_budget(r: &HissBudgetRequest) -> Result<HissBudget, (HissStatus, String)> {
+    let mut out = MaybeUninit::uninit();
+    let (st, msg) = with_err(|e, n| unsafe { hiss_budget(r, out.as_mut_ptr(), e, n) });
+    if st == HissStatus::Ok {
+        Ok(unsafe { out.assume_init() })
+    } else {
+        Err((st, msg))
+    }
+}
+
+#[track_caller]
+fn budget_equals_library(got: &HissBudget, input: &BudgetInput) {
+    let want = stiffness_budget(input).unwrap();
+    assert_eq!(name(&got.compensator), want.compensator);
+    same(got.hprime_s, want.hprime_s, "hprime_s");
+    assert_eq!(got.criteria_count, want.criteria.len());
+    for (c, w) in got.criteria.iter().zip(&want.criteria) {
+        assert_eq!(name(&c.name), w.criterion);
+        let kind = match w.kind {
+            CriterionKind::Passivity => HISS_CRITERION_PASSIVITY,
+            CriterionKind::Stability => HISS_CRITERION_STABILITY,
+            CriterionKind::Certificate => HISS_CRITERION_CERTIFICATE,
+        };
+        assert_eq!(c.kind, kind, "{}", w.criterion);
+        same(
+            c.max_stiffness_n_per_m,
+            or(w.max_stiffness_n_per_m, f64::INFINITY),
+            w.criterion,
+        );
+    }
+    for c in &got.criteria[got.criteria_count..] {
+        assert_eq!((name(&c.name), c.kind, c.max_stiffness_n_per_m), ("", 0, 0.0));
+    }
+    let rec = &want.recommended;
+    assert_eq!(name(&got.recommended_criterion), rec.criterion.unwrap_or(""));
+    same(
+        got.recommended_max_stiffness_n_per_m,
+        or(rec.max_stiffness_n_per_m, f64::NAN),
+        "recommended",
+    );
+    same(
+        got.recommended_margin_to_exact_zwidth,
+        or(rec.margin_to_exact_zwidth, f64::NAN),
+        "margin",
+    );
+}
+
+fn criterion(b: &HissBudget, n: &str) -> f64 {
+    b.criteria[..b.criteria_count]
+        .iter()
+        .find(|c| name(&c.name) == n)
+        .unwrap_or_else(|| panic!("no {n}"))
+        .max_stiffness_n_per_m
+}
+
+/// The defaults are the paper's loop (`BudgetInput::paper`, the CLI's and Python's),
+/// and the published criteria are what they are by hand: `2b_d/T = 739 N/m` for
+/// Colgate & Schenkel, Gil et al., Hulin et al. (`b_d/(T/2)`) and Abbott & Okamura
+/// without a quantum; α ≈ 452.8 N/m (Table 1, docs/ERRATA.md §1); the exact Z-width
+/// Jury's closed form.
+#[test]
+fn budget_defaults_are_the_papers_loop_and_the_criteria_are_right() {
+    let r = budget_default();
+    assert_eq!(r.device, device(0.285, 0.739, 0.243));
+    assert_eq!(r.period_s, 0.002);
+    assert_eq!(r.compensator.kind, HISS_COMPENSATOR_NONE);
+    assert_eq!(
+        (
+            r.delay_samples,
+            r.wall_damping_ns_per_m,
+            r.velocity_filter_hz,
+            r.encoder_quantum_m
+        ),
+        (0, 0.0, 0.0, 0.0)
+    );
+    let b = c_budget(&r).unwrap();
+    budget_equals_library(&b, &BudgetInput::paper());
+    assert_eq!(name(&b.compensator), "none");
+    assert_eq!(b.hprime_s, -0.001);
+    for c in ["colgate-schenkel", "gil-avello-rubio", "hulin", "abbott-okamura"] {
+        assert!((criterion(&b, c) - 739.0).abs() < 1e-9, "{c}: {}", criterion(&b, c));
+    }
+    let jury = passthrough_closed_form_n_per_m(&DeviceParams::OMEGA7, SamplingPeriod::PAPER);
+    assert!((criterion(&b, "exact-zwidth") / jury - 1.0).abs() < 1e-9);
+    assert!((criterion(&b, "iss-alpha") - 452.8).abs() < 0.005 * 452.8);
+    // The weighted envelope b_d/|H'(0)| = 0.739/0.001.
+    assert!((criterion(&b, "weighted-envelope") - 739.0).abs() < 1e-9);
+    assert_eq!(b.criteria_count, 9);
+    // A cap is recommended, below the exact Z-width.
+    assert!(!name(&b.recommended_criterion).is_empty());
+    assert!(b.recommended_max_stiffness_n_per_m > 0.0 && b.recommended_max_stiffness_n_per_m < jury);
+    assert!(b.recommended_margin_to_exact_zwidth > 0.0);
+    assert_eq!(
+        unsafe { CStr::from_ptr(hiss_criterion_kind_name(HISS_CRITERION_CERTIFICATE)) },
+        c"certificate"
+    );
+    assert_eq!(unsafe { CStr::from_ptr(hiss_criterion_kind_name(9)) }, c"unknown");
+    assert_eq!(
+        unsafe { hiss_budget_request_default(ptr::null_mut()) },
+        HissStatus::NullPointer
+    );
+}
+
+/// Another device, period, delay, compensator, quantum, and a damped filtered wall:
+/// still the library's budget to the bit; Abbott & Okamura's `2f_c/Δ` and Hulin's
+/// delay term by hand.
+#[test]
+fn budget_equals_the_library_for_other_loops() {
+    let dev = device(0.1, 2.0, 0.05);
+    let lib_dev = DeviceParams::new(0.1, 2.0, 0.05).unwrap();
+    let period = SamplingPeriod::new(0.001).unwrap();
+    // Paper-rounded compensator, one sample of delay, a 10 µm encoder.
+    let mut r = budget_default();
+    r.device = dev;
+    r.period_s = 0.001;
+    r.compensator = comp(HISS_COMPENSATOR_PAPER_ROUNDED);
+    r.delay_samples = 1;
+    r.encoder_quantum_m = 1e-5;
+    let b = c_budget(&r).unwrap();
+    budget_equals_library(
+        &b,
+        &BudgetInput {
+            device: lib_dev,
+            period,
+            delay_samples: 1,
+            compensator: Some(Compensator::paper_rounded()),
+            wall: Wall::default(),
+            encoder_quantum_m: 1e-5,
+        },
+    );
+    assert_eq!(name(&b.compensator), "foh-rounded");
+    // min(2b_d/T, 2f_c/Δ) = min(4000, 10000); Hulin: b_d/(T/2 + T) = 2/0.0015.
+    assert!((criterion(&b, "abbott-okamura") - 4000.0).abs() < 1e-9);
+    assert!((criterion(&b, "hulin") - 2.0 / 0.0015).abs() < 1e-9);
+    // A custom compensator, a damped wall on a 100 Hz filtered velocity, two samples of
+    // delay: no sampled-loop criteria (it models F = k·x only).
+    let mut r = budget_default();
+    r.device = dev;
+    r.period_s = 0.001;
+    r.compensator = HissCompensator {
+        kind: HISS_COMPENSATOR_CUSTOM,
+        zero: 0.2,
+        den_z: 0.6,
+        den_1: 0.2,
+    };
+    r.delay_samples = 2;
+    r.wall_damping_ns_per_m = 0.3;
+    r.velocity_filter_hz = 100.0;
+    let b = c_budget(&r).unwrap();
+    budget_equals_library(
+        &b,
+        &BudgetInput {
+            device: lib_dev,
+            period,
+            delay_samples: 2,
+            compensator: Some(Compensator::new(0.2, 0.6, 0.2).unwrap()),
+            wall: Wall {
+                damping_ns_per_m: 0.3,
+                velocity: VelocityEstimate::LowPass { cutoff_hz: 100.0 },
+            },
+            encoder_quantum_m: 0.0,
+        },
+    );
+    assert_eq!(name(&b.compensator), "custom");
+    assert_eq!(b.criteria_count, 7);
+    // Colgate & Schenkel: 2(b_d − |B|)/T.
+    assert!((criterion(&b, "colgate-schenkel") - 2.0 * (2.0 - 0.3) / 0.001).abs() < 1e-9);
+    // Beyond 4 samples: no certificate, no recommended cap (NaN, "").
+    let mut r = budget_default();
+    r.delay_samples = 5;
+    let b = c_budget(&r).unwrap();
+    budget_equals_library(
+        &b,
+        &BudgetInput {
+            delay_samples: 5,
+            ..BudgetInput::paper()
+        },
+    );
+    assert_eq!(name(&b.recommended_criterion), "");
+    assert!(b.recommended_max_stiffness_n_per_m.is_nan());
+}
+
+#[test]
+fn budget_bad_input_names_the_value() {
+    type Case = (fn(&mut HissBudgetRequest), HissStatus, &'static [&'static str]);
+    let cases: [Case; 7] = [
+        (
+            |r| r.wall_damping_ns_per_m = f64::NAN,
+            HissStatus::InvalidArgument,
+            &["wall_damping_ns_per_m = NaN"],
+        ),
+        (
+            |r| r.encoder_quantum_m = -1.0,
+            HissStatus::InvalidArgument,
+            &["encoder_quantum_m = -1"],
+        ),
+        (
+            |r| r.delay_samples = 51,
+            HissStatus::InvalidArgument,
+            &["delay_samples = 51", "50"],
+        ),
+        (
+            |r| r.period_s = -0.002,
+            HissStatus::InvalidArgument,
+            &["period_s = -0.002"],
+        ),
+        (
+            |r| r.device.damping_ns_per_m = f64::NAN,
+            HissStatus::InvalidArgument,
+            &["damping_ns_per_m = NaN"],
+        ),
+        (
+            |r| r.velocity_filter_hz = f64::NAN,
+            HissStatus::InvalidArgument,
+            &["velocity_filter_hz = NaN"],
+        ),
+        (
+            |r| r.compensator = comp(9),
+            HissStatus::InvalidArgument,
+            &["compensator.kind = 9"],
+        ),
+    ];
+    for (edit, want, words) in cases {
+        let mut r = budget_default();
+        edit(&mut r);
+        let (st, msg) = c_budget(&r).unwrap_err();
+        assert_eq!(st, want, "{msg}");
+        for w in words {
+            assert!(msg.contains(w), "{msg:?} should contain {w:?}");
+        }
+    }
+    let r = budget_default();
+    let mut out = MaybeUninit::uninit();
+    assert_eq!(
+        unsafe { hiss_budget(ptr::null(), out.as_mut_ptr(), ptr::null_mut(), 0) },
+        HissStatus::NullPointer
+    );
+    let (st, msg) = with_err(|e, n| unsafe { hiss_budget(&r, ptr::null_mut(), e, n) });
+    assert_eq!(st, HissStatus::NullPointer);
+    assert!(msg.contains("out"), "{msg}");
 }

@@ -42,6 +42,8 @@ fn committed_header_is_current() {
         "hiss_iss_limits",
         "hiss_zwidth_request_default",
         "hiss_zwidth",
+        "hiss_budget_request_default",
+        "hiss_budget",
     ] {
         assert!(text.contains(&format!(" {f}(")), "{f} missing from the header");
     }
