@@ -61,6 +61,12 @@ typedef struct HissMultiAxis3 HissMultiAxis3;
 // Capacity of the NUL-terminated names of [`HissBudget`] and [`HissBudgetCriterion`].
 #define HISS_NAME_LEN 32
 
+// Sampled-loop certificate normalisation `β = 1`: the energy over `k/K` (default).
+#define HISS_NORMALIZATION_ENERGY_PER_STIFFNESS 0
+
+// Sampled-loop certificate normalisation `β = 0`: the loop's energy at `k`.
+#define HISS_NORMALIZATION_ENERGY 1
+
 // A device callback succeeded.
 #define HISS_DEVICE_OK 0
 
@@ -360,6 +366,30 @@ typedef struct HissBudget {
   double recommended_margin_to_exact_zwidth;
 } HissBudget;
 
+// The certified one-sample rate range at one stiffness.
+typedef struct HissSampledRate {
+  // `k`, N/m.
+  double stiffness_n_per_m;
+  // False where `k` itself is not certified (then both rates are `NaN`).
+  bool certified;
+  // `(k_down − k)/T`, N/(m·s), ≤ 0: the fastest certified decrease.
+  double min_rate_n_per_m_s;
+  // `(k_up − k)/T`, N/(m·s): the fastest certified increase.
+  double max_rate_n_per_m_s;
+} HissSampledRate;
+
+// The sampled-loop certificate of one loop (docs/CERTIFICATE.md §10).
+typedef struct HissSampledCertificate {
+  // Largest frozen stiffness certified, N/m; `INFINITY` when every stiffness up to
+  // 10⁸ N/m is, 0 when none is.
+  double static_limit_n_per_m;
+  // The exact Z-width of the same loop (no wall damping), N/m; `INFINITY` when stable
+  // up to 10⁸ N/m.
+  double zwidth_n_per_m;
+  // The decrease `μ` per sample of the transition test.
+  double decrease;
+} HissSampledCertificate;
+
 // How the loop runs; start from [`hiss_loop_config_default`].
 typedef struct HissLoopConfig {
   // Loop rate, Hz (500–10000).
@@ -636,6 +666,21 @@ enum HissStatus hiss_budget(const struct HissBudgetRequest *request, struct Hiss
 // A static NUL-terminated name of a `HissBudgetCriterion.kind` (`"passivity"`,
 // `"stability"`, `"certificate"`; `"unknown"` for other codes).
 const char *hiss_criterion_kind_name(int32_t kind);
+
+// The sampled-loop certificate (`haptic_iss_analysis::sampled::sampled_certificate`;
+// `haptic-iss limits --certificate sampled`, Python's `sampled_certificate()`;
+// docs/CERTIFICATE.md §10): the largest frozen stiffness for which the discrete
+// Lyapunov equation of the sampled loop (device, hold, compensator, `delay_samples` ≤ 4)
+// is solvable, beside the exact Z-width of the same loop, and the certified one-sample
+// rate range at each of the `count` stiffnesses `stiffness_n_per_m[i]` (finite, ≥ 0),
+// written to `rates[i]`. With `count` = 0 both arrays may be NULL and only `out` is
+// written. `normalization` is `HISS_NORMALIZATION_*` (the decrease `μ` is the
+// library's default, 0.5).
+//
+// # Safety
+// `device`, `compensator` and `out` are NULL or valid; `stiffness_n_per_m` and `rates`
+// are NULL or valid for `count` elements; `err` is NULL or valid for `err_len` bytes.
+enum HissStatus hiss_sampled_certificate(const struct HissDevice *device, double period_s, const struct HissCompensator *compensator, uint32_t delay_samples, int32_t normalization, const double *stiffness_n_per_m, struct HissSampledRate *rates, size_t count, struct HissSampledCertificate *out, char *err, size_t err_len);
 
 // The defaults: 1 kHz, until stopped, 20 N, watchdog at 3 periods, `SCHED_FIFO` 80.
 //

@@ -1,13 +1,14 @@
 //! The start-up analyses of `haptic-iss-analysis` for C: the exact Z-width of the loop a
-//! controller renders a wall through ([`hiss_zwidth`], the CLI's `zwidth`) and the
-//! per-device stiffness budget ([`hiss_budget`], the CLI's `budget`). Each is one call
-//! of the typed library function; this file only converts the C structs and the
-//! library's `Option`s (no maths of its own).
+//! controller renders a wall through ([`hiss_zwidth`], the CLI's `zwidth`), the
+//! per-device stiffness budget ([`hiss_budget`], the CLI's `budget`) and the
+//! sampled-loop certificate ([`hiss_sampled_certificate`], `limits --certificate
+//! sampled`). Each is one call of the typed library function; this file only converts
+//! the C structs and the library's `Option`s (no maths of its own).
 //!
 //! Limits that the library reports as absent are written as numbers: `INFINITY` for
-//! "unbounded" (stable up to the search cap of 10⁸ N/m, or no limit at all) and `NaN`
-//! for "none" (an empty interval, or a certificate that does not apply), each with a
-//! flag where both can occur.
+//! "unbounded" (stable or certified up to the search cap of 10⁸ N/m, or no limit at
+//! all) and `NaN` for "none" (an empty interval, or a certificate that does not apply),
+//! each with a flag where both can occur.
 
 use super::{compensator, device_of, guard, report, Failure, HissCompensator, HissDevice, HissStatus};
 use super::{
@@ -19,6 +20,7 @@ use haptic_iss_analysis::zwidth::STIFFNESS_SEARCH_CAP_N_PER_M;
 use haptic_iss_analysis::zwidth_report::{loop_name, resolve_loop, row, ZwidthRequest};
 use haptic_iss_analysis::{AnalysisError, CriterionKind, VelocityEstimate, Wall};
 use haptic_iss_core::registry::{CompensatorKind, ControllerOption};
+use haptic_iss_core::sampled::{Normalization, TransitionOptions};
 use haptic_iss_core::SamplingPeriod;
 
 /// The status and message of a library error (its message names the value and what
@@ -481,4 +483,131 @@ pub extern "C" fn hiss_criterion_kind_name(kind: i32) -> *const c_char {
         _ => c"unknown",
     };
     s.as_ptr()
+}
+
+// ---------------------------------------------------------------------------
+// Sampled-loop certificate (docs/CERTIFICATE.md §10)
+
+/// Sampled-loop certificate normalisation `β = 1`: the energy over `k/K` (default).
+pub const HISS_NORMALIZATION_ENERGY_PER_STIFFNESS: i32 = 0;
+/// Sampled-loop certificate normalisation `β = 0`: the loop's energy at `k`.
+pub const HISS_NORMALIZATION_ENERGY: i32 = 1;
+
+/// The sampled-loop certificate of one loop (docs/CERTIFICATE.md §10).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HissSampledCertificate {
+    /// Largest frozen stiffness certified, N/m; `INFINITY` when every stiffness up to
+    /// 10⁸ N/m is, 0 when none is.
+    pub static_limit_n_per_m: f64,
+    /// The exact Z-width of the same loop (no wall damping), N/m; `INFINITY` when stable
+    /// up to 10⁸ N/m.
+    pub zwidth_n_per_m: f64,
+    /// The decrease `μ` per sample of the transition test.
+    pub decrease: f64,
+}
+
+/// The certified one-sample rate range at one stiffness.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HissSampledRate {
+    /// `k`, N/m.
+    pub stiffness_n_per_m: f64,
+    /// False where `k` itself is not certified (then both rates are `NaN`).
+    pub certified: bool,
+    /// `(k_down − k)/T`, N/(m·s), ≤ 0: the fastest certified decrease.
+    pub min_rate_n_per_m_s: f64,
+    /// `(k_up − k)/T`, N/(m·s): the fastest certified increase.
+    pub max_rate_n_per_m_s: f64,
+}
+
+/// The sampled-loop certificate (`haptic_iss_analysis::sampled::sampled_certificate`;
+/// `haptic-iss limits --certificate sampled`, Python's `sampled_certificate()`;
+/// docs/CERTIFICATE.md §10): the largest frozen stiffness for which the discrete
+/// Lyapunov equation of the sampled loop (device, hold, compensator, `delay_samples` ≤ 4)
+/// is solvable, beside the exact Z-width of the same loop, and the certified one-sample
+/// rate range at each of the `count` stiffnesses `stiffness_n_per_m[i]` (finite, ≥ 0),
+/// written to `rates[i]`. With `count` = 0 both arrays may be NULL and only `out` is
+/// written. `normalization` is `HISS_NORMALIZATION_*` (the decrease `μ` is the
+/// library's default, 0.5).
+///
+/// # Safety
+/// `device`, `compensator` and `out` are NULL or valid; `stiffness_n_per_m` and `rates`
+/// are NULL or valid for `count` elements; `err` is NULL or valid for `err_len` bytes.
+#[no_mangle]
+pub unsafe extern "C" fn hiss_sampled_certificate(
+    device: *const HissDevice,
+    period_s: f64,
+    compensator: *const HissCompensator,
+    delay_samples: u32,
+    normalization: i32,
+    stiffness_n_per_m: *const f64,
+    rates: *mut HissSampledRate,
+    count: usize,
+    out: *mut HissSampledCertificate,
+    err: *mut c_char,
+    err_len: usize,
+) -> HissStatus {
+    // SAFETY: pointers are checked for NULL; validity is the caller's contract.
+    unsafe {
+        report(err, err_len, || {
+            let (Some(d), Some(c), false) = (device.as_ref(), compensator.as_ref(), out.is_null()) else {
+                return Err(Failure(
+                    HissStatus::NullPointer,
+                    "device, compensator and out must not be NULL".into(),
+                ));
+            };
+            if count > 0 && (stiffness_n_per_m.is_null() || rates.is_null()) {
+                return Err(Failure(
+                    HissStatus::NullPointer,
+                    format!("stiffness_n_per_m and rates must not be NULL with count = {count}"),
+                ));
+            }
+            let normalization = match normalization {
+                HISS_NORMALIZATION_ENERGY_PER_STIFFNESS => Normalization::EnergyPerStiffness,
+                HISS_NORMALIZATION_ENERGY => Normalization::Energy,
+                other => {
+                    return Err(Failure::invalid(format!(
+                        "normalization = {other} is invalid, expected HISS_NORMALIZATION_ENERGY_PER_STIFFNESS (0) \
+                         or ENERGY (1)"
+                    )))
+                }
+            };
+            let ks: &[f64] = if count == 0 {
+                &[]
+            } else {
+                core::slice::from_raw_parts(stiffness_n_per_m, count)
+            };
+            let options = TransitionOptions {
+                normalization,
+                ..TransitionOptions::default()
+            };
+            let r = haptic_iss_analysis::sampled::sampled_certificate(
+                device_of(d)?,
+                SamplingPeriod::new(period_s)?,
+                self::compensator(c)?,
+                delay_samples as usize,
+                options,
+                ks,
+            )
+            .map_err(analysis_failure)?;
+            if count > 0 {
+                let dst = core::slice::from_raw_parts_mut(rates, count);
+                for (o, p) in dst.iter_mut().zip(&r.rate_boundary) {
+                    *o = HissSampledRate {
+                        stiffness_n_per_m: p.stiffness_n_per_m,
+                        certified: p.max_rate_n_per_m_s.is_some() && p.min_rate_n_per_m_s.is_some(),
+                        min_rate_n_per_m_s: or(p.min_rate_n_per_m_s, f64::NAN),
+                        max_rate_n_per_m_s: or(p.max_rate_n_per_m_s, f64::NAN),
+                    };
+                }
+            }
+            out.write(HissSampledCertificate {
+                static_limit_n_per_m: or(r.static_limit_n_per_m, f64::INFINITY),
+                zwidth_n_per_m: or(r.zwidth_n_per_m, f64::INFINITY),
+                decrease: r.decrease,
+            });
+            Ok(())
+        })
+    }
 }

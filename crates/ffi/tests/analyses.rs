@@ -1,18 +1,20 @@
-//! The analyses of the C ABI (`hiss_zwidth`, `hiss_budget`) called through the rlib:
-//! each equals the typed library call it wraps, to the bit, for the Omega.7 at 2 ms and
-//! for another device, period and delay; agrees with values known independently of the
-//! code (Jury's closed form of the pass-through Z-width, the published criteria
-//! evaluated by hand); and refuses bad input with a status and a message naming the
-//! value.
+//! The analyses of the C ABI (`hiss_zwidth`, `hiss_budget`, `hiss_sampled_certificate`)
+//! called through the rlib: each equals the typed library call it wraps, to the bit, for
+//! the Omega.7 at 2 ms and for another device, period and delay; agrees with values known
+//! independently of the code (Jury's closed form of the pass-through Z-width, the
+//! published criteria evaluated by hand); and refuses bad input with a status and a
+//! message naming the value.
 #![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test helpers
 
 use haptic_iss_analysis::budget::{stiffness_budget, BudgetInput};
+use haptic_iss_analysis::sampled::sampled_certificate;
 use haptic_iss_analysis::zwidth::passthrough_closed_form_n_per_m;
 use haptic_iss_analysis::zwidth_report::{zwidth, ZwidthRequest};
 use haptic_iss_analysis::{max_stable_stiffness_for_wall_n_per_m, CriterionKind, VelocityEstimate, Wall, ZwidthLoop};
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::iss::StiffnessInterval;
 use haptic_iss_core::registry::CompensatorKind;
+use haptic_iss_core::sampled::{Normalization, TransitionOptions};
 use haptic_iss_core::{Compensator, DeviceParams, IssModel, SamplingPeriod};
 use haptic_iss_ffi::*;
 use std::ffi::{c_char, CStr};
@@ -707,4 +709,211 @@ fn budget_bad_input_names_the_value() {
     let (st, msg) = with_err(|e, n| unsafe { hiss_budget(&r, ptr::null_mut(), e, n) });
     assert_eq!(st, HissStatus::NullPointer);
     assert!(msg.contains("out"), "{msg}");
+}
+
+// ---------------------------------------------------------------------------
+// Sampled-loop certificate
+
+fn c_sampled(
+    dev: &HissDevice,
+    t: f64,
+    c: &HissCompensator,
+    delay: u32,
+    norm: i32,
+    ks: &[f64],
+) -> Result<(HissSampledCertificate, Vec<HissSampledRate>), (HissStatus, String)> {
+    let mut out = MaybeUninit::uninit();
+    let blank = HissSampledRate {
+        stiffness_n_per_m: -1.0,
+        certified: true,
+        min_rate_n_per_m_s: 0.0,
+        max_rate_n_per_m_s: 0.0,
+    };
+    let mut rates = vec![blank; ks.len()];
+    let (st, msg) = with_err(|e, n| unsafe {
+        hiss_sampled_certificate(
+            dev,
+            t,
+            c,
+            delay,
+            norm,
+            ks.as_ptr(),
+            rates.as_mut_ptr(),
+            ks.len(),
+            out.as_mut_ptr(),
+            e,
+            n,
+        )
+    });
+    if st == HissStatus::Ok {
+        Ok((unsafe { out.assume_init() }, rates))
+    } else {
+        Err((st, msg))
+    }
+}
+
+/// The C certificate is the library's to the bit, for the Omega.7 at 2 ms and for a
+/// compensated loop with a delay on another device; its static limit is the exact
+/// Z-width (docs/CERTIFICATE.md §10: the frozen-stiffness certificate is exact), so for
+/// pass-through Jury's closed form.
+#[test]
+fn sampled_certificate_equals_the_library_and_jury() {
+    let cases = [
+        (
+            device(0.285, 0.739, 0.243),
+            0.002,
+            comp(HISS_COMPENSATOR_NONE),
+            0u32,
+            HISS_NORMALIZATION_ENERGY_PER_STIFFNESS,
+        ),
+        (
+            device(0.1, 2.0, 0.0),
+            0.001,
+            comp(HISS_COMPENSATOR_EXACT_FOH),
+            1,
+            HISS_NORMALIZATION_ENERGY,
+        ),
+    ];
+    for (dev, t, c, d, norm) in cases {
+        let lib_dev = DeviceParams::new(dev.mass_kg, dev.damping_ns_per_m, dev.coulomb_n).unwrap();
+        let period = SamplingPeriod::new(t).unwrap();
+        let ks = [0.0, 50.0, 300.0, 700.0, 1e9];
+        let (got, rates) = c_sampled(&dev, t, &c, d, norm, &ks).unwrap();
+        let lib_comp = match c.kind {
+            HISS_COMPENSATOR_NONE => None,
+            _ => Some(Compensator::exact_foh_inverse()),
+        };
+        let options = TransitionOptions {
+            normalization: if norm == HISS_NORMALIZATION_ENERGY {
+                Normalization::Energy
+            } else {
+                Normalization::EnergyPerStiffness
+            },
+            ..TransitionOptions::default()
+        };
+        let want = sampled_certificate(lib_dev, period, lib_comp, d as usize, options, &ks).unwrap();
+        same(
+            got.static_limit_n_per_m,
+            or(want.static_limit_n_per_m, f64::INFINITY),
+            "static",
+        );
+        same(got.zwidth_n_per_m, or(want.zwidth_n_per_m, f64::INFINITY), "zwidth");
+        same(got.decrease, want.decrease, "decrease");
+        assert_eq!(rates.len(), want.rate_boundary.len());
+        let mut certified = 0;
+        for (g, w) in rates.iter().zip(&want.rate_boundary) {
+            same(g.stiffness_n_per_m, w.stiffness_n_per_m, "k");
+            assert_eq!(
+                g.certified,
+                w.max_rate_n_per_m_s.is_some(),
+                "k = {}",
+                w.stiffness_n_per_m
+            );
+            same(g.max_rate_n_per_m_s, or(w.max_rate_n_per_m_s, f64::NAN), "max rate");
+            same(g.min_rate_n_per_m_s, or(w.min_rate_n_per_m_s, f64::NAN), "min rate");
+            if g.certified {
+                certified += 1;
+                assert!(g.min_rate_n_per_m_s <= 0.0 && g.max_rate_n_per_m_s >= 0.0);
+            }
+        }
+        assert!(certified >= 2, "{certified}");
+        // k = 0 and k beyond the static limit are not certified.
+        assert!(!rates[0].certified && rates[0].max_rate_n_per_m_s.is_nan());
+        assert!(!rates[4].certified);
+        if c.kind == HISS_COMPENSATOR_NONE && d == 0 {
+            let jury = passthrough_closed_form_n_per_m(&lib_dev, period);
+            assert!(
+                (got.static_limit_n_per_m / jury - 1.0).abs() < 1e-6,
+                "{}",
+                got.static_limit_n_per_m
+            );
+            assert!((got.zwidth_n_per_m / jury - 1.0).abs() < 1e-9);
+        }
+    }
+    // count = 0: both arrays may be NULL, only `out` is written.
+    let mut out = MaybeUninit::uninit();
+    let dev = device(0.285, 0.739, 0.243);
+    let none = comp(HISS_COMPENSATOR_NONE);
+    let st = unsafe {
+        hiss_sampled_certificate(
+            &dev,
+            0.002,
+            &none,
+            0,
+            HISS_NORMALIZATION_ENERGY_PER_STIFFNESS,
+            ptr::null(),
+            ptr::null_mut(),
+            0,
+            out.as_mut_ptr(),
+            ptr::null_mut(),
+            0,
+        )
+    };
+    assert_eq!(st, HissStatus::Ok);
+    assert!(unsafe { out.assume_init() }.static_limit_n_per_m > 700.0);
+}
+
+#[test]
+fn sampled_certificate_bad_input_names_the_value() {
+    let dev = device(0.285, 0.739, 0.243);
+    let none = comp(HISS_COMPENSATOR_NONE);
+    let norm = HISS_NORMALIZATION_ENERGY_PER_STIFFNESS;
+    let err = |r: Result<_, (HissStatus, String)>| r.map(|_| ()).unwrap_err();
+    let (st, msg) = err(c_sampled(&dev, 0.002, &none, 5, norm, &[100.0]));
+    assert_eq!(st, HissStatus::InvalidArgument);
+    assert!(msg.contains("delay_samples = 5") && msg.contains("at most 4"), "{msg}");
+    let (st, msg) = err(c_sampled(&dev, 0.002, &none, 0, norm, &[100.0, f64::NAN]));
+    assert_eq!(st, HissStatus::InvalidArgument);
+    assert!(msg.contains("stiffness_n_per_m = NaN"), "{msg}");
+    let (st, msg) = err(c_sampled(&dev, 0.002, &none, 0, norm, &[-3.0]));
+    assert_eq!(st, HissStatus::InvalidArgument);
+    assert!(msg.contains("stiffness_n_per_m = -3"), "{msg}");
+    let (st, msg) = err(c_sampled(&dev, -0.002, &none, 0, norm, &[]));
+    assert_eq!(st, HissStatus::InvalidArgument);
+    assert!(msg.contains("period_s = -0.002"), "{msg}");
+    let (st, msg) = err(c_sampled(&dev, 0.002, &none, 0, 7, &[]));
+    assert_eq!(st, HissStatus::InvalidArgument);
+    assert!(msg.contains("normalization = 7"), "{msg}");
+    let bad = device(0.285, f64::NAN, 0.0);
+    let (st, msg) = err(c_sampled(&bad, 0.002, &none, 0, norm, &[]));
+    assert_eq!(st, HissStatus::InvalidArgument);
+    assert!(msg.contains("damping_ns_per_m = NaN"), "{msg}");
+    // NULL: the required structs, and the arrays when count > 0.
+    let mut out = MaybeUninit::uninit();
+    let mut rate = MaybeUninit::<HissSampledRate>::uninit();
+    let k = 100.0;
+    let (st, msg) = with_err(|e, n| unsafe {
+        hiss_sampled_certificate(
+            ptr::null(),
+            0.002,
+            &none,
+            0,
+            norm,
+            &k,
+            rate.as_mut_ptr(),
+            1,
+            out.as_mut_ptr(),
+            e,
+            n,
+        )
+    });
+    assert_eq!(st, HissStatus::NullPointer);
+    assert!(msg.contains("device"), "{msg}");
+    let (st, msg) = with_err(|e, n| unsafe {
+        hiss_sampled_certificate(
+            &dev,
+            0.002,
+            &none,
+            0,
+            norm,
+            ptr::null(),
+            rate.as_mut_ptr(),
+            1,
+            out.as_mut_ptr(),
+            e,
+            n,
+        )
+    });
+    assert_eq!(st, HissStatus::NullPointer);
+    assert!(msg.contains("count = 1"), "{msg}");
 }

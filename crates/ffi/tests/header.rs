@@ -44,6 +44,7 @@ fn committed_header_is_current() {
         "hiss_zwidth",
         "hiss_budget_request_default",
         "hiss_budget",
+        "hiss_sampled_certificate",
     ] {
         assert!(text.contains(&format!(" {f}(")), "{f} missing from the header");
     }
