@@ -14,6 +14,11 @@
  * A third part runs the 3-axis controller on a press along z only and checks that
  * x and y stay at exactly zero force.
  *
+ * Before the loop, the start-up analyses choose a wall stiffness for the device: the
+ * exact Z-width of the pass-through loop (hiss_zwidth), the stiffness budget with its
+ * recommended cap (hiss_budget) and the sampled-loop certificate
+ * (hiss_sampled_certificate).
+ *
  * Output: key=value lines, read by crates/ffi/tests/c_example.rs.
  *
  * Build (from the repository root, after `cargo build -p haptic-iss-ffi`):
@@ -162,6 +167,62 @@ static int run_three_axes(void) {
     return 0;
 }
 
+/* Start-up analyses: which wall stiffness can this device render at this period? */
+static int run_analyses(void) {
+    char err[256];
+    HissZwidthRequest zr;
+    hiss_zwidth_request_default(&zr); /* pass-through, Omega.7, T = 2 ms, no delay */
+    HissZwidth z;
+    if (hiss_zwidth(&zr, &z, err, sizeof err) != HISS_STATUS_OK) {
+        fprintf(stderr, "zwidth: %s\n", err);
+        return 1;
+    }
+    printf("zwidth controller=%s max_stiffness_n_per_m=%.17g stable=%d iss_alpha_n_per_m=%.17g\n", zr.controller,
+           z.max_stiffness_n_per_m, (int)z.has_stable_interval, z.iss_alpha_n_per_m);
+    /* Virtual coupling with its passive default coupling: stable for every wall. */
+    zr.controller = "vc";
+    if (hiss_zwidth(&zr, &z, err, sizeof err) != HISS_STATUS_OK) {
+        fprintf(stderr, "zwidth vc: %s\n", err);
+        return 1;
+    }
+    printf("zwidth_vc unbounded=%d vc_stiffness_n_per_m=%.17g\n", isinf(z.max_stiffness_n_per_m) ? 1 : 0,
+           z.vc_stiffness_n_per_m);
+    zr.controller = "passthrough";
+    zr.delay_samples = 51;
+    HissStatus st = hiss_zwidth(&zr, &z, err, sizeof err);
+    printf("zwidth_bad_delay status=%d message=%s\n", (int)st, err);
+
+    HissBudgetRequest br;
+    hiss_budget_request_default(&br);
+    HissBudget b;
+    if (hiss_budget(&br, &b, err, sizeof err) != HISS_STATUS_OK) {
+        fprintf(stderr, "budget: %s\n", err);
+        return 1;
+    }
+    for (size_t i = 0; i < b.criteria_count; ++i) {
+        printf("budget criterion=%s kind=%s max_stiffness_n_per_m=%.17g\n", b.criteria[i].name,
+               hiss_criterion_kind_name(b.criteria[i].kind), b.criteria[i].max_stiffness_n_per_m);
+    }
+    printf("budget_recommended criterion=%s max_stiffness_n_per_m=%.17g count=%zu\n", b.recommended_criterion,
+           b.recommended_max_stiffness_n_per_m, b.criteria_count);
+
+    HissDevice omega7 = {0.285, 0.739, 0.243};
+    HissCompensator none = {HISS_COMPENSATOR_NONE, 0.0, 0.0, 0.0};
+    const double k[2] = {100.0, 1.0e9};
+    HissSampledRate rates[2];
+    HissSampledCertificate c;
+    if (hiss_sampled_certificate(&omega7, 0.002, &none, 0, HISS_NORMALIZATION_ENERGY_PER_STIFFNESS, k, rates, 2, &c, err,
+                                 sizeof err) != HISS_STATUS_OK) {
+        fprintf(stderr, "sampled certificate: %s\n", err);
+        return 1;
+    }
+    printf("sampled static_limit_n_per_m=%.17g zwidth_n_per_m=%.17g certified_100=%d max_rate_100=%.17g "
+           "certified_1e9=%d\n",
+           c.static_limit_n_per_m, c.zwidth_n_per_m, (int)rates[0].certified, rates[0].max_rate_n_per_m_s,
+           (int)rates[1].certified);
+    return 0;
+}
+
 /* Bad parameters give an error code and a message, not a crash. */
 static int run_errors(void) {
     char err[256];
@@ -201,6 +262,7 @@ int main(void) {
     }
     printf("limits alpha_n_per_m=%.4f condition2_limit_n_per_m=%.4f vc_limit_n_per_m=%.4f\n", lim.alpha_n_per_m,
            lim.condition2_limit_n_per_m, lim.vc_limit_n_per_m);
+    if (run_analyses() != 0) return 1;
     const char *kinds[] = {"c1", "c2"};
     for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; ++i) {
         if (run_loop(kinds[i]) != 0) return 1;

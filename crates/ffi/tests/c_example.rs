@@ -1,12 +1,17 @@
 //! Builds `examples/c/haptic_loop.c` against the static library with the system C
 //! compiler (`cc`, or `$CC`), runs it and checks its output against values known
 //! independently of the code: the static equilibrium of the fake device on the
-//! Hunt–Crossley wall, the ISS limits re-derived from Table 1 (α of eq 25, the condition-II limit of eq 22), and the error paths.
+//! Hunt–Crossley wall, the ISS limits re-derived from Table 1 (α of eq 25, the condition-II limit of eq 22),
+//! the start-up analyses (the exact Z-width against Jury's closed form and the library's
+//! search, the budget's published criteria by hand), and the error paths.
 #![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test helpers
 
 mod common;
 use common::fields;
+use haptic_iss_analysis::zwidth::passthrough_closed_form_n_per_m;
+use haptic_iss_analysis::{max_stable_stiffness_for_wall_n_per_m, Wall, ZwidthLoop};
 use haptic_iss_core::controllers::ControllerKind;
+use haptic_iss_core::{DeviceParams, SamplingPeriod};
 use std::collections::HashMap;
 use std::process::Command;
 
@@ -46,6 +51,63 @@ fn c_loop_builds_runs_and_settles_on_the_wall() {
     assert!((num(&lim, "alpha_n_per_m") - 452.80).abs() < 0.005 * 452.80);
     assert!((num(&lim, "condition2_limit_n_per_m") - 2.0 * (0.739 - 0.285) / 0.002).abs() < 1e-3);
     assert!((num(&lim, "vc_limit_n_per_m") - 739.0).abs() < 1e-3);
+
+    // Start-up analyses. The pass-through Z-width is Jury's closed form (docs/ANALYSIS.md
+    // §4), and the library's search to the bit (printed with 17 digits, which round-trip).
+    let dev = DeviceParams::OMEGA7;
+    let jury = passthrough_closed_form_n_per_m(&dev, SamplingPeriod::PAPER);
+    let z = line("zwidth ");
+    assert_eq!(z["controller"], "passthrough");
+    assert_eq!(z["stable"], "1");
+    assert!(
+        (num(&z, "max_stiffness_n_per_m") / jury - 1.0).abs() < 1e-9,
+        "{z:?} vs {jury}"
+    );
+    let lib = max_stable_stiffness_for_wall_n_per_m(
+        &dev,
+        SamplingPeriod::PAPER,
+        &ZwidthLoop::PassThrough,
+        &Wall::default(),
+        0,
+    )
+    .unwrap()
+    .unwrap();
+    assert_eq!(num(&z, "max_stiffness_n_per_m").to_bits(), lib.to_bits());
+    assert!((num(&z, "iss_alpha_n_per_m") - 452.80).abs() < 0.005 * 452.80);
+    // A passive coupling is stable for every wall: INFINITY; k_vc = 0.995·2b_d/T.
+    let vc = line("zwidth_vc ");
+    assert_eq!(vc["unbounded"], "1");
+    assert!((num(&vc, "vc_stiffness_n_per_m") - 0.995 * 739.0).abs() < 1e-9);
+    let bad = line("zwidth_bad_delay ");
+    assert_eq!(bad["status"], "3");
+    assert!(bad["message"].contains("delay_samples = 51"), "{bad:?}");
+    // The budget: the published criteria are 2b_d/T = 739 N/m by hand (no delay, no
+    // wall damping, no quantum); the exact Z-width is Jury's; the cap lies below it.
+    let criteria: HashMap<String, HashMap<String, String>> = stdout
+        .lines()
+        .filter(|l| l.starts_with("budget "))
+        .map(|l| {
+            let f = fields(l);
+            (f["criterion"].clone(), f)
+        })
+        .collect();
+    for c in ["colgate-schenkel", "gil-avello-rubio", "hulin", "abbott-okamura"] {
+        assert!((num(&criteria[c], "max_stiffness_n_per_m") - 739.0).abs() < 1e-9, "{c}");
+    }
+    assert_eq!(criteria["colgate-schenkel"]["kind"], "passivity");
+    assert_eq!(criteria["exact-zwidth"]["kind"], "stability");
+    assert!((num(&criteria["exact-zwidth"], "max_stiffness_n_per_m") / jury - 1.0).abs() < 1e-9);
+    let rec = line("budget_recommended ");
+    assert_eq!(num(&rec, "count") as usize, criteria.len());
+    assert!(criteria.contains_key(&rec["criterion"]), "{rec:?}");
+    let cap = num(&rec, "max_stiffness_n_per_m");
+    assert!(cap > 0.0 && cap < jury, "{rec:?}");
+    // The sampled-loop certificate's static limit is the exact Z-width (docs/CERTIFICATE.md §10).
+    let s = line("sampled ");
+    assert!((num(&s, "static_limit_n_per_m") / jury - 1.0).abs() < 1e-6, "{s:?}");
+    assert!((num(&s, "zwidth_n_per_m") / jury - 1.0).abs() < 1e-9, "{s:?}");
+    assert_eq!((s["certified_100"].as_str(), s["certified_1e9"].as_str()), ("1", "0"));
+    assert!(num(&s, "max_rate_100") > 0.0, "{s:?}");
 
     // Static equilibrium: operator 2 N = 5000·x^1.5 ⇒ x = (2/5000)^(2/3).
     let x_eq = (2.0f64 / 5000.0).powf(2.0 / 3.0);
