@@ -59,7 +59,7 @@ pub struct Criterion {
     pub criterion: &'static str,
     /// Passivity, stability or certificate.
     pub kind: CriterionKind,
-    /// Largest stiffness the criterion allows, N/m; `None`: no limit (or, for
+    /// Largest stiffness the criterion allows, N/m (0: none); `None`: no limit (or, for
     /// `exact-zwidth`, stable up to [`crate::zwidth::STIFFNESS_SEARCH_CAP_N_PER_M`]).
     pub max_stiffness_n_per_m: Option<f64>,
     /// The condition, as published.
@@ -264,7 +264,11 @@ pub fn stiffness_budget(input: &BudgetInput) -> Result<Budget, AnalysisError> {
         criteria.push(Criterion {
             criterion: "iss-alpha",
             kind: CriterionKind::Certificate,
-            max_stiffness_n_per_m: model.alpha(),
+            // No stiffness certified: the criterion allows 0 N/m (`None` is "no limit" here).
+            max_stiffness_n_per_m: match model.alpha_n_per_m() {
+                None => Some(0.0),
+                Some(a) => Some(a).filter(|a| a.is_finite()),
+            },
             condition: "alpha: largest constant k of conditions I-IV",
             source: "Kim & Lee 2022, eqs 25 and 28",
             ignores: with(cert_ignores.clone(), if filtered { &["velocity filter"] } else { &[] }),
@@ -398,5 +402,31 @@ mod tests {
             assert!(!five.contains(&c), "{c} at 5 samples: {five:?}");
         }
         assert!(five.contains(&"exact-zwidth") && five.contains(&"hulin"), "{five:?}");
+    }
+
+    /// 1 kg with 0.5 N·s/m: condition II (eq 22, `b_d − m_d + H'(0)k > 0`) holds for no
+    /// stiffness, so α allows 0 N/m; it once read as "no limit", the opposite answer.
+    /// The exact FOH inverse of the Omega.7 (`H'(0) = 0`) has no α limit at all.
+    #[test]
+    fn alpha_allows_nothing_where_no_stiffness_is_certified() {
+        let alpha = |input: BudgetInput| {
+            let b = stiffness_budget(&input).unwrap();
+            b.criterion("iss-alpha").unwrap().max_stiffness_n_per_m
+        };
+        let weak = DeviceParams::new(1.0, 0.5, 0.0).unwrap();
+        assert_eq!(
+            alpha(BudgetInput {
+                device: weak,
+                ..BudgetInput::paper()
+            }),
+            Some(0.0)
+        );
+        let foh = BudgetInput {
+            compensator: Some(Compensator::exact_foh_inverse()),
+            ..BudgetInput::paper()
+        };
+        assert_eq!(alpha(foh), None);
+        let paper = alpha(BudgetInput::paper()).unwrap();
+        assert!((paper - 452.8).abs() < 0.005 * 452.8, "{paper}");
     }
 }

@@ -57,7 +57,9 @@ pub struct CertificateComparison {
     pub c3_lambda_per_s: f64,
     /// C3's `ρ`.
     pub c3_static_fraction: f64,
-    /// α (eq 25), N/m.
+    /// α (eq 25), N/m: `null` when no stiffness is certified, `"unbounded"` when none is
+    /// too stiff.
+    #[serde(serialize_with = "crate::limits::optional_limit::serialize")]
     pub paper_alpha_n_per_m: Option<f64>,
     /// The weighted static limit at C3's `λ`, N/m.
     pub weighted_c3_static_limit_n_per_m: Option<f64>,
@@ -122,7 +124,7 @@ pub fn certificate_comparison(device: DeviceParams, period: SamplingPeriod) -> C
         schema_version: SCHEMA_VERSION,
         c3_lambda_per_s: lambda,
         c3_static_fraction: C3_STATIC_FRACTION,
-        paper_alpha_n_per_m: paper.alpha(),
+        paper_alpha_n_per_m: paper.alpha_n_per_m(),
         weighted_c3_static_limit_n_per_m: c3.and_then(|c| c.static_limit()),
         envelope_static_limit_n_per_m: env.static_limit_sup(),
         zwidth_n_per_m: exact,

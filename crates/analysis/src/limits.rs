@@ -15,7 +15,7 @@
 use crate::error::AnalysisError;
 use crate::json::SCHEMA_VERSION;
 use crate::sampled::sampled_certificate;
-use haptic_iss_core::iss::{virtual_coupling_limit, StiffnessInterval};
+use haptic_iss_core::iss::virtual_coupling_limit;
 use haptic_iss_core::registry::CompensatorKind;
 use haptic_iss_core::sampled::{Normalization, TransitionOptions, MAX_CERTIFIED_DELAY_SAMPLES};
 use haptic_iss_core::weighted::{WeightedCertificate, WeightedEnvelope};
@@ -173,11 +173,6 @@ pub mod optional_limit {
     pub fn serialize<S: Serializer>(x: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
         x.map(Limit::from_f64).serialize(s)
     }
-}
-
-/// The upper end of an interval: `None` when empty, `Some(+∞)` when unbounded.
-pub fn upper_limit(i: StiffnessInterval) -> Option<f64> {
-    (!i.is_empty()).then_some(i.upper_n_per_m)
 }
 
 /// One point of the rate boundary.
@@ -398,7 +393,7 @@ pub fn limits(req: &LimitsRequest) -> Result<LimitsRecord, AnalysisError> {
     let rate: Box<dyn Fn(f64) -> Option<f64>> = match (req.certificate, req.lambda_per_s) {
         (Certificate::Weighted, Some(l)) => {
             let cert = WeightedCertificate::new(device, period, hprime_s, l)?;
-            out.static_limit_n_per_m = upper_limit(cert.static_interval());
+            out.static_limit_n_per_m = cert.static_interval().upper_limit();
             out.condition_b_limit_n_per_m = cert
                 .velocity_margin_limit()
                 .or((hprime_s >= 0.0 && device.damping_ns_per_m() > device.mass_kg() * l).then_some(f64::INFINITY));
@@ -412,8 +407,8 @@ pub fn limits(req: &LimitsRequest) -> Result<LimitsRecord, AnalysisError> {
             Box::new(move |k| env.rate_boundary(k).map(|e| e.rate_n_per_m_s))
         }
         _ => {
-            out.alpha_n_per_m = upper_limit(model.static_interval());
-            out.condition2_limit_n_per_m = upper_limit(model.condition2_interval());
+            out.alpha_n_per_m = model.alpha_n_per_m();
+            out.condition2_limit_n_per_m = model.condition2_limit_n_per_m();
             let form = req.boundary;
             Box::new(move |k| model.rate_boundary(k, form))
         }

@@ -6,7 +6,7 @@
 
 use crate::error::AnalysisError;
 use crate::json::SCHEMA_VERSION;
-use crate::limits::{optional_limit, upper_limit, LoopCompensator, SampledRate};
+use crate::limits::{optional_limit, LoopCompensator, SampledRate};
 use crate::sampled::sampled_certificate;
 use crate::zwidth::{max_stable_stiffness_n_per_m, ZwidthLoop};
 use haptic_iss_core::controllers::c3_lambda_per_s;
@@ -389,13 +389,13 @@ pub fn region(req: &RegionRequest) -> Result<Region, AnalysisError> {
             .collect(),
     };
     let mut marks = Vec::new();
-    if let Some(a) = model.alpha() {
+    if let Some(a) = model.alpha_n_per_m().filter(|a| a.is_finite()) {
         marks.push(Mark {
             name: format!("alpha = {a:.1} N/m"),
             stiffness_n_per_m: a,
         });
     }
-    if let Some(c2) = model.condition2_limit() {
+    if let Some(c2) = model.condition2_limit_n_per_m().filter(|c| c.is_finite()) {
         marks.push(Mark {
             name: format!("condition II limit = {c2:.1} N/m"),
             stiffness_n_per_m: c2,
@@ -407,8 +407,8 @@ pub fn region(req: &RegionRequest) -> Result<Region, AnalysisError> {
         compensator: req.compensator.name(),
         delay_samples: req.delay_samples,
         hprime_s,
-        alpha_n_per_m: upper_limit(model.static_interval()),
-        condition2_limit_n_per_m: upper_limit(model.condition2_interval()),
+        alpha_n_per_m: model.alpha_n_per_m(),
+        condition2_limit_n_per_m: model.condition2_limit_n_per_m(),
         iss_fraction: map.iss_fraction(),
         zwidth_n_per_m: None,
         weighted: None,
@@ -522,14 +522,14 @@ fn weighted_region(
             });
         }
     };
-    mark("paper alpha", paper.alpha());
+    mark("paper alpha", paper.alpha_n_per_m().filter(|a| a.is_finite()));
     mark("weighted static limit", weighted.static_limit());
     mark("envelope static limit", env.static_limit_sup());
     mark("exact Z-width", zwidth);
     let frac = |f: fn(&Coverage) -> bool| cells.iter().filter(|c| f(c)).count() as f64 / cells.len().max(1) as f64;
     let summary = WeightedSummary {
         lambda_per_s: lambda,
-        static_limit_n_per_m: upper_limit(weighted.static_interval()),
+        static_limit_n_per_m: weighted.static_interval().upper_limit(),
         envelope_static_limit_n_per_m: Some(env.static_limit_sup().unwrap_or(f64::INFINITY)),
         paper_fraction: frac(|c| c.paper),
         weighted_fraction: frac(|c| c.weighted),

@@ -9,7 +9,7 @@
 
 use crate::error::AnalysisError;
 use crate::json::SCHEMA_VERSION;
-use crate::limits::{optional_limit, upper_limit, DeviceRecord};
+use crate::limits::{optional_limit, DeviceRecord};
 use crate::zwidth::{max_stable_stiffness_for_wall_n_per_m, STIFFNESS_SEARCH_CAP_N_PER_M};
 use crate::{VelocityEstimate, Wall, ZwidthLoop};
 use haptic_iss_core::controllers::{ControllerKind, VirtualCouplingConfig};
@@ -265,8 +265,8 @@ pub fn row(
         max_stiffness_n_per_m: max_stable_stiffness_for_wall_n_per_m(device, period, lp, wall, delay)?
             .unwrap_or(f64::INFINITY),
         hprime_s,
-        iss_alpha_n_per_m: upper_limit(iss.static_interval()).filter(|_| certified),
-        iss_condition2_limit_n_per_m: upper_limit(iss.condition2_interval()).filter(|_| certified),
+        iss_alpha_n_per_m: iss.alpha_n_per_m().filter(|_| certified),
+        iss_condition2_limit_n_per_m: iss.condition2_limit_n_per_m().filter(|_| certified),
     })
 }
 

@@ -162,8 +162,8 @@ fn iss_limits_are_conservative_for_passthrough() {
     let k = max_stable_stiffness_n_per_m(&d, p, &ZwidthLoop::PassThrough, 0.0, 0)
         .unwrap()
         .unwrap();
-    assert!(iss.alpha().unwrap() < k);
-    assert!(iss.condition2_limit().unwrap() < k);
+    assert!(iss.alpha_n_per_m().unwrap() < k);
+    assert!(iss.condition2_limit_n_per_m().unwrap() < k);
 }
 
 #[test]

@@ -51,6 +51,12 @@ impl StiffnessInterval {
         stiffness_n_per_m > self.lower_n_per_m && stiffness_n_per_m < self.upper_n_per_m
     }
 
+    /// The upper end as a limit: `None` when the interval is empty (no stiffness lies in
+    /// it), `Some(+∞)` when it is unbounded above.
+    pub fn upper_limit(&self) -> Option<f64> {
+        (!self.is_empty()).then_some(self.upper_n_per_m)
+    }
+
     /// Finite upper end, or `None` when unbounded or empty.
     pub fn finite_upper(&self) -> Option<f64> {
         if self.is_empty() || !self.upper_n_per_m.is_finite() {
@@ -368,9 +374,10 @@ impl IssModel {
         StiffnessInterval::linear_positive(self.hprime_s, self.damping_ns_per_m - self.mass_kg)
     }
 
-    /// Upper limit of condition II in N/m, `None` when there is none.
-    pub fn condition2_limit(&self) -> Option<f64> {
-        self.condition2_interval().finite_upper()
+    /// Upper limit of condition II (eq 22), N/m: `None` when no stiffness satisfies it
+    /// (`b_d ≤ m_d·1 s⁻¹` with `H'(0) ≤ 0`), `Some(+∞)` when none is too stiff.
+    pub fn condition2_limit_n_per_m(&self) -> Option<f64> {
+        self.condition2_interval().upper_limit()
     }
 
     /// Stiffnesses `k ≥ 0` at which all four conditions hold for a constant
@@ -408,11 +415,13 @@ impl IssModel {
         base.intersect(iii)
     }
 
-    /// `α` (eq 25): the largest constant stiffness that satisfies conditions I–IV,
-    /// `None` when there is no upper limit (e.g. the exact FOH compensator, `H'(0) = 0`)
-    /// or no stiffness satisfies them at all.
-    pub fn alpha(&self) -> Option<f64> {
-        self.static_interval().finite_upper()
+    /// `α` (eq 25): the largest constant stiffness that satisfies conditions I–IV, N/m.
+    /// `None` when no stiffness satisfies them at all (condition II is empty when
+    /// `b_d ≤ m_d·1 s⁻¹` and `H'(0) ≤ 0`, e.g. 1 kg with 0.5 N·s/m), `Some(+∞)` when
+    /// there is no upper limit (e.g. the exact FOH compensator, `H'(0) = 0`). The two
+    /// are opposite answers: a caller must not read `None` as "no limit".
+    pub fn alpha_n_per_m(&self) -> Option<f64> {
+        self.static_interval().upper_limit()
     }
 }
 
@@ -474,8 +483,8 @@ mod tests {
     #[test]
     fn spec_section7_reference_values() {
         let m = omega7();
-        assert_relative_eq!(m.condition2_limit().unwrap(), 454.0, max_relative = 1e-9);
-        assert_relative_eq!(m.alpha().unwrap(), 452.80, max_relative = 5e-3);
+        assert_relative_eq!(m.condition2_limit_n_per_m().unwrap(), 454.0, max_relative = 1e-9);
+        assert_relative_eq!(m.alpha_n_per_m().unwrap(), 452.80, max_relative = 5e-3);
         let g = |k| m.rate_boundary(k, RateBoundaryForm::Exact).unwrap();
         for (k, want) in [
             (0.0, -3.37),
@@ -519,8 +528,8 @@ mod tests {
     fn exact_foh_compensator_has_no_alpha_and_known_boundary() {
         // H'(0) = 0: A = b − m, and h(k) = 2k − 1 − (1 + m²)/(b − m) exactly.
         let m = IssModel::new(DeviceParams::OMEGA7, SamplingPeriod::PAPER, 0.0).unwrap();
-        assert_eq!(m.alpha(), None);
-        assert_eq!(m.condition2_limit(), None);
+        assert_eq!(m.alpha_n_per_m(), Some(f64::INFINITY));
+        assert_eq!(m.condition2_limit_n_per_m(), Some(f64::INFINITY));
         let want = |k: f64| 2.0 * k - 1.0 - (1.0 + 0.285f64.powi(2)) / (0.739 - 0.285);
         for k in [0.0, 1000.0, 15000.0] {
             let h = m.rate_boundary(k, RateBoundaryForm::Exact).unwrap();
@@ -529,11 +538,29 @@ mod tests {
         assert_relative_eq!(want(0.0), -3.3815, max_relative = 1e-4);
     }
 
+    /// Condition II (eq 22), `b_d − m_d + H'(0)k > 0` with `λ = 1 s⁻¹`, holds for no
+    /// `k ≥ 0` when `b_d ≤ m_d` and `H'(0) ≤ 0`: no stiffness is certified, the opposite
+    /// of the exact FOH loop's "no limit", and the two must read differently.
+    #[test]
+    fn a_device_with_too_little_damping_has_no_certified_stiffness() {
+        let d = DeviceParams::new(1.0, 0.5, 0.0).unwrap();
+        for hprime_s in [-0.001, 0.0] {
+            let m = IssModel::new(d, SamplingPeriod::PAPER, hprime_s).unwrap();
+            assert!(m.static_interval().is_empty(), "H'(0) = {hprime_s}");
+            assert_eq!(m.alpha_n_per_m(), None, "H'(0) = {hprime_s}");
+            assert_eq!(m.condition2_limit_n_per_m(), None, "H'(0) = {hprime_s}");
+        }
+        // With H'(0) > 0 condition II holds above (m_d − b_d)/H'(0) = 0.5/1e-3 = 500 N/m.
+        let m = IssModel::new(d, SamplingPeriod::PAPER, 0.001).unwrap();
+        assert_eq!(m.condition2_limit_n_per_m(), Some(f64::INFINITY));
+        assert_relative_eq!(m.condition2_interval().lower_n_per_m, 500.0, max_relative = 1e-12);
+    }
+
     #[test]
     fn rounded_compensator_condition_two_limit() {
         // docs/ERRATA.md §3: H'(0) = −5.75e-3·T ⇒ k < (b − m)/|H'(0)| ≈ 39.5 kN/m.
         let m = IssModel::new(DeviceParams::OMEGA7, SamplingPeriod::PAPER, -5.748e-3 * 0.002).unwrap();
-        assert_relative_eq!(m.condition2_limit().unwrap(), 39.49e3, max_relative = 1e-3);
+        assert_relative_eq!(m.condition2_limit_n_per_m().unwrap(), 39.49e3, max_relative = 1e-3);
     }
 
     #[test]

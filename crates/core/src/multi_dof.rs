@@ -403,7 +403,7 @@ mod tests {
         }
         let f = c.step(&s);
         let alpha = crate::IssModel::uncompensated(DeviceParams::OMEGA7, SamplingPeriod::PAPER)
-            .alpha()
+            .alpha_n_per_m()
             .unwrap();
         assert_eq!(f[0], 0.5);
         assert_eq!(f[1], 0.0);

@@ -51,14 +51,14 @@ proptest! {
         let h = -t / 2.0;
         // The certificate is empty when b − m is small against √T (the "+1" of Young's
         // inequality in condition III dominates); then there is no α to check.
-        prop_assume!(model.alpha().is_some());
-        let alpha = model.alpha().unwrap();
+        prop_assume!(model.alpha_n_per_m().is_some());
+        let alpha = model.alpha_n_per_m().unwrap();
         let scale = 1.0 + alpha;
         prop_assert!(condition3_table1(m, b, h, alpha, 0.0).abs() < 1e-8 * scale);
         prop_assert!(condition3_table1(m, b, h, alpha * (1.0 - 1e-6), 0.0) > 0.0);
-        prop_assert!(condition3_table1(m, b, h, alpha * (1.0 + 1e-6), 0.0) < 0.0 || alpha * (1.0 + 1e-6) >= model.condition2_limit().unwrap());
+        prop_assert!(condition3_table1(m, b, h, alpha * (1.0 + 1e-6), 0.0) < 0.0 || alpha * (1.0 + 1e-6) >= model.condition2_limit_n_per_m().unwrap());
         // α lies below the condition-II limit 2(b − m)/T (eq 22), which is exact.
-        let c2 = model.condition2_limit().unwrap();
+        let c2 = model.condition2_limit_n_per_m().unwrap();
         prop_assert!((c2 - 2.0 * (b - m) / t).abs() < 1e-9 * c2);
         prop_assert!(alpha < c2);
     }
@@ -69,7 +69,7 @@ proptest! {
         let dev = DeviceParams::new(m, b, 0.0).unwrap();
         let h = hscale * t;
         let model = IssModel::new(dev, SamplingPeriod::new(t).unwrap(), h).unwrap();
-        let kmax = model.condition2_limit().unwrap_or(1e5).min(1e5);
+        let kmax = model.condition2_limit_n_per_m().unwrap_or(1e5).min(1e5);
         let k = frac * kmax;
         if let Some(g) = model.rate_boundary(k, RateBoundaryForm::Exact) {
             let scale = 1.0 + k.abs() + g.abs();
@@ -84,9 +84,9 @@ proptest! {
         prop_assume!(t2 < 0.02);
         let m1 = IssModel::uncompensated(dev, SamplingPeriod::new(t1).unwrap());
         let m2 = IssModel::uncompensated(dev, SamplingPeriod::new(t2).unwrap());
-        prop_assume!(m2.alpha().is_some());
-        prop_assert!(m2.alpha().unwrap() < m1.alpha().unwrap());
-        prop_assert!(m2.condition2_limit().unwrap() < m1.condition2_limit().unwrap());
+        prop_assume!(m2.alpha_n_per_m().is_some());
+        prop_assert!(m2.alpha_n_per_m().unwrap() < m1.alpha_n_per_m().unwrap());
+        prop_assert!(m2.condition2_limit_n_per_m().unwrap() < m1.condition2_limit_n_per_m().unwrap());
         // The rate boundary at any stiffness certified for the longer period drops too.
         let s2 = m2.static_interval();
         for i in 1..10 {
@@ -96,7 +96,7 @@ proptest! {
             prop_assert!(g2 < g1, "k={k}: g(T2)={g2} >= g(T1)={g1}");
         }
         // And the ISS area of a common grid shrinks.
-        let kmax = m1.condition2_limit().unwrap();
+        let kmax = m1.condition2_limit_n_per_m().unwrap();
         let rmax = 4.0 * kmax;
         let count = |model: &IssModel| {
             let mut n = 0usize;

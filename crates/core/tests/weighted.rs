@@ -361,7 +361,7 @@ fn resonant_limit_tracks_exact_zwidth_where_first_order_fails() {
 fn envelope_rate_is_above_the_papers_g_on_the_whole_paper_interval() {
     let paper = IssModel::uncompensated(DeviceParams::OMEGA7, SamplingPeriod::PAPER);
     let env = WeightedEnvelope::uncompensated(DeviceParams::OMEGA7, SamplingPeriod::PAPER);
-    let alpha = paper.alpha().unwrap();
+    let alpha = paper.alpha_n_per_m().unwrap();
     for i in 1..1000 {
         let k = alpha * i as f64 / 1000.0;
         let g = paper.rate_boundary(k, RateBoundaryForm::Exact).unwrap();

@@ -150,9 +150,11 @@ typedef struct HissCompensator {
 typedef struct HissLimits {
   // `H'(0)` of the sampler, hold and compensator (eq 33), s.
   double hprime_s;
-  // `α` (eq 25), N/m; `INFINITY` when there is no static cap.
+  // `α` (eq 25), N/m; `INFINITY` when there is no static cap, `NaN` when no stiffness
+  // satisfies conditions I–IV at all (e.g. `b_d ≤ m_d·1 s⁻¹`).
   double alpha_n_per_m;
-  // Condition-II limit (eq 22), N/m; `INFINITY` when there is none.
+  // Condition-II limit (eq 22), N/m; `INFINITY` when no stiffness is too stiff, `NaN`
+  // when none satisfies it.
   double condition2_limit_n_per_m;
   // Virtual coupling passivity bound `2b_d/T` (eq 43, `b_vc = 0`), N/m.
   double vc_limit_n_per_m;
@@ -335,10 +337,9 @@ typedef struct HissBudgetCriterion {
   // `HISS_CRITERION_PASSIVITY`, `_STABILITY` or `_CERTIFICATE`.
   int32_t kind;
   // Largest stiffness the criterion allows, N/m; `INFINITY` when the library reports
-  // no limit (for `exact-zwidth`: stable up to the search cap of 10⁸ N/m). For
-  // `iss-alpha` the library's "no limit" also covers a loop where no stiffness meets
-  // conditions I–IV (e.g. `m_d > b_d` without compensator); [`hiss_zwidth`] tells
-  // the two apart (`NaN` for none).
+  // no limit (for `exact-zwidth`: stable up to the search cap of 10⁸ N/m), 0 when it
+  // allows none (`iss-alpha` of a loop where no stiffness meets conditions I–IV, e.g.
+  // `b_d ≤ m_d·1 s⁻¹` without compensator).
   double max_stiffness_n_per_m;
 } HissBudgetCriterion;
 

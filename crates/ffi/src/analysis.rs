@@ -314,10 +314,9 @@ pub struct HissBudgetCriterion {
     /// `HISS_CRITERION_PASSIVITY`, `_STABILITY` or `_CERTIFICATE`.
     pub kind: i32,
     /// Largest stiffness the criterion allows, N/m; `INFINITY` when the library reports
-    /// no limit (for `exact-zwidth`: stable up to the search cap of 10⁸ N/m). For
-    /// `iss-alpha` the library's "no limit" also covers a loop where no stiffness meets
-    /// conditions I–IV (e.g. `m_d > b_d` without compensator); [`hiss_zwidth`] tells
-    /// the two apart (`NaN` for none).
+    /// no limit (for `exact-zwidth`: stable up to the search cap of 10⁸ N/m), 0 when it
+    /// allows none (`iss-alpha` of a loop where no stiffness meets conditions I–IV, e.g.
+    /// `b_d ≤ m_d·1 s⁻¹` without compensator).
     pub max_stiffness_n_per_m: f64,
 }
 

@@ -388,6 +388,23 @@ fn limits_match_spec_section_7() {
     assert!(lim.hprime_s.abs() < 1e-17);
     assert_eq!(lim.alpha_n_per_m, f64::INFINITY);
     assert_eq!(lim.condition2_limit_n_per_m, f64::INFINITY);
+    // 1 kg with 0.5 N·s/m: condition II (b_d − m_d + H'(0)k > 0, eq 22) holds for no k,
+    // so nothing is certified, which must not read as the FOH loop's "no limit".
+    let weak = HissDevice {
+        mass_kg: 1.0,
+        damping_ns_per_m: 0.5,
+        coulomb_n: 0.0,
+    };
+    for comp in [none, foh] {
+        let mut lim = std::mem::MaybeUninit::<HissLimits>::uninit();
+        let st = unsafe { hiss_iss_limits(&weak, 0.002, &comp, lim.as_mut_ptr(), ptr::null_mut(), 0) };
+        assert_eq!(st, HissStatus::Ok);
+        let lim = unsafe { lim.assume_init() };
+        assert!(
+            lim.alpha_n_per_m.is_nan() && lim.condition2_limit_n_per_m.is_nan(),
+            "{lim:?}"
+        );
+    }
     // Bad period.
     let mut err = [0 as std::ffi::c_char; 128];
     let mut lim = std::mem::MaybeUninit::<HissLimits>::uninit();

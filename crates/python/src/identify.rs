@@ -15,10 +15,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::Path;
 
-fn to_dict<'py>(py: Python<'py>, record: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
-    let text = serde_json::to_string(record).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    py.import("json")?.call_method1("loads", (text,))
-}
+use crate::json_value as to_dict;
 
 /// The chirp's sweep law by its name (`chirp()` and `synthetic_log()`).
 pub(crate) fn sweep_law(name: &str) -> PyResult<Sweep> {

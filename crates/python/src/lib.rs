@@ -28,13 +28,16 @@ mod identify;
 mod runtime;
 mod studies;
 
-/// A record as the dict `json.loads` makes of its JSON (as the CLI prints it).
-pub(crate) fn record<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyDict>> {
+/// Any serde value as the Python object `json.loads` makes of its JSON (as the CLI
+/// prints it).
+pub(crate) fn json_value<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
     let text = serde_json::to_string(value).map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-    Ok(py
-        .import("json")?
-        .call_method1("loads", (text,))?
-        .downcast_into::<PyDict>()?)
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// A record as the dict `json.loads` makes of its JSON.
+pub(crate) fn record<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyDict>> {
+    Ok(json_value(py, value)?.downcast_into::<PyDict>()?)
 }
 
 /// A `ParamError` as a Python `ValueError`.
@@ -277,8 +280,13 @@ fn region<'py>(
     out.set_item("iii", cc.into_pyarray(py))?;
     out.set_item("iv", d.into_pyarray(py))?;
     out.set_item("iss", iss.into_pyarray(py))?;
-    out.set_item("alpha_n_per_m", m.alpha())?;
-    out.set_item("condition2_limit_n_per_m", m.condition2_limit())?;
+    // As in `limits()`: a number, "unbounded", or None when no stiffness is certified.
+    let limit = |v: Option<f64>| v.map(haptic_iss_analysis::json::Limit::from_f64);
+    out.set_item("alpha_n_per_m", json_value(py, &limit(m.alpha_n_per_m()))?)?;
+    out.set_item(
+        "condition2_limit_n_per_m",
+        json_value(py, &limit(m.condition2_limit_n_per_m()))?,
+    )?;
     out.set_item("hprime_s", m.hprime_s())?;
     Ok(out)
 }

@@ -31,6 +31,22 @@ def test_exact_foh_boundary_closed_form():
     r = hi.limits(compensator="foh")
     assert r["alpha_n_per_m"] == "unbounded"
     assert r["condition2_limit_n_per_m"] == "unbounded"
+    reg = hi.region(k, np.array([0.0]), compensator="foh")
+    assert reg["alpha_n_per_m"] == "unbounded" and reg["condition2_limit_n_per_m"] == "unbounded"
+
+
+def test_nothing_certified_is_not_no_limit():
+    # 1 kg with 0.5 N*s/m: condition II, b_d - m_d + H'(0) k > 0 (eq 22), holds for no k,
+    # with or without the FOH inverse (H'(0) = 0): None, never "unbounded".
+    weak = dict(mass_kg=1.0, damping_ns_per_m=0.5, coulomb_n=0.0)
+    for comp in ("none", "foh"):
+        reg = hi.region(np.array([100.0]), np.array([0.0]), compensator=comp, **weak)
+        assert reg["alpha_n_per_m"] is None and reg["condition2_limit_n_per_m"] is None, comp
+        assert not reg["iss"].any()
+        lim = hi.limits(compensator=comp, **weak)
+        assert lim["alpha_n_per_m"] is None and lim["condition2_limit_n_per_m"] is None, comp
+    iss_alpha = [c for c in hi.budget(**weak)["criteria"] if c["criterion"] == "iss-alpha"]
+    assert iss_alpha[0]["max_stiffness_n_per_m"] == 0.0
 
 
 def test_rounded_compensator_hprime_and_condition2():

@@ -52,7 +52,7 @@ pub fn write_boundary_files(
         RGBColor(31, 119, 180),
         false,
     )];
-    if let Some(a) = iss.alpha() {
+    if let Some(a) = iss.alpha_n_per_m().filter(|a| a.is_finite()) {
         lines.push(line(
             format!("ISS α at b = 0 ({a:.0} N/m)"),
             hline(a),
@@ -60,7 +60,7 @@ pub fn write_boundary_files(
             true,
         ));
     }
-    if let Some(c) = iss.condition2_limit() {
+    if let Some(c) = iss.condition2_limit_n_per_m().filter(|c| c.is_finite()) {
         lines.push(line(
             format!("ISS condition II at b = 0 ({c:.0} N/m)"),
             hline(c),

@@ -169,10 +169,11 @@ pub struct LimitsRow {
     pub compensator: &'static str,
     /// `H'(0)`, s (eq 33).
     pub hprime_s: f64,
-    /// α (eq 25: condition III at k̇ = 0), N/m, or `"unbounded"`.
-    pub alpha_n_per_m: Limit,
-    /// Condition-II limit, N/m, or `"unbounded"`.
-    pub condition2_limit_n_per_m: Limit,
+    /// α (eq 25: condition III at k̇ = 0), N/m, `"unbounded"`, or `null` when no
+    /// stiffness is certified.
+    pub alpha_n_per_m: Option<Limit>,
+    /// Condition-II limit, N/m, `"unbounded"`, or `null` when no stiffness satisfies it.
+    pub condition2_limit_n_per_m: Option<Limit>,
     /// Virtual coupling's passivity bound `2b_d/T`, N/m.
     pub vc_limit_n_per_m: f64,
     /// `g(k)` (no compensator, eq 24) or `h(k)` (eq 37), N/(m·s), at [`LIMIT_STIFFNESSES_N_PER_M`];
@@ -439,12 +440,11 @@ fn limits_row(scenario: &ValidScenario, compensator: Option<Compensator>) -> Res
     let period = scenario.period;
     let hprime_s = compensator.map_or(-0.5 * period.seconds(), |c| c.hprime_s(period.seconds()));
     let model = IssModel::new(device, period, hprime_s).map_err(|e| e.to_string())?;
-    let unbounded = |v: Option<f64>| Limit::from_f64(v.unwrap_or(f64::INFINITY));
     Ok(LimitsRow {
         compensator: if compensator.is_some() { "foh" } else { "none" },
         hprime_s,
-        alpha_n_per_m: unbounded(model.alpha()),
-        condition2_limit_n_per_m: unbounded(model.condition2_limit()),
+        alpha_n_per_m: model.alpha_n_per_m().map(Limit::from_f64),
+        condition2_limit_n_per_m: model.condition2_limit_n_per_m().map(Limit::from_f64),
         vc_limit_n_per_m: virtual_coupling_limit(device, period, 0.0),
         rate_boundary: LIMIT_STIFFNESSES_N_PER_M
             .iter()
@@ -526,8 +526,8 @@ fn computed_references(limits: &[LimitsRow], zwidth: &[ZwidthRow], errata: &Erra
             .and_then(|r| finite(r.max_stiffness_n_per_m))
     };
     vec![
-        none.and_then(|l| finite(l.condition2_limit_n_per_m)),
-        none.and_then(|l| finite(l.alpha_n_per_m)),
+        none.and_then(|l| l.condition2_limit_n_per_m).and_then(finite),
+        none.and_then(|l| l.alpha_n_per_m).and_then(finite),
         g(0.0),
         g(100.0),
         g(200.0),
@@ -654,10 +654,10 @@ mod tests {
         let d = sc.setup.device;
         let t = sc.period.seconds();
         let want = 2.0 * (d.damping_ns_per_m() - d.mass_kg()) / t;
-        assert_eq!(none.condition2_limit_n_per_m, Limit::Value(want));
+        assert_eq!(none.condition2_limit_n_per_m, Some(Limit::Value(want)));
         assert_eq!(none.vc_limit_n_per_m, 2.0 * d.damping_ns_per_m() / t);
         let foh = limits_row(&sc, Some(Compensator::exact_foh_inverse())).unwrap();
-        assert_eq!(foh.condition2_limit_n_per_m, Limit::from_f64(f64::INFINITY));
+        assert_eq!(foh.condition2_limit_n_per_m, Some(Limit::from_f64(f64::INFINITY)));
         let e = errata(&sc).unwrap();
         assert!(e.g0_n_per_m_s.unwrap() < 0.0 && e.h0_n_per_m_s.unwrap() < 0.0);
     }

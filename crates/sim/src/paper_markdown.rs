@@ -22,6 +22,11 @@ pub fn lim(v: Limit, digits: usize) -> String {
     }
 }
 
+/// [`lim`] of a limit that may not exist: "none" when no stiffness satisfies it.
+pub fn lim_or_none(v: Option<Limit>, digits: usize) -> String {
+    v.map_or_else(|| "none".into(), |v| lim(v, digits))
+}
+
 fn sign_word(e: f64) -> &'static str {
     match e {
         e if e > 0.0 => "+ (absorbed)",
@@ -192,10 +197,10 @@ pub fn limits_section(r: &ReproduceReport) -> String {
              2b_d/T (N/m) | {:.1} | {:.1} |\n\n| k (N/m) | g(k) (N/(m·s)) | h(k), exact FOH (N/(m·s)) |\n|---|---|---|",
             a.hprime_s,
             b.hprime_s,
-            lim(a.alpha_n_per_m, 2),
-            lim(b.alpha_n_per_m, 2),
-            lim(a.condition2_limit_n_per_m, 1),
-            lim(b.condition2_limit_n_per_m, 1),
+            lim_or_none(a.alpha_n_per_m, 2),
+            lim_or_none(b.alpha_n_per_m, 2),
+            lim_or_none(a.condition2_limit_n_per_m, 1),
+            lim_or_none(b.condition2_limit_n_per_m, 1),
             a.vc_limit_n_per_m,
             b.vc_limit_n_per_m
         );

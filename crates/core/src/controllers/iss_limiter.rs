@@ -91,7 +91,7 @@ impl IssControllerConfig {
         Self {
             model,
             boundary_form: RateBoundaryForm::Exact,
-            static_cap_n_per_m: Some(model.alpha().unwrap_or(0.0)),
+            static_cap_n_per_m: Some(model.alpha_n_per_m().unwrap_or(0.0)),
             reference: RateReference::Measured,
             start: RateStart::Zero,
             compensator: None,
@@ -126,7 +126,7 @@ impl IssControllerConfig {
         let static_cap_n_per_m = if delay_samples == 0 {
             None
         } else {
-            Some(model.alpha().unwrap_or(0.0))
+            Some(model.alpha_n_per_m().unwrap_or(0.0))
         };
         Ok(Self {
             model,
@@ -407,7 +407,7 @@ mod tests {
     #[test]
     fn alpha_caps_c1() {
         let mut c = c1();
-        let alpha = c.config().model.alpha().unwrap();
+        let alpha = c.config().model.alpha_n_per_m().unwrap();
         for _ in 0..5 {
             c.step(&Sample::new(0.01, 10.0)); // k_dis = 1000 N/m
         }

@@ -102,7 +102,8 @@ def region(
 ) -> Dict[str, Any]:
     """Conditions I-IV of Table 1 on a grid: keys i, ii, iii, iv (float arrays) and iss
     (bool array), shape (len(rate), len(stiffness)); plus the axes, alpha, condition-II
-    limit and H'(0)."""
+    limit (as in `limits`: a number, "unbounded", or None when no stiffness is certified)
+    and H'(0)."""
 
 def controller_kinds() -> List[str]:
     """Every controller kind name ('passthrough', 'vc', 'c1', 'c2', ...)."""
