@@ -207,8 +207,9 @@ fn design_compensator<'py>(
 }
 
 /// Z-width: the largest stable wall stiffness, N/m, of a rendering loop ('passthrough',
-/// 'vc' or 'c2') on a spring–damper wall of damping `wall_damping_ns_per_m`; None when
-/// stable up to the search cap.
+/// 'vc' or 'c2') on a spring–damper wall of damping `wall_damping_ns_per_m`; `inf` when
+/// stable up to the search cap (`zwidth()`'s "unbounded", C's `INFINITY`), 0 when no
+/// positive stiffness is stable.
 #[pyfunction]
 #[pyo3(signature = (loop_kind = "passthrough", *, wall_damping_ns_per_m = 0.0, delay_samples = 0,
                     mass_kg = 0.285, damping_ns_per_m = 0.739, coulomb_n = 0.243, period_s = 0.002,
@@ -228,7 +229,7 @@ fn max_stable_stiffness(
     vc_stiffness_n_per_m: Option<f64>,
     vc_damping_ns_per_m: f64,
     velocity_filter_hz: Option<f64>,
-) -> PyResult<Option<f64>> {
+) -> PyResult<f64> {
     let delay_samples = crate::count("delay_samples", delay_samples)?;
     let dev = device(mass_kg, damping_ns_per_m, coulomb_n)?;
     let per = period(period_s)?;
@@ -262,6 +263,7 @@ fn max_stable_stiffness(
     };
     let wall = wall(wall_damping_ns_per_m, velocity_filter_hz);
     haptic_iss_analysis::max_stable_stiffness_for_wall_n_per_m(&dev, per, &kind, &wall, delay_samples)
+        .map(|k| k.unwrap_or(f64::INFINITY))
         .map_err(analysis_error)
 }
 

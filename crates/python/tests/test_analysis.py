@@ -102,6 +102,13 @@ def test_zwidth_passthrough_matches_root_locus():
         hi.max_stable_stiffness("tdpa")
 
 
+def test_zwidth_stable_to_the_cap_is_inf_as_zwidth_says_unbounded():
+    # Passive virtual coupling (Colgate: k_vc < 2 b_d / T, eq 43) keeps the loop stable
+    # for every wall stiffness: inf here, "unbounded" in zwidth()'s record.
+    assert hi.max_stable_stiffness("vc") == math.inf
+    assert hi.zwidth(controller="vc")["max_stiffness_n_per_m"] == "unbounded"
+
+
 def test_bad_inputs():
     with pytest.raises(ValueError, match="method"):
         hi.c2d([1.0], [1.0, 1.0], T, "bilinear")

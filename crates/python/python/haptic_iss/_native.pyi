@@ -259,9 +259,10 @@ def max_stable_stiffness(
     vc_stiffness_n_per_m: Optional[float] = None,
     vc_damping_ns_per_m: float = 0.0,
     velocity_filter_hz: Optional[float] = None,
-) -> Optional[float]:
-    """Z-width: the largest stable wall stiffness, N/m (None: stable up to the search cap),
-    for the wall F = k x + B v, v the backward difference or its low-pass (velocity_filter_hz)."""
+) -> float:
+    """Z-width: the largest stable wall stiffness, N/m (inf: stable up to the search cap,
+    zwidth()'s "unbounded"; 0: no positive stiffness is stable), for the wall
+    F = k x + B v, v the backward difference or its low-pass (velocity_filter_hz)."""
 
 def budget(
     *,
