@@ -467,8 +467,16 @@ pub fn parse_controllers(flag: &str, names: &[String]) -> Result<Vec<haptic_iss_
 /// A library error as the CLI's: each request field of `fields` (`(field, [flag, aliases…])`)
 /// named by the flag the user typed; an input error (exit 2) unless a numerical failure.
 pub fn library_error(e: haptic_iss_analysis::AnalysisError, fields: &[(&str, &[&'static str])]) -> anyhow::Error {
+    // The loop's own fields, which every analysis reads from the shared device and period
+    // flags (e.g. the printed boundary's refusals, `IssModel::check_boundary_form`); whole
+    // phrases, so that only a field's name is replaced, not the same word in the text.
+    const LOOP_FIELDS: [(&str, &[&str]); 3] = [
+        ("invalid mass_kg", &["invalid --mass-kg"]),
+        ("invalid damping_ns_per_m", &["invalid --damping-ns-per-m"]),
+        ("invalid period_s", &["invalid --period-s"]),
+    ];
     let mut msg = e.to_string();
-    for (field, flags) in fields {
+    for (field, flags) in fields.iter().chain(&LOOP_FIELDS) {
         msg = msg.replace(field, flag_as_typed(flags));
     }
     match e {

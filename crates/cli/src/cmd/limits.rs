@@ -102,16 +102,13 @@ pub struct Args {
 }
 
 /// The request's fields and the flags that set them (for error messages).
-pub const FLAGS: [(&str, &[&str]); 7] = [
+pub const FLAGS: [(&str, &[&str]); 4] = [
     ("stiffness_n_per_m", &["--stiffness-n-per-m", "--stiffness"]),
     ("lambda_per_s", &["--lambda-per-s"]),
     ("delay_samples", &["--delay-samples"]),
     // Whole phrases, so that only the field's name is replaced, not the same word in
     // the message's text.
     ("normalization is invalid", &["--normalization is invalid"]),
-    ("invalid mass_kg", &["invalid --mass-kg"]),
-    ("invalid damping_ns_per_m", &["invalid --damping-ns-per-m"]),
-    ("invalid period_s", &["invalid --period-s"]),
 ];
 
 impl Args {

@@ -59,7 +59,7 @@ pub struct Args {
 }
 
 /// The request's fields and the flags that set them (for error messages).
-const FLAGS: [(&str, &[&str]); 10] = [
+const FLAGS: [(&str, &[&str]); 7] = [
     ("k_min_n_per_m", &["--k-min-n-per-m", "--k-min"]),
     ("k_max_n_per_m", &["--k-max-n-per-m", "--k-max"]),
     ("rate_min_n_per_m_s", &["--rate-min-n-per-m-s", "--rate-min"]),
@@ -67,10 +67,6 @@ const FLAGS: [(&str, &[&str]); 10] = [
     ("resolution", &["--resolution"]),
     ("lambda_per_s", &["--lambda-per-s"]),
     ("delay_samples", &["--delay-samples"]),
-    // The printed boundary's refusals (IssModel::check_boundary_form).
-    ("invalid mass_kg", &["invalid --mass-kg"]),
-    ("invalid damping_ns_per_m", &["invalid --damping-ns-per-m"]),
-    ("invalid period_s", &["invalid --period-s"]),
 ];
 
 /// The paper's maps of one loop on a given grid (for `reproduce`).
