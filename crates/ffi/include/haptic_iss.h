@@ -40,6 +40,23 @@ typedef struct HissMultiAxis3 HissMultiAxis3;
 // The paper's eq 37 form (the `k̇²` term dropped).
 #define HISS_BOUNDARY_LINEARISED 1
 
+// The numeric eqs 41/42 as printed: the Omega.7 at `T = 2 ms` without delay only (any
+// other loop is refused, naming the value that differs).
+#define HISS_BOUNDARY_PRINTED 2
+
+// C1/C2's `k(n−1)` at contact onset is 0: the contact starts from free space (default;
+// the paper's `k(0) = 0`).
+#define HISS_RATE_START_ZERO 0
+
+// C1/C2's `k(n−1)` at contact onset is the first contact sample's own `k_dis`.
+#define HISS_RATE_START_FIRST_CONTACT 1
+
+// TDPA's passivity observer and controller as printed by Hannaford & Ryu (2002) (default).
+#define HISS_TDPA_TEXTBOOK 0
+
+// TDPA on the held force × displacement, `α ≤ m_d/T` (docs/BASELINES.md).
+#define HISS_TDPA_HELD_FORCE 1
+
 // Hunt–Crossley contact `F = k_e xⁿ + b_e xⁿ ẋ` (eq 44).
 #define HISS_ENVIRONMENT_HUNT_CROSSLEY 0
 
@@ -205,6 +222,14 @@ typedef struct HissControllerSpec {
   double encoder_resolution_m;
   // Relative error of `m_d` and `b_d` C4's ladder is checked for, in [0, 0.5).
   double model_tolerance;
+  // `HISS_RATE_START_*`: C1/C2's `k(n−1)` at contact onset.
+  int32_t rate_start;
+  // FBA's damping scale `β` of (B1), in (0, 1] (docs/BASELINES.md).
+  double fba_damping_scale;
+  // `HISS_TDPA_*`: which passivity observer and controller TDPA runs.
+  int32_t tdpa_variant;
+  // How far C4's top rung sits below the static limit of the device set, in [0, 1).
+  double cap_margin;
 } HissControllerSpec;
 
 // One sample of the loop (1 DOF).

@@ -27,7 +27,9 @@
 #![warn(missing_docs)]
 
 use core::ffi::{c_char, CStr};
-use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec, RateReference};
+use haptic_iss_core::controllers::{
+    AnyController, ControllerKind, ControllerSpec, RateReference, RateStart, TdpaVariant,
+};
 use haptic_iss_core::iss::virtual_coupling_limit;
 use haptic_iss_core::multi_dof::{MultiAxis, VectorSample};
 use haptic_iss_core::sampled::LadderOptions;
@@ -85,6 +87,20 @@ pub const HISS_REFERENCE_RENDERED: i32 = 1;
 pub const HISS_BOUNDARY_EXACT: i32 = 0;
 /// The paper's eq 37 form (the `k̇²` term dropped).
 pub const HISS_BOUNDARY_LINEARISED: i32 = 1;
+/// The numeric eqs 41/42 as printed: the Omega.7 at `T = 2 ms` without delay only (any
+/// other loop is refused, naming the value that differs).
+pub const HISS_BOUNDARY_PRINTED: i32 = 2;
+
+/// C1/C2's `k(n−1)` at contact onset is 0: the contact starts from free space (default;
+/// the paper's `k(0) = 0`).
+pub const HISS_RATE_START_ZERO: i32 = 0;
+/// C1/C2's `k(n−1)` at contact onset is the first contact sample's own `k_dis`.
+pub const HISS_RATE_START_FIRST_CONTACT: i32 = 1;
+
+/// TDPA's passivity observer and controller as printed by Hannaford & Ryu (2002) (default).
+pub const HISS_TDPA_TEXTBOOK: i32 = 0;
+/// TDPA on the held force × displacement, `α ≤ m_d/T` (docs/BASELINES.md).
+pub const HISS_TDPA_HELD_FORCE: i32 = 1;
 
 /// Hunt–Crossley contact `F = k_e xⁿ + b_e xⁿ ẋ` (eq 44).
 pub const HISS_ENVIRONMENT_HUNT_CROSSLEY: i32 = 0;
@@ -166,6 +182,14 @@ pub struct HissControllerSpec {
     pub encoder_resolution_m: f64,
     /// Relative error of `m_d` and `b_d` C4's ladder is checked for, in [0, 0.5).
     pub model_tolerance: f64,
+    /// `HISS_RATE_START_*`: C1/C2's `k(n−1)` at contact onset.
+    pub rate_start: i32,
+    /// FBA's damping scale `β` of (B1), in (0, 1] (docs/BASELINES.md).
+    pub fba_damping_scale: f64,
+    /// `HISS_TDPA_*`: which passivity observer and controller TDPA runs.
+    pub tdpa_variant: i32,
+    /// How far C4's top rung sits below the static limit of the device set, in [0, 1).
+    pub cap_margin: f64,
 }
 
 /// One sample of the loop (1 DOF).
@@ -436,15 +460,50 @@ unsafe fn core_spec(spec: &HissControllerSpec) -> Result<ControllerSpec, Failure
     out.delay_samples = spec.delay_samples as usize;
     out.ladder.encoder_resolution_m = spec.encoder_resolution_m;
     out.ladder.model_tolerance = spec.model_tolerance;
+    out.ladder.cap_margin = spec.cap_margin;
+    out.rate_start = match spec.rate_start {
+        HISS_RATE_START_ZERO => RateStart::Zero,
+        HISS_RATE_START_FIRST_CONTACT => RateStart::FirstContact,
+        other => {
+            return Err(Failure::invalid(format!(
+                "rate_start = {other} is invalid, expected HISS_RATE_START_ZERO (0) or FIRST_CONTACT (1)"
+            )))
+        }
+    };
+    out.fba_damping_scale = spec.fba_damping_scale;
+    out.tdpa_variant = match spec.tdpa_variant {
+        HISS_TDPA_TEXTBOOK => TdpaVariant::Textbook,
+        HISS_TDPA_HELD_FORCE => TdpaVariant::HeldForce,
+        other => {
+            return Err(Failure::invalid(format!(
+                "tdpa_variant = {other} is invalid, expected HISS_TDPA_TEXTBOOK (0) or HELD_FORCE (1)"
+            )))
+        }
+    };
     Ok(out)
+}
+
+fn rate_start_code(start: RateStart) -> i32 {
+    match start {
+        RateStart::Zero => HISS_RATE_START_ZERO,
+        RateStart::FirstContact => HISS_RATE_START_FIRST_CONTACT,
+    }
+}
+
+fn tdpa_variant_code(variant: TdpaVariant) -> i32 {
+    match variant {
+        TdpaVariant::Textbook => HISS_TDPA_TEXTBOOK,
+        TdpaVariant::HeldForce => HISS_TDPA_HELD_FORCE,
+    }
 }
 
 fn boundary_form(code: i32) -> Result<RateBoundaryForm, Failure> {
     match code {
         HISS_BOUNDARY_EXACT => Ok(RateBoundaryForm::Exact),
         HISS_BOUNDARY_LINEARISED => Ok(RateBoundaryForm::Linearised),
+        HISS_BOUNDARY_PRINTED => Ok(RateBoundaryForm::Printed),
         other => Err(Failure::invalid(format!(
-            "boundary_form = {other} is invalid, expected HISS_BOUNDARY_EXACT (0) or LINEARISED (1)"
+            "boundary_form = {other} is invalid, expected HISS_BOUNDARY_EXACT (0), LINEARISED (1) or PRINTED (2)"
         ))),
     }
 }
@@ -713,6 +772,8 @@ pub unsafe extern "C" fn hiss_rate_boundary(
             };
             let model = model_of(d, period_s, c)?;
             let form = self::boundary_form(boundary_form)?;
+            // The printed eqs 41/42 are the Omega.7's at 2 ms: another loop is refused.
+            model.check_boundary_form(form)?;
             if !(stiffness_n_per_m.is_finite() && stiffness_n_per_m >= 0.0) {
                 return Err(Failure::invalid(format!(
                     "stiffness_n_per_m = {stiffness_n_per_m} is invalid, expected a finite stiffness >= 0"
@@ -745,6 +806,7 @@ pub unsafe extern "C" fn hiss_controller_spec_default(out: *mut HissControllerSp
         let d = DeviceParams::OMEGA7;
         let (k_e, b_e, n) = HuntCrossley::PAPER.parameters();
         let ladder = LadderOptions::default();
+        let paper = ControllerSpec::paper(ControllerKind::C2);
         let spec = HissControllerSpec {
             kind: c"c2".as_ptr(),
             device: HissDevice {
@@ -771,9 +833,13 @@ pub unsafe extern "C" fn hiss_controller_spec_default(out: *mut HissControllerSp
                 exponent: n,
             },
             delay_samples: 0,
-            // The library's C4 defaults (the CLI's and Python's), not zeros of their own.
+            // The library's defaults (the CLI's and Python's), not numbers of their own.
             encoder_resolution_m: ladder.encoder_resolution_m,
             model_tolerance: ladder.model_tolerance,
+            rate_start: rate_start_code(paper.rate_start),
+            fba_damping_scale: paper.fba_damping_scale,
+            tdpa_variant: tdpa_variant_code(paper.tdpa_variant),
+            cap_margin: ladder.cap_margin,
         };
         // SAFETY: non-null; validity is the caller's contract.
         unsafe { out.write(spec) };

@@ -458,3 +458,127 @@ fn delay_and_ladder_options_reach_the_controller() {
     let (_, msg) = new(&s).unwrap_err();
     assert!(msg.contains("model_tolerance"), "{msg}");
 }
+
+/// The options the CLI and Python set beyond the paper's defaults (`--rate-start`,
+/// `--fba-damping-scale`, `--tdpa-variant`, `--cap-margin`, `--boundary printed`) reach
+/// the controller: each C controller renders a press to the bit as the library's of the
+/// same spec, and differs from the default one, so the field is read.
+#[test]
+fn every_controller_option_of_the_spec_reaches_the_controller() {
+    use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec, RateStart, TdpaVariant};
+    use haptic_iss_core::{Controller, RateBoundaryForm, Sample};
+    // In 40 mm (k_dis up to 1000 N/m, above the caps) and out over 4 s at 2 ms, with its
+    // velocity (TDPA's observer needs one).
+    let press = |n: usize| {
+        let w = std::f64::consts::PI / 2.0;
+        let t = n as f64 * 0.002;
+        let (x, v) = (0.04 * (w * t).sin() - 0.001, 0.04 * w * (w * t).cos());
+        (x, v, if x > 0.0 { 5000.0 * x.powf(1.5) } else { 0.0 })
+    };
+    let run_c = |s: &HissControllerSpec| -> Vec<u64> {
+        let h = new(s).unwrap();
+        let out = (0..2000)
+            .map(|n| {
+                let (x, v, f_e) = press(n);
+                let sample = HissSample {
+                    position_m: x,
+                    velocity_m_per_s: v,
+                    env_force_n: f_e,
+                };
+                let mut f = f64::NAN;
+                assert_eq!(unsafe { hiss_controller_step(h, &sample, &mut f) }, HissStatus::Ok);
+                f.to_bits()
+            })
+            .collect();
+        unsafe { hiss_controller_destroy(h) };
+        out
+    };
+    let run_lib = |s: &ControllerSpec| -> Vec<u64> {
+        let mut c = AnyController::from_spec(s).unwrap();
+        (0..2000)
+            .map(|n| {
+                let (x, v, f_e) = press(n);
+                c.step(&Sample::new(x, f_e).with_velocity(v)).to_bits()
+            })
+            .collect()
+    };
+    type Set = fn(&mut HissControllerSpec, &mut ControllerSpec);
+    let cases: [(&CStr, ControllerKind, Set); 5] = [
+        (c"c1", ControllerKind::C1, |c, l| {
+            c.rate_start = HISS_RATE_START_FIRST_CONTACT;
+            l.rate_start = RateStart::FirstContact;
+        }),
+        (c"fba", ControllerKind::Fba, |c, l| {
+            c.fba_damping_scale = 1.0;
+            l.fba_damping_scale = 1.0;
+        }),
+        (c"tdpa", ControllerKind::Tdpa, |c, l| {
+            c.tdpa_variant = HISS_TDPA_HELD_FORCE;
+            l.tdpa_variant = TdpaVariant::HeldForce;
+        }),
+        (c"c4", ControllerKind::C4, |c, l| {
+            c.cap_margin = 0.3;
+            l.ladder.cap_margin = 0.3;
+        }),
+        (c"c1", ControllerKind::C1, |c, l| {
+            c.boundary_form = HISS_BOUNDARY_PRINTED;
+            l.boundary_form = RateBoundaryForm::Printed;
+        }),
+    ];
+    for (name, kind, set) in cases {
+        let (mut c, mut l) = (spec(name), ControllerSpec::paper(kind));
+        let default = run_c(&c);
+        set(&mut c, &mut l);
+        let got = run_c(&c);
+        assert!(got == run_lib(&l), "{name:?}: C and the library differ");
+        assert!(got != default, "{name:?}: the option changed nothing");
+    }
+    // Bad values are refused, naming the field and what was expected.
+    let refused = |set: fn(&mut HissControllerSpec), kind: &CStr, field: &str| {
+        let mut s = spec(kind);
+        set(&mut s);
+        let (st, msg) = new(&s).unwrap_err();
+        assert_eq!(st, HissStatus::InvalidArgument, "{msg}");
+        assert!(msg.contains(field), "{msg}");
+    };
+    refused(|s| s.rate_start = 7, c"c1", "rate_start = 7 is invalid");
+    refused(|s| s.tdpa_variant = -1, c"tdpa", "tdpa_variant = -1 is invalid");
+    refused(|s| s.fba_damping_scale = 1.5, c"fba", "1.5");
+    refused(|s| s.cap_margin = 1.0, c"c4", "cap_margin");
+    // The printed boundary of another device is refused, for a controller and for g(k).
+    refused(
+        |s| {
+            s.boundary_form = HISS_BOUNDARY_PRINTED;
+            s.device.mass_kg = 0.3;
+        },
+        c"c1",
+        "mass_kg",
+    );
+    let dev = HissDevice {
+        mass_kg: 0.3,
+        damping_ns_per_m: 0.739,
+        coulomb_n: 0.243,
+    };
+    let none = HissCompensator {
+        kind: HISS_COMPENSATOR_NONE,
+        zero: 0.0,
+        den_z: 0.0,
+        den_1: 0.0,
+    };
+    let (mut g, mut err) = (0.0, [0 as std::ffi::c_char; 300]);
+    let st = unsafe {
+        hiss_rate_boundary(
+            &dev,
+            0.002,
+            &none,
+            HISS_BOUNDARY_PRINTED,
+            100.0,
+            &mut g,
+            err.as_mut_ptr(),
+            err.len(),
+        )
+    };
+    let msg = unsafe { CStr::from_ptr(err.as_ptr()) }.to_str().unwrap();
+    assert_eq!(st, HissStatus::InvalidArgument, "{msg}");
+    assert!(msg.contains("mass_kg") && msg.contains("printed"), "{msg}");
+}
