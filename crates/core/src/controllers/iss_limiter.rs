@@ -91,7 +91,7 @@ impl IssControllerConfig {
         Self {
             model,
             boundary_form: RateBoundaryForm::Exact,
-            static_cap_n_per_m: Some(model.alpha_n_per_m().unwrap_or(0.0)),
+            static_cap_n_per_m: alpha_cap(&model),
             reference: RateReference::Measured,
             start: RateStart::Zero,
             compensator: None,
@@ -109,9 +109,11 @@ impl IssControllerConfig {
     }
 
     /// C2 for a loop with `delay_samples` samples of computation delay:
-    /// `H'(0)` is the compensator's minus `D·T`. With a delay `H'(0) < 0`, so the
-    /// model has a finite α, which then caps `k_c` as in C1 (without a cap the first-order
-    /// model would certify stiffnesses the delayed loop cannot hold).
+    /// `H'(0)` is the compensator's minus `D·T`. With a delay `H'(0)` is usually `< 0`, so
+    /// the model has a finite α, which then caps `k_c` as in C1 (without a cap the
+    /// first-order model would certify stiffnesses the delayed loop cannot hold). A lead
+    /// compensator can keep `H'(0) ≥ 0`; α is then unbounded and, as without a delay,
+    /// there is no cap ([`alpha_cap`]).
     pub fn c2_delayed(
         device: DeviceParams,
         period: SamplingPeriod,
@@ -123,11 +125,7 @@ impl IssControllerConfig {
             period,
             delayed_hprime_s(Some(&compensator), period, delay_samples)?,
         )?;
-        let static_cap_n_per_m = if delay_samples == 0 {
-            None
-        } else {
-            Some(model.alpha_n_per_m().unwrap_or(0.0))
-        };
+        let static_cap_n_per_m = if delay_samples == 0 { None } else { alpha_cap(&model) };
         Ok(Self {
             model,
             boundary_form: RateBoundaryForm::Exact,
@@ -249,6 +247,18 @@ impl IssControllerConfig {
             (None, Some(cap)) => (cap, ActiveLimit::NoBoundary),
             (None, None) => (previous_n_per_m, ActiveLimit::NoBoundary),
         }
+    }
+}
+
+/// α as a static cap on `k_c`: 0 when no stiffness is certified (nothing may be
+/// rendered), none when α is unbounded (`H'(0) ≥ 0`: the rate boundary alone limits
+/// `k_c`). A cap of `+∞` would not do: where the rate boundary does not exist,
+/// [`IssControllerConfig::max_stiffness`] returns the cap itself, which would let the
+/// whole wall through.
+fn alpha_cap(model: &IssModel) -> Option<f64> {
+    match model.alpha_n_per_m() {
+        None => Some(0.0),
+        Some(a) => a.is_finite().then_some(a),
     }
 }
 
@@ -413,6 +423,27 @@ mod tests {
         }
         assert_relative_eq!(c.diagnostics().rendered_stiffness_n_per_m, alpha, max_relative = 1e-12);
         assert_eq!(c.diagnostics().active_limit, ActiveLimit::NoBoundary);
+    }
+
+    /// A lead compensator can leave `H'(0) − D·T > 0` (here 8.5·T − T): α is unbounded and
+    /// delayed C2 keeps no static cap. Where the rate boundary does not exist (at k = 0 on
+    /// 1 kg with 0.5 N·s/m: condition II, `b_d − m_d + H'(0)k > 0`, needs k > 33 N/m),
+    /// `max k(n)` stays at `k(n−1) = 0`, as without a delay; a cap of `+∞` returned `+∞`
+    /// there and rendered the whole wall at first contact.
+    #[test]
+    fn delayed_c2_with_an_unbounded_alpha_has_no_cap() {
+        let weak = DeviceParams::new(1.0, 0.5, 0.0).unwrap();
+        let lead = Compensator::new(0.9, 1.0, 0.0).unwrap();
+        let t = SamplingPeriod::PAPER;
+        assert!(Compensator::loop_hprime_s(Some(&lead), t.seconds(), 1) > 0.0);
+        let delayed = IssControllerConfig::c2_delayed(weak, t, lead, 1).unwrap();
+        assert_eq!(delayed.static_cap_n_per_m, None);
+        assert_eq!(delayed.max_stiffness(0.0), (0.0, ActiveLimit::NoBoundary));
+        let mut c = IssController::new(delayed);
+        assert_eq!(c.step(&Sample::new(0.01, 10.0)), 0.0);
+        // Nothing certified at all (no compensator, 1 kg with 0.5 N·s/m): a cap of 0.
+        let none = IssControllerConfig::c1_delayed(weak, t, 1).unwrap();
+        assert_eq!(none.static_cap_n_per_m, Some(0.0));
     }
 
     #[test]
