@@ -525,7 +525,7 @@ mod tests {
     }
 
     #[test]
-    fn exact_foh_compensator_has_no_alpha_and_known_boundary() {
+    fn exact_foh_compensator_has_an_unbounded_alpha_and_known_boundary() {
         // H'(0) = 0: A = b − m, and h(k) = 2k − 1 − (1 + m²)/(b − m) exactly.
         let m = IssModel::new(DeviceParams::OMEGA7, SamplingPeriod::PAPER, 0.0).unwrap();
         assert_eq!(m.alpha_n_per_m(), Some(f64::INFINITY));
