@@ -172,7 +172,7 @@ fn chirp<'py>(
     coulomb_n: Option<f64>,
     force_noise_n: Option<f64>,
     encoder_resolution_m: Option<f64>,
-    seed: Option<i128>,
+    seed: Option<crate::Seed>,
     out: Option<&str>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let sweep = sweep_law(sweep)?;
@@ -190,10 +190,7 @@ fn chirp<'py>(
         let noise = LogNoise {
             force_std_n: force_noise_n.unwrap_or(t.force_std_n),
             encoder_resolution_m: encoder_resolution_m.unwrap_or(t.encoder_resolution_m),
-            seed: match seed {
-                Some(s) => crate::seed("seed", s)?,
-                None => t.seed,
-            },
+            seed: seed.as_ref().map_or(t.seed, |s| s.0),
         };
         Some((d, noise))
     } else if mass_kg.is_some() || force_noise_n.is_some() || encoder_resolution_m.is_some() || seed.is_some() {

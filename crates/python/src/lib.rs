@@ -57,14 +57,23 @@ pub(crate) fn count(name: &str, value: i64) -> PyResult<usize> {
         .map_err(|_| PyValueError::new_err(format!("{name} = {value} is invalid, expected an integer >= 0")))
 }
 
-/// A generator seed from Python (`int`, 0 to 2⁶⁴ − 1): out of range is a `ValueError`
-/// naming it (pyo3's conversion to `u64` raises an `OverflowError` that names nothing).
-pub(crate) fn seed(name: &str, value: i128) -> PyResult<u64> {
-    u64::try_from(value).map_err(|_| {
-        PyValueError::new_err(format!(
-            "{name} = {value} is invalid, expected an integer from 0 to 2**64 - 1"
-        ))
-    })
+/// A generator seed from Python: an `int` from 0 to 2⁶⁴ − 1. Any other `int`, however
+/// large, is a `ValueError` naming it (pyo3's conversion raises an `OverflowError` that
+/// names nothing; an `i128` still overflowed beyond ±2¹²⁷); a non-integer is the usual
+/// `TypeError`.
+pub(crate) struct Seed(pub(crate) u64);
+
+impl<'py> FromPyObject<'py> for Seed {
+    fn extract_bound(ob: &Bound<'py, PyAny>) -> PyResult<Self> {
+        match ob.extract::<u64>() {
+            Ok(v) => Ok(Self(v)),
+            Err(_) if ob.is_instance_of::<pyo3::types::PyInt>() => Err(PyValueError::new_err(format!(
+                "seed = {} is invalid, expected an integer from 0 to 2**64 - 1",
+                ob.str()?
+            ))),
+            Err(e) => Err(e),
+        }
+    }
 }
 
 /// Validated device from keyword values.

@@ -24,7 +24,12 @@ fn study_error(e: StudyError) -> PyErr {
 
 /// The scenario: `scenario_toml` text, else a file path or built-in name; with the
 /// overrides of the reading and the seed.
-fn scenario(name: &str, toml: Option<&str>, reference: Option<&str>, seed: Option<i128>) -> PyResult<ValidScenario> {
+fn scenario(
+    name: &str,
+    toml: Option<&str>,
+    reference: Option<&str>,
+    seed: Option<crate::Seed>,
+) -> PyResult<ValidScenario> {
     let mut sc = match toml {
         Some(text) => ValidScenario::from_toml(text, "scenario_toml").map_err(|e| PyValueError::new_err(e.0))?,
         None => study::load_scenario(name).map_err(study_error)?,
@@ -41,7 +46,7 @@ fn scenario(name: &str, toml: Option<&str>, reference: Option<&str>, seed: Optio
         }
     }
     if let Some(s) = seed {
-        sc.setup.loop_config.seed = crate::seed("seed", s)?;
+        sc.setup.loop_config.seed = s.0;
     }
     Ok(sc)
 }
@@ -85,7 +90,7 @@ fn simulate<'py>(
     scenario_toml: Option<&str>,
     record: bool,
     reference: Option<&str>,
-    seed: Option<i128>,
+    seed: Option<crate::Seed>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let sc = self::scenario(scenario, scenario_toml, reference, seed)?;
     let k = self::kind("kind", kind)?;
@@ -182,7 +187,7 @@ fn faults<'py>(
     model_error: f64,
     c4_model_tolerance: f64,
     duration_s: Option<f64>,
-    seed: Option<i128>,
+    seed: Option<crate::Seed>,
     monitor_every_iss: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let delay_samples = crate::count("delay_samples", delay_samples)?;

@@ -234,9 +234,11 @@ def test_seeds_out_of_range_name_the_seed():
         lambda s: hi.chirp(simulate_device=True, duration_s=1.0, seed=s),
         lambda s: hi.simulate("passthrough", "paper", seed=s),
     ):
-        for bad in (-1, 2**64):
+        for bad in (-1, 2**64, -(2**200), 2**200):
             with pytest.raises(ValueError, match=f"seed = {bad} is invalid, expected an integer from 0 to 2\\*\\*64 - 1"):
                 call(bad)
+    with pytest.raises(TypeError, match="seed"):
+        hi.chirp_log(duration_s=1.0, seed=1.5)
     # The whole range of the generator's seed is accepted, and the seed is used.
     top = hi.chirp_log(duration_s=1.0, seed=2**64 - 1)["position_m"]
     assert not np.array_equal(top, hi.chirp_log(duration_s=1.0, seed=1)["position_m"])
