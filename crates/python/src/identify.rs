@@ -40,9 +40,9 @@ fn id_error(e: IdentifyError) -> PyErr {
 #[allow(clippy::too_many_arguments)]
 fn identify<'py>(
     py: Python<'py>,
-    time_s: Vec<f64>,
-    force_n: Vec<f64>,
-    position_m: Vec<f64>,
+    time_s: crate::Floats1<'py>,
+    force_n: crate::Floats1<'py>,
+    position_m: crate::Floats1<'py>,
     method: &str,
     filter_order: i64,
     cutoff_hz: Option<f64>,
@@ -62,9 +62,9 @@ fn identify<'py>(
         }
     };
     let data = Log {
-        time_s,
-        force_n,
-        position_m,
+        time_s: time_s.to_vec(),
+        force_n: force_n.to_vec(),
+        position_m: position_m.to_vec(),
     };
     let request = IdentifyRequest {
         log_name: log.to_string(),
@@ -226,12 +226,14 @@ fn chirp<'py>(
 fn replay<'py>(
     py: Python<'py>,
     kind: &str,
-    time_s: Vec<f64>,
-    position_m: Vec<f64>,
-    env_force_n: Vec<f64>,
-    velocity_m_per_s: Option<Vec<f64>>,
+    time_s: crate::Floats1<'py>,
+    position_m: crate::Floats1<'py>,
+    env_force_n: crate::Floats1<'py>,
+    velocity_m_per_s: Option<crate::Floats1<'py>>,
     options: Option<Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let (time_s, position_m, env_force_n) = (time_s.to_vec(), position_m.to_vec(), env_force_n.to_vec());
+    let velocity_m_per_s = velocity_m_per_s.map(|v| v.to_vec());
     let n = time_s.len();
     let lens = [
         position_m.len(),

@@ -154,6 +154,13 @@ pub(crate) type Floats1<'py> = Floats<'py, Ix1>;
 /// A 2-d [`Floats`].
 pub(crate) type Floats2<'py> = Floats<'py, Ix2>;
 
+impl Floats1<'_> {
+    /// The values, copied.
+    pub(crate) fn to_vec(&self) -> Vec<f64> {
+        self.as_array().iter().copied().collect()
+    }
+}
+
 impl<'py, D: Dimension> std::ops::Deref for Floats<'py, D> {
     type Target = PyReadonlyArray<'py, f64, D>;
     fn deref(&self) -> &Self::Target {

@@ -52,6 +52,16 @@ def test_replay_equals_the_cli(cli, tmp_path):
     assert set(["displayed_stiffness_n_per_m", "rendered_stiffness_n_per_m"]) <= set(got)
 
 
+def test_log_arrays_of_the_wrong_shape_give_the_shape():
+    t = np.arange(4) * 0.002
+    with pytest.raises(TypeError, match=r"time_s': got an array of shape \(4, 2\), expected a 1-d"):
+        hi.identify(np.zeros((4, 2)), t, t)
+    with pytest.raises(TypeError, match=r"env_force_n': got an array of shape \(\), expected a 1-d"):
+        hi.replay("c1", t, t, 1.0)
+    with pytest.raises(TypeError, match=r"position_m': expected a 1-d array .*could not convert string"):
+        hi.identify(t, t, ["x"] * 4)
+
+
 def test_replay_rejects_bad_input():
     with pytest.raises(ValueError, match="same length"):
         hi.replay("c1", [0.0, 0.002], [0.001], [1.0, 1.0])
