@@ -167,10 +167,10 @@ typedef struct HissCompensator {
 typedef struct HissLimits {
   // `H'(0)` of the sampler, hold and compensator (eq 33), s.
   double hprime_s;
-  // `α` (eq 25), N/m; `INFINITY` when there is no static cap, `NaN` when no stiffness
+  // `α` (eq 25), N/m; `INFINITY` when there is no static cap, 0 when no stiffness
   // satisfies conditions I–IV at all (e.g. `b_d ≤ m_d·1 s⁻¹`).
   double alpha_n_per_m;
-  // Condition-II limit (eq 22), N/m; `INFINITY` when no stiffness is too stiff, `NaN`
+  // Condition-II limit (eq 22), N/m; `INFINITY` when no stiffness is too stiff, 0
   // when none satisfies it.
   double condition2_limit_n_per_m;
   // Virtual coupling passivity bound `2b_d/T` (eq 43, `b_vc = 0`), N/m.
@@ -319,12 +319,12 @@ typedef struct HissZwidth {
   // `H'(0)` of hold, compensator and delay (eq 33, minus `D·T`), s.
   double hprime_s;
   // True when the ISS certificates cover the delay (at most 4 samples); otherwise
-  // both ISS limits are `NaN`.
+  // both ISS limits are 0.
   bool iss_certified;
-  // `α` of the same loop (eq 25), N/m; `INFINITY` when unbounded, `NaN` when no
+  // `α` of the same loop (eq 25), N/m; `INFINITY` when unbounded, 0 when no
   // stiffness satisfies conditions I–IV (or not certified).
   double iss_alpha_n_per_m;
-  // The condition-II limit of the same loop (eq 22), N/m; `INFINITY`/`NaN` as above.
+  // The condition-II limit of the same loop (eq 22), N/m; `INFINITY`/0 as above.
   double iss_condition2_limit_n_per_m;
   // Colgate's `2b_d/T`, N/m.
   double two_bd_over_t_n_per_m;
@@ -385,7 +385,7 @@ typedef struct HissBudget {
   struct HissBudgetCriterion criteria[HISS_BUDGET_MAX_CRITERIA];
   // Name of the criterion the recommended cap comes from; `""` when there is none.
   char recommended_criterion[HISS_NAME_LEN];
-  // The recommended cap, N/m; `NaN` when there is none.
+  // The recommended cap, N/m; 0 when there is none (no certificate is confirmed).
   double recommended_max_stiffness_n_per_m;
   // `k_zwidth/k_cap − 1`; `NaN` without a cap or when the exact loop is stable up to
   // the search cap.

@@ -7,8 +7,11 @@
 //!
 //! Limits that the library reports as absent are written as numbers: `INFINITY` for
 //! "unbounded" (stable or certified up to the search cap of 10⁸ N/m, or no limit at
-//! all) and `NaN` for "none" (an empty interval, or a certificate that does not apply),
-//! each with a flag where both can occur.
+//! all) and 0 for "none" (no stiffness certified, or a certificate that does not
+//! apply), each with a flag where both can occur. A stiffness limit of 0 fails closed
+//! in a loop's clamp (`fmin(k, limit)` renders nothing), where `NaN` would pass every
+//! stiffness (`fmin(k, NaN)` is `k`). `NaN` is kept for values that are not limits (a
+//! margin, the rates of an uncertified stiffness, the coupling of another loop).
 
 use super::{compensator, device_of, guard, report, Failure, HissCompensator, HissDevice, HissStatus};
 use super::{
@@ -119,12 +122,12 @@ pub struct HissZwidth {
     /// `H'(0)` of hold, compensator and delay (eq 33, minus `D·T`), s.
     pub hprime_s: f64,
     /// True when the ISS certificates cover the delay (at most 4 samples); otherwise
-    /// both ISS limits are `NaN`.
+    /// both ISS limits are 0.
     pub iss_certified: bool,
-    /// `α` of the same loop (eq 25), N/m; `INFINITY` when unbounded, `NaN` when no
+    /// `α` of the same loop (eq 25), N/m; `INFINITY` when unbounded, 0 when no
     /// stiffness satisfies conditions I–IV (or not certified).
     pub iss_alpha_n_per_m: f64,
-    /// The condition-II limit of the same loop (eq 22), N/m; `INFINITY`/`NaN` as above.
+    /// The condition-II limit of the same loop (eq 22), N/m; `INFINITY`/0 as above.
     pub iss_condition2_limit_n_per_m: f64,
     /// Colgate's `2b_d/T`, N/m.
     pub two_bd_over_t_n_per_m: f64,
@@ -256,8 +259,8 @@ pub unsafe extern "C" fn hiss_zwidth(
                 search_cap_n_per_m: STIFFNESS_SEARCH_CAP_N_PER_M,
                 hprime_s: main.hprime_s,
                 iss_certified: certified,
-                iss_alpha_n_per_m: or(main.iss_alpha_n_per_m, f64::NAN),
-                iss_condition2_limit_n_per_m: or(main.iss_condition2_limit_n_per_m, f64::NAN),
+                iss_alpha_n_per_m: or(main.iss_alpha_n_per_m, 0.0),
+                iss_condition2_limit_n_per_m: or(main.iss_condition2_limit_n_per_m, 0.0),
                 two_bd_over_t_n_per_m: 2.0 * req.device.damping_ns_per_m() / req.period.seconds(),
                 vc_stiffness_n_per_m: or(vc.map(|v| v.0), f64::NAN),
                 vc_damping_ns_per_m: or(vc.map(|v| v.1), f64::NAN),
@@ -339,7 +342,7 @@ pub struct HissBudget {
     pub criteria: [HissBudgetCriterion; HISS_BUDGET_MAX_CRITERIA],
     /// Name of the criterion the recommended cap comes from; `""` when there is none.
     pub recommended_criterion: [c_char; HISS_NAME_LEN],
-    /// The recommended cap, N/m; `NaN` when there is none.
+    /// The recommended cap, N/m; 0 when there is none (no certificate is confirmed).
     pub recommended_max_stiffness_n_per_m: f64,
     /// `k_zwidth/k_cap − 1`; `NaN` without a cap or when the exact loop is stable up to
     /// the search cap.
@@ -454,7 +457,7 @@ pub unsafe extern "C" fn hiss_budget(
                 criteria_count: b.criteria.len().min(HISS_BUDGET_MAX_CRITERIA),
                 criteria,
                 recommended_criterion: fixed_name(rec.criterion.unwrap_or("")),
-                recommended_max_stiffness_n_per_m: or(rec.max_stiffness_n_per_m, f64::NAN),
+                recommended_max_stiffness_n_per_m: or(rec.max_stiffness_n_per_m, 0.0),
                 recommended_margin_to_exact_zwidth: or(rec.margin_to_exact_zwidth, f64::NAN),
             });
             if b.criteria.len() > HISS_BUDGET_MAX_CRITERIA {

@@ -246,10 +246,10 @@ pub struct HissDiagnostics {
 pub struct HissLimits {
     /// `H'(0)` of the sampler, hold and compensator (eq 33), s.
     pub hprime_s: f64,
-    /// `α` (eq 25), N/m; `INFINITY` when there is no static cap, `NaN` when no stiffness
+    /// `α` (eq 25), N/m; `INFINITY` when there is no static cap, 0 when no stiffness
     /// satisfies conditions I–IV at all (e.g. `b_d ≤ m_d·1 s⁻¹`).
     pub alpha_n_per_m: f64,
-    /// Condition-II limit (eq 22), N/m; `INFINITY` when no stiffness is too stiff, `NaN`
+    /// Condition-II limit (eq 22), N/m; `INFINITY` when no stiffness is too stiff, 0
     /// when none satisfies it.
     pub condition2_limit_n_per_m: f64,
     /// Virtual coupling passivity bound `2b_d/T` (eq 43, `b_vc = 0`), N/m.
@@ -725,8 +725,8 @@ pub unsafe extern "C" fn hiss_iss_limits(
             let period = SamplingPeriod::new(period_s)?;
             out.write(HissLimits {
                 hprime_s: model.hprime_s(),
-                alpha_n_per_m: model.alpha_n_per_m().unwrap_or(f64::NAN),
-                condition2_limit_n_per_m: model.condition2_limit_n_per_m().unwrap_or(f64::NAN),
+                alpha_n_per_m: model.alpha_n_per_m().unwrap_or(0.0),
+                condition2_limit_n_per_m: model.condition2_limit_n_per_m().unwrap_or(0.0),
                 vc_limit_n_per_m: virtual_coupling_limit(device_of(d)?, period, 0.0),
             });
             Ok(())

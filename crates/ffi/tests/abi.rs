@@ -401,7 +401,7 @@ fn limits_match_spec_section_7() {
         assert_eq!(st, HissStatus::Ok);
         let lim = unsafe { lim.assume_init() };
         assert!(
-            lim.alpha_n_per_m.is_nan() && lim.condition2_limit_n_per_m.is_nan(),
+            lim.alpha_n_per_m == 0.0 && lim.condition2_limit_n_per_m == 0.0,
             "{lim:?}"
         );
     }

@@ -216,7 +216,7 @@ fn zwidth_equals_the_library_to_the_bit() {
             let iss = IssModel::new(lib_dev, period, got.hprime_s).unwrap();
             let upper = |i: StiffnessInterval| {
                 if d > 4 || i.is_empty() {
-                    f64::NAN
+                    0.0
                 } else {
                     i.upper_n_per_m
                 }
@@ -247,10 +247,10 @@ fn zwidth_equals_the_library_to_the_bit() {
             same(got.max_stiffness_n_per_m, want.max_stiffness_n_per_m, &what);
             same(got.search_cap_n_per_m, want.search_cap_n_per_m, &what);
             same(got.hprime_s, want.hprime_s, &what);
-            same(got.iss_alpha_n_per_m, or(want.iss_alpha_n_per_m, f64::NAN), &what);
+            same(got.iss_alpha_n_per_m, or(want.iss_alpha_n_per_m, 0.0), &what);
             same(
                 got.iss_condition2_limit_n_per_m,
-                or(want.iss_condition2_limit_n_per_m, f64::NAN),
+                or(want.iss_condition2_limit_n_per_m, 0.0),
                 &what,
             );
             same(got.two_bd_over_t_n_per_m, want.two_bd_over_t_n_per_m, &what);
@@ -339,17 +339,17 @@ fn zwidth_unbounded_none_and_uncertified() {
     assert!(c2.iss_certified);
     assert_eq!(c2.iss_alpha_n_per_m, f64::INFINITY);
     assert_eq!(c2.iss_condition2_limit_n_per_m, f64::INFINITY);
-    // m_d > b_d: condition II (eq 22, k < 2(b_d − m_d)/T) holds for no stiffness: NaN.
+    // m_d > b_d: condition II (eq 22, k < 2(b_d − m_d)/T) holds for no stiffness: 0.
     let mut r = zwidth_default();
     r.device = device(1.0, 0.5, 0.0);
     let heavy = c_zwidth(&r).unwrap();
     assert!(heavy.iss_certified);
-    assert!(heavy.iss_alpha_n_per_m.is_nan() && heavy.iss_condition2_limit_n_per_m.is_nan());
-    // Beyond 4 samples of delay the ISS certificates do not apply (NaN); the Z-width does.
+    assert!(heavy.iss_alpha_n_per_m == 0.0 && heavy.iss_condition2_limit_n_per_m == 0.0);
+    // Beyond 4 samples of delay the ISS certificates do not apply (0); the Z-width does.
     let mut r = zwidth_default();
     r.delay_samples = 5;
     let late = c_zwidth(&r).unwrap();
-    assert!(!late.iss_certified && late.iss_alpha_n_per_m.is_nan());
+    assert!(!late.iss_certified && late.iss_alpha_n_per_m == 0.0);
     assert!(late.max_stiffness_n_per_m > 0.0 && late.max_stiffness_n_per_m < 739.0 / 3.0);
 }
 
@@ -506,7 +506,7 @@ fn budget_equals_library(got: &HissBudget, input: &BudgetInput) {
     assert_eq!(name(&got.recommended_criterion), rec.criterion.unwrap_or(""));
     same(
         got.recommended_max_stiffness_n_per_m,
-        or(rec.max_stiffness_n_per_m, f64::NAN),
+        or(rec.max_stiffness_n_per_m, 0.0),
         "recommended",
     );
     same(
@@ -648,7 +648,7 @@ fn budget_equals_the_library_for_other_loops() {
         },
     );
     assert_eq!(name(&b.recommended_criterion), "");
-    assert!(b.recommended_max_stiffness_n_per_m.is_nan());
+    assert_eq!(b.recommended_max_stiffness_n_per_m, 0.0);
 }
 
 #[test]
