@@ -1069,6 +1069,18 @@ fn a_writer_killed_midway_leaves_only_complete_files() {
         killed_mid_write >= 1,
         "the writer always finished before it could be killed"
     );
+    // The killed runs' staged files are removed by the next run that writes the set.
+    let status = Command::new(BIN)
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert_eq!(
+        hidden_files(&out),
+        Vec::<String>::new(),
+        "abandoned temporary files remain"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -23,11 +23,21 @@ thread_local! {
 ///
 /// The renames themselves are the one step left between the two states: a rename within
 /// a directory needs no space and fails only when the target cannot be replaced, which
-/// [`check_targets`] tests before any file is written. A nested call joins the outer
-/// set. Files are staged per thread, and every writer of this crate runs on the caller's.
+/// [`check_targets`] tests before any file is written. A nested call is a part of the
+/// outer set: its files are renamed with the outer set's when both succeed, and removed
+/// when the nested call fails, so a caller that carries on past a failed part (a report
+/// section it leaves out) keeps none of that part's new files. Files are staged per
+/// thread, and every writer of this crate runs on the caller's.
 pub fn all_or_none<T>(write: impl FnOnce() -> Result<T>) -> Result<T> {
-    if STAGED.with(|s| s.borrow().is_some()) {
-        return write();
+    if let Some(mark) = STAGED.with(|s| s.borrow().as_ref().map(Vec::len)) {
+        let result = write();
+        if result.is_err() {
+            let dropped = STAGED.with(|s| s.borrow_mut().as_mut().map(|l| l.split_off(mark.min(l.len()))));
+            for (tmp, _) in dropped.unwrap_or_default() {
+                let _ = std::fs::remove_file(tmp);
+            }
+        }
+        return result;
     }
     /// Removes what is still staged when `write` fails or panics.
     struct Discard;
@@ -56,13 +66,25 @@ pub fn all_or_none<T>(write: impl FnOnce() -> Result<T>) -> Result<T> {
     Ok(value)
 }
 
+/// `path` with its directory resolved (`.`, `..`, symlinks), to tell two spellings of
+/// one target apart from two targets; `None` when the directory cannot be resolved.
+fn resolved(path: &Path) -> Option<PathBuf> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    Some(dir.canonicalize().ok()?.join(path.file_name()?))
+}
+
 /// Renames `tmp` over `path` now, or stages the pair when inside [`all_or_none`].
 fn commit(tmp: &Path, path: &Path) -> std::io::Result<()> {
     let staged = STAGED.with(|s| {
         let mut s = s.borrow_mut();
         let list = s.as_mut()?;
-        // A target written twice in one set: its temporary file already holds the newer content.
-        if !list.iter().any(|(_, p)| p == path) {
+        // A target written twice in one set (however it is spelt: `a`, `./a`, `d/../a`):
+        // its temporary file already holds the newer content.
+        let key = resolved(path);
+        if !list.iter().any(|(_, p)| p == path || resolved(p) == key) {
             list.push((tmp.to_path_buf(), path.to_path_buf()));
         }
         Some(())
@@ -90,6 +112,7 @@ pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Resul
     if path.is_dir() {
         anyhow::bail!("cannot write {}: it is a directory", path.display());
     }
+    remove_abandoned_temps(path);
     let tmp = temp_path_for(path);
     let result = (|| -> Result<()> {
         let file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", path.display()))?;
@@ -106,6 +129,50 @@ pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Resul
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Removes the temporary siblings of `path` that a killed process left behind
+/// (`.NAME.tmp-PID` of a PID that no longer exists): a command killed inside
+/// [`all_or_none`] cannot remove the files it staged, and a new run's PID differs.
+/// Those of live processes (another run writing the same target now) are kept.
+fn remove_abandoned_temps(path: &Path) {
+    #[cfg(unix)]
+    {
+        let (Some(dir), Some(name)) = (path.parent(), path.file_name()) else {
+            return;
+        };
+        let dir = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
+        let prefix = format!(".{}.tmp-", name.to_string_lossy());
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for entry in entries.flatten() {
+            let file = entry.file_name();
+            let pid = file
+                .to_str()
+                .and_then(|f| f.strip_prefix(&prefix))
+                .and_then(|p| p.parse::<libc::pid_t>().ok())
+                .filter(|&p| p > 0);
+            if let Some(pid) = pid {
+                if !process_exists(pid) {
+                    let _ = std::fs::remove_file(entry.path());
+                }
+            }
+        }
+    }
+}
+
+/// True unless no process has this PID (`kill(pid, 0)` sends nothing; `EPERM` means it
+/// exists under another user).
+#[cfg(unix)]
+fn process_exists(pid: libc::pid_t) -> bool {
+    // SAFETY: signal 0 only checks for the process; pid > 0 names one process, not a group.
+    let status = unsafe { libc::kill(pid, 0) };
+    status == 0 || std::io::Error::last_os_error().raw_os_error() != Some(libc::ESRCH)
 }
 
 /// The temporary sibling used by [`write_atomic`]: `.NAME.tmp-PID` in the same directory.
@@ -200,6 +267,33 @@ mod tests {
         dir
     }
 
+    /// A killed writer's temporary files (its PID gone) are removed by the next write of
+    /// the same target; a live process's are kept.
+    #[cfg(unix)]
+    #[test]
+    fn abandoned_temporary_files_are_removed_and_live_ones_kept() {
+        let dir = scratch("abandoned");
+        let target = dir.join("sweep.png");
+        let mut done = std::process::Command::new("true").spawn().unwrap();
+        let dead_pid = done.id();
+        done.wait().unwrap();
+        let mut live = std::process::Command::new("sleep").arg("30").spawn().unwrap();
+        let dead = dir.join(format!(".sweep.png.tmp-{dead_pid}"));
+        let alive = dir.join(format!(".sweep.png.tmp-{}", live.id()));
+        let other = dir.join(format!(".sweep.csv.tmp-{dead_pid}"));
+        for p in [&dead, &alive, &other] {
+            std::fs::write(p, b"staged").unwrap();
+        }
+        write_atomic(&target, b"new").unwrap();
+        assert!(!dead.exists(), "the dead writer's file was kept");
+        assert!(alive.exists(), "a live writer's file was removed");
+        assert!(other.exists(), "another target's file was touched");
+        assert_eq!(std::fs::read(&target).unwrap(), b"new");
+        live.kill().unwrap();
+        live.wait().unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     #[test]
     fn a_set_that_fails_part_way_leaves_every_old_file() {
         let dir = scratch("set-fails");
@@ -243,6 +337,29 @@ mod tests {
         .unwrap();
         assert_eq!(n, 7);
         assert_eq!(std::fs::read(&a).unwrap(), b"second");
+        // A failed part of a set: its files are dropped, the rest of the set is renamed.
+        let (c, d) = (dir.join("c.csv"), dir.join("d.csv"));
+        all_or_none(|| {
+            write_atomic(&c, b"kept")?;
+            let part: Result<()> = all_or_none(|| {
+                write_atomic(&d, b"half a section")?;
+                anyhow::bail!("section failed")
+            });
+            assert!(part.is_err() && !temp_path_for(&d).exists());
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(std::fs::read(&c).unwrap(), b"kept");
+        assert!(!d.exists());
+        // One target spelt two ways is one file of the set.
+        std::fs::create_dir_all(dir.join("sub")).unwrap();
+        let dotted = dir.join("sub").join("..").join("c.csv");
+        all_or_none(|| {
+            write_atomic(&c, b"first")?;
+            write_atomic(&dotted, b"second")
+        })
+        .unwrap();
+        assert_eq!(std::fs::read(&c).unwrap(), b"second");
         assert_eq!(std::fs::read_to_string(&b).unwrap(), "[\n  1,\n  2\n]\n");
         assert!(!temp_path_for(&a).exists() && !temp_path_for(&b).exists());
         std::fs::remove_dir_all(&dir).unwrap();

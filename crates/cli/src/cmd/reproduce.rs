@@ -11,7 +11,7 @@ use haptic_iss_analysis::json::Limit;
 use haptic_iss_analysis::ZwidthLoop;
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::{Compensator, RateBoundaryForm};
-use haptic_iss_report::io::{ensure_dir, write_atomic, write_csv, write_json};
+use haptic_iss_report::io::{all_or_none, ensure_dir, write_atomic, write_csv, write_json};
 use haptic_iss_report::trace::write_trace_plots;
 use haptic_iss_sim::paper::{reproduce, ReproduceRequest};
 use haptic_iss_sim::paper_markdown::{
@@ -157,7 +157,11 @@ pub fn run(args: &Args) -> Result<()> {
         ("c2_foh", ZwidthLoop::Compensated(Compensator::exact_foh_inverse())),
     ] {
         let bd = haptic_iss_analysis::VelocityEstimate::BackwardDifference;
-        match zwidth::write_zwidth_outputs(&out.join("zwidth"), name, &device, period, &lp, bd, 0, 5.0, 11) {
+        // Each section that may be left out is a part of the output set of its own
+        // (`all_or_none`): a failed one leaves none of its new files.
+        match all_or_none(|| {
+            zwidth::write_zwidth_outputs(&out.join("zwidth"), name, &device, period, &lp, bd, 0, 5.0, 11)
+        }) {
             Ok(z) => {
                 let _ = writeln!(
                     md,
@@ -196,7 +200,7 @@ pub fn run(args: &Args) -> Result<()> {
             grid: region::Grid::paper(comp != CompensatorChoice::None, args.region_resolution),
             boundary_form: RateBoundaryForm::Exact,
         };
-        let _ = match region::write_region_outputs(&out.join("region"), &opts) {
+        let _ = match all_or_none(|| region::write_region_outputs(&out.join("region"), &opts)) {
             Ok(sum) => writeln!(
                 md,
                 "- {fig} (compensator {}): ISS fraction of the grid {:.1} %, α = {}, condition-II limit = {}. Files: {}",
@@ -213,7 +217,7 @@ pub fn run(args: &Args) -> Result<()> {
         };
     }
     md += "\n## Bode plots (Figs 6 and 8)\n\n";
-    let _ = match bode::write_bode_outputs(&out.join("bode"), period, CompensatorChoice::Foh) {
+    let _ = match all_or_none(|| bode::write_bode_outputs(&out.join("bode"), period, CompensatorChoice::Foh)) {
         Ok(b) => writeln!(
             md,
             "C(z) exact FOH inverse: DC gain {:.6}, H'(0) = {:.3e} s ({:.3e}·T), H''(0) = {:.3e} s².\n\n{}",
