@@ -134,7 +134,16 @@ fn bode_figures<'py>(
     let per = period(period_s)?;
     let t = per.seconds();
     let (label, c) = match (c_num, c_den) {
-        (Some(num), Some(den)) => ("user", DiscreteTf::new(&num, &den, t).map_err(analysis_error)?),
+        (Some(_), Some(_)) if compensator_coefficients.is_some() => {
+            return Err(PyValueError::new_err(
+                "compensator_coefficients is invalid with c_num and c_den, expected one C(z): a named or custom compensator, or c_num/c_den",
+            ))
+        }
+        (Some(num), Some(den)) => {
+            // The name is not used with coefficients, but a wrong one is still refused.
+            crate::compensator(if compensator == "custom" { "none" } else { compensator }, None)?;
+            ("user", DiscreteTf::new(&num, &den, t).map_err(analysis_error)?)
+        }
         (None, None) => {
             let c = match crate::compensator(compensator, compensator_coefficients)? {
                 Some(c) => DiscreteTf::from_core_compensator(&c, t),

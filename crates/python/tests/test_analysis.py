@@ -172,3 +172,10 @@ def test_bode_figures_of_user_coefficients_are_the_cli_c_num_c_den(cli, tmp_path
         hi.bode_figures(c_num=num)
     with pytest.raises(ValueError, match="period_s"):
         hi.bode_figures(period_s=0.0)
+
+
+def test_bode_figures_takes_one_compensator():
+    with pytest.raises(ValueError, match="compensator_coefficients is invalid with c_num and c_den"):
+        hi.bode_figures(c_num=[1.0], c_den=[1.0], compensator="custom", compensator_coefficients=(0.1, 1.0, 0.0))
+    with pytest.raises(ValueError, match="zoh"):
+        hi.bode_figures(c_num=[1.0], c_den=[1.0], compensator="zoh")

@@ -159,6 +159,14 @@ fn opt(v: Option<f64>) -> String {
     }
 }
 
+/// [`opt`] with the unit on numbers only ("452.80 N/m", "unbounded", "none").
+fn opt_n_per_m(v: Option<f64>) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.2} N/m"),
+        _ => opt(v),
+    }
+}
+
 /// Human-readable report.
 pub fn render_text(r: &ZwidthReport, files: &[PathBuf]) -> String {
     let d = &r.device;
@@ -181,9 +189,9 @@ pub fn render_text(r: &ZwidthReport, files: &[PathBuf]) -> String {
         format!(" (stable up to the search cap {:.0e} N/m)", r.search_cap_n_per_m)
     };
     s += &format!(
-        "{what}: max stable stiffness at b = {} N·s/m ({estimate}): {} N/m{cap}\n",
+        "{what}: max stable stiffness at b = {} N·s/m ({estimate}): {}{cap}\n",
         r.wall_damping_ns_per_m,
-        opt(Some(k))
+        opt_n_per_m(Some(k))
     );
     s += &if r.delay_samples > MAX_CERTIFIED_DELAY_SAMPLES {
         format!(
@@ -192,10 +200,10 @@ pub fn render_text(r: &ZwidthReport, files: &[PathBuf]) -> String {
         )
     } else {
         format!(
-            "ISS: H'(0) = {:.4e} s, alpha = {} N/m, condition II = {} N/m; 2b_d/T = {:.2} N/m\n\n",
+            "ISS: H'(0) = {:.4e} s, alpha = {}, condition II = {}; 2b_d/T = {:.2} N/m\n\n",
             r.hprime_s,
-            opt(r.iss_alpha_n_per_m),
-            opt(r.iss_condition2_limit_n_per_m),
+            opt_n_per_m(r.iss_alpha_n_per_m),
+            opt_n_per_m(r.iss_condition2_limit_n_per_m),
             r.two_bd_over_t_n_per_m
         )
     };
