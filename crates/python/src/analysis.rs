@@ -329,7 +329,7 @@ fn budget<'py>(
 #[pyfunction]
 #[pyo3(signature = (*, mass_kg = 0.285, damping_ns_per_m = 0.739, coulomb_n = 0.243, f0_hz = 0.1, f1_hz = 30.0,
                     amplitude_n = 1.5, duration_s = 10.0, rate_hz = 1000.0, sweep = "linear",
-                    force_std_n = 0.01, encoder_resolution_m = 1e-6, seed = crate::Seed(1)))]
+                    force_std_n = 0.01, encoder_resolution_m = 1e-6, seed = None))]
 #[allow(clippy::too_many_arguments)]
 fn chirp_log<'py>(
     py: Python<'py>,
@@ -344,9 +344,10 @@ fn chirp_log<'py>(
     sweep: &str,
     force_std_n: f64,
     encoder_resolution_m: f64,
-    seed: crate::Seed,
+    seed: Option<crate::Seed>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let seed = seed.0;
+    // None: the typical log's seed (an `int` default would show as `...` in Python).
+    let seed = seed.map_or(LogNoise::TYPICAL.seed, |s| s.0);
     let dev = device(mass_kg, damping_ns_per_m, coulomb_n)?;
     let sweep = crate::identify::sweep_law(sweep)?;
     let err = |e: haptic_iss_identify::IdentifyError| PyValueError::new_err(e.to_string());

@@ -310,9 +310,10 @@ def chirp_log(
     sweep: Literal["linear", "log"] = "linear",
     force_std_n: float = 0.01,
     encoder_resolution_m: float = 1e-6,
-    seed: int = 1,
+    seed: Optional[int] = None,
 ) -> Dict[str, FloatArray]:
-    """A synthetic chirp log of a device (eq 40): {"time_s", "force_n", "position_m"}."""
+    """A synthetic chirp log of a device (eq 40): {"time_s", "force_n", "position_m"}
+    (seed None: the typical log's, 1)."""
 
 def identify(
     time_s: Sequence[float],
