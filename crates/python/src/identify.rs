@@ -44,7 +44,7 @@ fn identify<'py>(
     force_n: crate::Floats1<'py>,
     position_m: crate::Floats1<'py>,
     method: &str,
-    filter_order: i64,
+    filter_order: i128,
     cutoff_hz: Option<f64>,
     stick_velocity_m_per_s: Option<f64>,
     highpass_hz: Option<f64>,

@@ -50,11 +50,16 @@ pub(crate) fn value_error(e: ParamError) -> PyErr {
     ))
 }
 
-/// A count from Python (`int`, ≥ 0): a negative one is a `ValueError` naming it, where the
-/// conversion to an unsigned type would raise an `OverflowError` that names nothing.
-pub(crate) fn count(name: &str, value: i64) -> PyResult<usize> {
-    usize::try_from(value)
-        .map_err(|_| PyValueError::new_err(format!("{name} = {value} is invalid, expected an integer >= 0")))
+/// A count from Python (`int`, ≥ 0): a negative or huge one is a `ValueError` naming it,
+/// where the conversion to an unsigned type would raise an `OverflowError` that names
+/// nothing (counts are taken as `i128`, so only beyond ±2¹²⁷ does that remain).
+pub(crate) fn count(name: &str, value: i128) -> PyResult<usize> {
+    usize::try_from(value).map_err(|_| {
+        PyValueError::new_err(format!(
+            "{name} = {value} is invalid, expected an integer from 0 to {}",
+            usize::MAX
+        ))
+    })
 }
 
 /// A generator seed from Python: an `int` from 0 to 2⁶⁴ − 1. Any other `int`, however
@@ -218,7 +223,7 @@ fn rate_boundary<'py>(
     compensator: &str,
     compensator_coefficients: Option<(f64, f64, f64)>,
     boundary: &str,
-    delay_samples: i64,
+    delay_samples: i128,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let delay_samples = count("delay_samples", delay_samples)?;
     let m = delayed_model(
@@ -258,7 +263,7 @@ fn region<'py>(
     period_s: f64,
     compensator: &str,
     compensator_coefficients: Option<(f64, f64, f64)>,
-    delay_samples: i64,
+    delay_samples: i128,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = delayed_model(
         device(mass_kg, damping_ns_per_m, coulomb_n)?,

@@ -284,3 +284,14 @@ def test_sampled_certificate_matches_the_cli(cli):
     for key in ("certificate", "delay_samples", "normalization", "decrease", "static_limit_n_per_m", "zwidth_n_per_m"):
         assert py[key] == out[key], key
     assert py["rate_boundary"] == out["rate_boundary"]
+
+
+def test_counts_out_of_range_name_the_count():
+    for call, name in (
+        (lambda n: hi.limits(delay_samples=n), "delay_samples"),
+        (lambda n: hi.Controller("c1", delay_samples=n), "delay_samples"),
+        (lambda n: hi.sweep(points=n), "points"),
+    ):
+        for bad in (-1, 2**70):
+            with pytest.raises(ValueError, match=f"{name} = {bad} is invalid, expected an integer from 0 to"):
+                call(bad)
