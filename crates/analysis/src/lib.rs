@@ -18,6 +18,19 @@
 //! Polynomials are coefficient vectors in descending powers (`scipy.signal`
 //! convention); discrete denominators are normalised to a leading 1. SI units.
 //!
+//! # Absent limits
+//!
+//! "No limit" and "no stiffness at all" are opposite answers, and the `Option`s say
+//! which one each function means:
+//!
+//! * the records (`limits`, `region`, `zwidth_report`, `certificates`): `Some(+∞)` is
+//!   "unbounded" (serialised as the word), `None` is "none" (`null`), as core's
+//!   `IssModel::alpha_n_per_m`;
+//! * [`max_stable_stiffness_n_per_m`]: `None` is "stable up to the search cap",
+//!   `Some(0.0)` "no positive stiffness is stable";
+//! * [`Criterion::max_stiffness_n_per_m`] of the budget: `None` is "no limit", `Some(0.0)`
+//!   "the criterion allows none".
+//!
 //! ```
 //! use haptic_iss_analysis::{c2d, Method, TransferFunction};
 //! let pade = TransferFunction::pade_sampler_hold(0.002).unwrap();
