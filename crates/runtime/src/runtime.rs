@@ -7,7 +7,8 @@
 //!    fault reset, a new [`Wall`], a new controller (each a wait-free read of a triple
 //!    buffer; the setter built the controller, so the loop only copies it).
 //! 3. `read` the device; `x_h = x − wall position`; velocity `v(n) = (x_h(n) − x_h(n−1))/T`
-//!    (0 at the first sample and after a reset), optionally low-passed as in the
+//!    (0 at the first sample and after a reset; `x_h(n−1)` in the frame of the wall now
+//!    in force, so that moving the surface is not a velocity), optionally low-passed as in the
 //!    simulator; `F_e(n)` from the wall.
 //! 4. Step the controller on `(x_h, v, F_e)`; clamp to `±force_limit_n`; a non-finite
 //!    output becomes 0.
@@ -532,6 +533,12 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
             let u = ctx.wall_out.peek_output_buffer();
             if u.generation != wall_generation {
                 wall_generation = u.generation;
+                // A surface moved in one step is not the hand moving: the last penetration
+                // is carried into the new wall's frame, so that the backward difference
+                // does not turn the step into a velocity spike (and a damping impulse).
+                if let Some(p) = prev_x.as_mut() {
+                    *p += ctx.wall.position_m() - u.wall.position_m();
+                }
                 ctx.wall = u.wall;
                 bump(&stats.wall_changes, 1);
             }
