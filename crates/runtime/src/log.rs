@@ -128,6 +128,15 @@ impl LogWriter {
         let (producer, consumer) = RingBuffer::new(rows.max(1));
         let file = match &config.csv {
             Some(target) => {
+                // Refused here, before the run: found only at the rename, a directory
+                // would cost the whole run's log (and its summary) at its end.
+                let ends_in_separator = target.as_os_str().to_string_lossy().ends_with(std::path::is_separator);
+                if target.is_dir() || ends_in_separator {
+                    return Err(format!(
+                        "log file {}: is a directory, expected the path of a file",
+                        target.display()
+                    ));
+                }
                 let tmp = partial_path(target);
                 let f = File::create(&tmp).map_err(|e| format!("log file {}: cannot create: {e}", target.display()))?;
                 Some((BufWriter::new(f), tmp, target.clone()))

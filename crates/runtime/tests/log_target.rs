@@ -1,0 +1,59 @@
+//! A log target that cannot become the file is refused when the loop starts, not after
+//! the run (whose log and summary would then be lost).
+#![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test helpers
+
+use haptic_iss_core::controllers::{ControllerKind, ControllerSpec};
+use haptic_iss_core::{AnyEnvironment, LinearWall, SamplingPeriod};
+use haptic_iss_runtime::{Actuation, Device, DeviceError, LogConfig, LoopHandle, Reading, RuntimeConfig, Wall};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// A device that records whether it was opened.
+struct Probe(Arc<AtomicBool>);
+
+impl Device for Probe {
+    fn name(&self) -> &'static str {
+        "probe"
+    }
+    fn open(&mut self, _: SamplingPeriod) -> Result<(), DeviceError> {
+        self.0.store(true, Ordering::Relaxed);
+        Ok(())
+    }
+    fn read(&mut self) -> Result<Reading, DeviceError> {
+        Ok(Reading::default())
+    }
+    fn write(&mut self, _: &Actuation<'_>) -> Result<(), DeviceError> {
+        Ok(())
+    }
+    fn close(&mut self) {}
+}
+
+#[test]
+fn a_directory_as_the_log_file_is_refused_before_the_device_is_opened() {
+    let dir = std::env::temp_dir().join(format!("hiss-log-target-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut spec = ControllerSpec::paper(ControllerKind::PassThrough);
+    spec.period = SamplingPeriod::from_rate_hz(1000.0).unwrap();
+    let wall = Wall::new(AnyEnvironment::Linear(LinearWall::new(1000.0, 0.0).unwrap()), 0.0).unwrap();
+    let with_slash = std::path::PathBuf::from(format!("{}/", dir.display()));
+    for target in [dir.clone(), with_slash] {
+        let mut cfg = RuntimeConfig::new(1000.0);
+        cfg.realtime_priority = None;
+        cfg.max_samples = Some(10);
+        cfg.log = LogConfig {
+            csv: Some(target.clone()),
+            ..LogConfig::default()
+        };
+        let opened = Arc::new(AtomicBool::new(false));
+        let err = match LoopHandle::start(cfg, Probe(Arc::clone(&opened)), &spec, wall) {
+            Ok(_) => panic!("{} accepted as a log file", target.display()),
+            Err(e) => e.0,
+        };
+        assert!(err.contains("is a directory"), "{err}");
+        assert!(err.contains(&dir.display().to_string()), "names the path: {err}");
+        assert!(!opened.load(Ordering::Relaxed), "the device was opened");
+    }
+    // Nothing was left in the directory or beside it.
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    std::fs::remove_dir(&dir).unwrap();
+}
