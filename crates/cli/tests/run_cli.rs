@@ -179,3 +179,46 @@ fn run_on_a_device_plugin_rests_at_the_walls_equilibrium() {
     ]);
     assert!(e.contains("--device-lib") && e.contains("missing.so"), "{e}");
 }
+
+/// Ctrl-C stops the loop as its duration would: the run's record is printed, its log
+/// written whole, and the process ends normally, long before the scenario's 19 s.
+#[cfg(unix)]
+#[test]
+fn an_interrupt_stops_the_loop_cleanly_and_keeps_the_log() {
+    let dir = tmp("interrupt");
+    let log = dir.join("log.csv");
+    let child = bin()
+        .args(["run", "--device", "sim", "--scenario", "paper", "--json"])
+        .args(["--realtime-priority", "0", "--watchdog-periods", "1000", "--log"])
+        .arg(&log)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The temporary log file appears when the loop starts.
+    let partial = dir.join(format!(".log.csv.partial-{}", child.id()));
+    let t0 = std::time::Instant::now();
+    while !partial.exists() {
+        assert!(t0.elapsed().as_secs() < 20, "the loop never started");
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let pid = libc::pid_t::try_from(child.id()).unwrap();
+    // SAFETY: kill(2) with the PID of the child this test spawned.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGINT) }, 0);
+    let out = child.wait_with_output().unwrap();
+    assert!(t0.elapsed().as_secs() < 15, "the paper's 19 s ran to the end");
+    let record = json_of(&out);
+    assert_eq!(record["stop_reason"], "requested");
+    let samples = record["samples"].as_u64().unwrap();
+    // 19 s at 2 ms is 9500 samples; half a second or more ran.
+    assert!((100..9500).contains(&samples), "{samples} samples");
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert_eq!(
+        text.lines().count() as u64,
+        samples + 1,
+        "header and one row per sample"
+    );
+    assert!(!partial.exists());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("interrupted"));
+}

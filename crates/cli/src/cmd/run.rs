@@ -98,6 +98,7 @@ fn input(e: impl std::fmt::Display) -> anyhow::Error {
 
 /// Runs `run`.
 pub fn run(args: &Args) -> Result<()> {
+    catch_interrupts();
     // A device's own flags with another device would be ignored: refused instead.
     let device_name = match args.device {
         DeviceArg::Sim => "sim",
@@ -208,6 +209,31 @@ pub fn run(args: &Args) -> Result<()> {
     }
 }
 
+/// Set by SIGINT or SIGTERM while a loop runs.
+static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+#[cfg(unix)]
+extern "C" fn on_interrupt(signal: libc::c_int) {
+    INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst);
+    // SAFETY: signal(2) is async-signal-safe; a second Ctrl-C then ends the process at once.
+    unsafe {
+        libc::signal(signal, libc::SIG_DFL);
+    }
+}
+
+/// Ctrl-C and SIGTERM stop the loop as a duration would: a zero force is written, the
+/// device closed (`udp`: its peer told `bye`) and the log renamed into place. Without
+/// this the process died with the last force still on the device and the log lost.
+fn catch_interrupts() {
+    #[cfg(unix)]
+    // SAFETY: the handler only stores to an atomic and calls signal(2), both async-signal-safe.
+    unsafe {
+        let handler = on_interrupt as extern "C" fn(libc::c_int) as libc::sighandler_t;
+        libc::signal(libc::SIGINT, handler);
+        libc::signal(libc::SIGTERM, handler);
+    }
+}
+
 /// Starts the loop, shows a progress line on a terminal, and waits for the end.
 fn drive<D: Device + 'static>(
     args: &Args,
@@ -222,9 +248,14 @@ fn drive<D: Device + 'static>(
         eprintln!("{w}");
     }
     let tty = std::io::stderr().is_terminal() && !args.json;
+    let mut polls = 0u64;
     while handle.is_running() {
-        std::thread::sleep(Duration::from_millis(200));
-        if tty {
+        std::thread::sleep(Duration::from_millis(20));
+        polls += 1;
+        if INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
+            handle.params().request_stop();
+        }
+        if tty && polls % 10 == 0 {
             let s = handle.stats();
             let of = total.map_or(String::new(), |t| format!("/{t}"));
             eprint!(
@@ -235,6 +266,9 @@ fn drive<D: Device + 'static>(
     }
     if tty {
         eprintln!();
+    }
+    if INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
+        eprintln!("interrupted: the loop stopped (zero force written, device closed)");
     }
     handle.wait().map_err(|e| anyhow::anyhow!("{e}")).context("the loop")
 }
