@@ -240,11 +240,18 @@ impl Loop {
         self.finish(true)
     }
 
-    /// Waits until the loop ends by itself (duration, device), releasing the GIL.
+    /// Waits until the loop ends by itself (duration, device), releasing the GIL. A
+    /// signal (Ctrl-C: KeyboardInterrupt) stops the loop (zero force, device closed) and
+    /// is raised.
     fn wait(&mut self, py: Python<'_>) -> PyResult<()> {
         // Poll with the GIL released so that other Python threads (setters) run.
         while self.params.as_ref().is_some_and(|p| p.is_running()) {
             py.allow_threads(|| std::thread::sleep(std::time::Duration::from_millis(2)));
+            // Without this, Ctrl-C waited for the run's end (never, for udp).
+            if let Err(e) = py.check_signals() {
+                self.finish(true)?;
+                return Err(e);
+            }
         }
         self.finish(false)
     }

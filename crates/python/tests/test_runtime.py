@@ -92,3 +92,31 @@ def test_bad_arguments_are_named():
             lp.set_environment("spring")
     with pytest.raises(RuntimeError, match="started already"):
         lp.start()
+
+
+def test_ctrl_c_in_wait_stops_the_loop_and_raises_keyboard_interrupt():
+    # The paper scenario runs 19 s; SIGINT after 1 s must end wait() at once, with the
+    # loop stopped (its record says so) rather than after the run.
+    import signal
+    import subprocess
+    import sys
+
+    script = (
+        "import time, haptic_iss as hi\n"
+        "t = time.monotonic()\n"
+        "lp = hi.Loop(device='sim', controller='c2', scenario='paper', watchdog_periods=1000.0)\n"
+        "try:\n"
+        "    with lp:\n"
+        "        print('started', flush=True)\n"
+        "        lp.wait()\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', lp.stats()['stop_reason'], round(time.monotonic() - t, 1), flush=True)\n"
+    )
+    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=30)
+    words = out.split()
+    assert words[:2] == ["interrupted", "requested"], out
+    assert float(words[2]) < 10.0, out
