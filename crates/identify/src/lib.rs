@@ -65,9 +65,10 @@ pub struct Options {
     pub method: Method,
     /// Butterworth order of the zero-phase filter (1–8; default 4, i.e. 8 after the two passes).
     pub filter_order: usize,
-    /// Cutoff of the zero-phase filter, Hz; `None` = `rate/10` (100 Hz at 1 kHz: flat to
-    /// 2·10⁻⁴ up to a 30 Hz chirp at order 4, while the q/T²-amplified encoder noise of the
-    /// second difference is cut above it).
+    /// Cutoff of the zero-phase filter, Hz; `None` = `rate/10`, at most
+    /// [`MAX_DEFAULT_CUTOFF_HZ`] (100 Hz at 1 kHz and above: flat to 2·10⁻⁴ up to a 30 Hz
+    /// chirp at order 4, while the q/T²-amplified encoder noise of the second difference
+    /// is cut above it).
     pub cutoff_hz: Option<f64>,
     /// Runs of at least [`MIN_STICK_SAMPLES`] samples at or below this speed count as sticking
     /// (force and friction regressor set to 0 in the equation-error fit), m/s; `None` =
@@ -213,11 +214,20 @@ fn position_resolution(position_m: &[f64]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// Largest default cutoff, Hz: `rate/10` up to 1 kHz, this above.
+///
+/// The encoder noise of the second difference grows as `q/T²` and the band the filter
+/// lets through as `1/T`, so a cutoff that scales with the rate lets in noise that grows
+/// as the rate cubed: noise in the acceleration regressor biases the mass towards zero
+/// (errors in variables). At `rate/10` a 1 µm encoder cost a 0.8 kg device 12 % of its
+/// mass at 4 kHz and the Omega.7 27 % at 10 kHz; at 100 Hz both are within 2 %.
+pub const MAX_DEFAULT_CUTOFF_HZ: f64 = 100.0;
+
 /// Identifies `m_d, b_d, f_c` from a checked log.
 pub fn identify(log: &Log, options: &Options) -> Result<Identification, IdentifyError> {
     let sampling = log.check()?;
     let rate_hz = 1.0 / sampling.period_s;
-    let cutoff_hz = options.cutoff_hz.unwrap_or(0.1 * rate_hz);
+    let cutoff_hz = options.cutoff_hz.unwrap_or((0.1 * rate_hz).min(MAX_DEFAULT_CUTOFF_HZ));
     let filter = Butterworth::new(options.filter_order, cutoff_hz, rate_hz)?;
     let resolution = position_resolution(&log.position_m);
     let stick = match options.stick_velocity_m_per_s {

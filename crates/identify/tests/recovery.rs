@@ -227,3 +227,17 @@ fn a_500_hz_log_is_identified() {
         oe.params
     );
 }
+
+#[test]
+fn a_4_khz_log_of_a_heavy_device_is_identified_within_the_bounds() {
+    // 0.8 kg, 3 N·s/m, 0.5 N at 4 kHz, 1 µm encoder: the encoder noise of the second
+    // difference grows as 1/T², so the default cutoff stays at 100 Hz instead of rate/10
+    // (at 400 Hz the mass came out 12 % light). The bounds for the default method.
+    let chirp = ChirpSpec::new(0.1, 30.0, 1.5, 20.0, 4000.0, haptic_iss_identify::Sweep::Linear).unwrap();
+    let device = DeviceParams::new(0.8, 3.0, 0.5).unwrap();
+    let log = synthetic_log(&chirp, device, LogNoise::TYPICAL).unwrap();
+    let ee = run(Method::EquationError, &log);
+    assert!((ee.cutoff_hz - 100.0).abs() < 1e-9, "{}", ee.cutoff_hz);
+    let e = errors(&ee.params, 0.8, 3.0, 0.5);
+    assert!(e.mass < 0.03 && e.damping < 0.15 && e.coulomb < 0.2, "{:?}", ee.params);
+}

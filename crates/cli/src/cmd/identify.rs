@@ -55,7 +55,7 @@ pub struct Args {
     /// Order of the zero-phase Butterworth filter (1–8; doubled by the forward–backward pass)
     #[arg(long, default_value_t = 4)]
     pub filter_order: usize,
-    /// Cutoff of the zero-phase filter, Hz [default: sampling rate / 10]
+    /// Cutoff of the zero-phase filter, Hz [default: sampling rate / 10, at most 100 Hz]
     #[arg(long, allow_negative_numbers = true)]
     pub cutoff_hz: Option<f64>,
     /// Runs of ≥ 3 samples at or below this speed count as sticking (static friction balances the force), m/s [default: 2·encoder step·cutoff]
