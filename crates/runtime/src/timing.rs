@@ -36,8 +36,9 @@ impl Scheduling {
 
 /// Puts the calling thread in `SCHED_FIFO` at `priority` (`None`: leaves it), and
 /// shortens its timer slack to 1 ns so that a sleep ends when asked (the default slack
-/// of a normal thread is 50 µs).
-pub(crate) fn enter_realtime(priority: Option<i32>) -> Scheduling {
+/// of a normal thread is 50 µs). The loop thread calls it; so does a bridge that must
+/// answer within the loop's `stale_periods` (`haptic-iss-udp-peer`).
+pub fn enter_realtime(priority: Option<i32>) -> Scheduling {
     #[cfg(target_os = "linux")]
     // SAFETY: prctl(PR_SET_TIMERSLACK) takes plain integers and changes only this thread.
     unsafe {

@@ -7,11 +7,15 @@
 //! haptic-iss-udp-peer [--bind ADDR] [--scenario NAME|FILE] [--samples N] [--timeout-s S]
 //! ```
 
+use haptic_iss_runtime::timing::enter_realtime;
 use haptic_iss_runtime::udp::peer::serve_sim;
 use haptic_iss_sim::ValidScenario;
 use std::io::Write;
 use std::net::UdpSocket;
 use std::time::Duration;
+
+/// `SCHED_FIFO` priority of the bridge thread: real time, below the loop's default 80.
+const PEER_PRIORITY: i32 = 70;
 
 fn value<'a>(args: &'a [String], i: usize, flag: &str) -> Result<&'a str, String> {
     args.get(i + 1)
@@ -59,6 +63,13 @@ fn main_inner() -> Result<(), String> {
         ValidScenario::builtin(&scenario).map_err(|e| e.0)?
     };
     let samples = samples.unwrap_or_else(|| sc.setup.loop_config.samples());
+    // The loop trips its stale watchdog when a position is `stale_periods` periods late
+    // (6 ms by default at 500 Hz): a bridge in the normal class on a busy machine is,
+    // and the loop then holds zero force for the rest of the run. Below the loop's 80.
+    let scheduling = enter_realtime(Some(PEER_PRIORITY));
+    if let Some(w) = scheduling.warning() {
+        eprintln!("haptic-iss-udp-peer: {w}");
+    }
     let socket = UdpSocket::bind(&bind).map_err(|e| format!("--bind {bind}: {e}"))?;
     let addr = socket.local_addr().map_err(|e| e.to_string())?;
     let mut out = std::io::stdout();
