@@ -441,6 +441,29 @@ fn cases() -> Vec<Case> {
             &["--highpass-hz is invalid with --method equation-error"],
         ),
         case(
+            "run-udp-timeout-with-sim",
+            "run --device sim --timeout-s 2",
+            2,
+            &["--timeout-s is invalid with --device sim", "--device udp"],
+        ),
+        case(
+            "run-peer-unresolvable",
+            "run --device udp --peer no-such-host.invalid:5555",
+            2,
+            &["--peer = no-such-host.invalid:5555 is invalid", "HOST:PORT"],
+        ),
+        // Nothing listens on port 9 of loopback: the message names the bridge and the time.
+        case(
+            "run-peer-silent",
+            "run --device udp --peer 127.0.0.1:9 --timeout-s 0.2",
+            1,
+            &[
+                "peer 127.0.0.1:9 (127.0.0.1:9)",
+                "--timeout-s = 0.2 s",
+                "is the bridge running",
+            ],
+        ),
+        case(
             "run-peer-with-sim",
             "run --device sim --peer 127.0.0.1:9",
             2,

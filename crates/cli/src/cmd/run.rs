@@ -72,18 +72,18 @@ pub struct Args {
     /// C: the string handed to the plugin's entry point
     #[arg(long, default_value = "")]
     pub device_args: String,
-    /// UDP: the bridge's address (host:port)
+    /// UDP: the bridge's address (host:port; a host name is resolved)
     #[arg(long)]
-    pub peer: Option<SocketAddr>,
+    pub peer: Option<String>,
     /// UDP: local address to bind
     #[arg(long)]
     pub bind: Option<SocketAddr>,
-    /// UDP: periods without a new position before the watchdog trips
-    #[arg(long, default_value_t = 3.0)]
-    pub stale_periods: f64,
-    /// UDP: silence after which the peer is gone and the loop stops, s
-    #[arg(long, default_value_t = 0.5)]
-    pub timeout_s: f64,
+    /// UDP: periods without a new position before the watchdog trips [default: 3]
+    #[arg(long)]
+    pub stale_periods: Option<f64>,
+    /// UDP: silence after which the peer is gone and the loop stops, s [default: 0.5]
+    #[arg(long)]
+    pub timeout_s: Option<f64>,
     /// Write every sample to this CSV file (simulate's trace columns where they apply)
     #[arg(long)]
     pub log: Option<PathBuf>,
@@ -108,6 +108,8 @@ pub fn run(args: &Args) -> Result<()> {
     for (given, flag, owner) in [
         (args.peer.is_some(), "--peer", DeviceArg::Udp),
         (args.bind.is_some(), "--bind", DeviceArg::Udp),
+        (args.stale_periods.is_some(), "--stale-periods", DeviceArg::Udp),
+        (args.timeout_s.is_some(), "--timeout-s", DeviceArg::Udp),
         (args.device_lib.is_some(), "--device-lib", DeviceArg::C),
         (!args.device_args.is_empty(), "--device-args", DeviceArg::C),
     ] {
@@ -175,15 +177,21 @@ pub fn run(args: &Args) -> Result<()> {
             render(args, &RunSummary::new(&done, Some(metrics)))
         }
         DeviceArg::Udp => {
-            let Some(peer) = args.peer else {
+            let Some(peer_text) = &args.peer else {
                 return Err(input("--device udp needs --peer HOST:PORT (the bridge's address)"));
             };
+            let peer = resolve_peer(peer_text)?;
             let mut udp = UdpConfig::new(peer);
             if let Some(b) = args.bind {
                 udp.bind = b;
             }
-            udp.stale_periods = args.stale_periods;
-            udp.timeout_s = args.timeout_s;
+            if let Some(s) = args.stale_periods {
+                udp.stale_periods = s;
+            }
+            if let Some(t) = args.timeout_s {
+                udp.timeout_s = t;
+            }
+            let timeout_s = udp.timeout_s;
             // The runtime names its settings by field; here they are flags.
             let device = UdpDevice::new(udp).map_err(|e| {
                 input(
@@ -191,7 +199,20 @@ pub fn run(args: &Args) -> Result<()> {
                         .replace("invalid timeout_s", "invalid --timeout-s"),
                 )
             })?;
-            let done = drive(args, cfg, device, &spec, wall)?;
+            // The runtime's message names its field; say which bridge did not answer.
+            let done = drive(args, cfg, device, &spec, wall).map_err(|e| {
+                let m = format!("{e:#}");
+                match m.contains("within timeout_s") {
+                    true => anyhow::anyhow!(
+                        "{}",
+                        m.replace(
+                            "within timeout_s",
+                            &format!("{peer_text} ({peer}) within --timeout-s = {timeout_s} s; is the bridge running?")
+                        )
+                    ),
+                    false => e,
+                }
+            })?;
             render(args, &RunSummary::new(&done, None))
         }
         DeviceArg::C => {
@@ -207,6 +228,18 @@ pub fn run(args: &Args) -> Result<()> {
             render(args, &RunSummary::new(&done, None))
         }
     }
+}
+
+/// The bridge's address from `--peer HOST:PORT` (the first address a host name resolves to).
+fn resolve_peer(text: &str) -> Result<SocketAddr> {
+    use std::net::ToSocketAddrs;
+    let bad = |why: String| {
+        input(format!(
+            "--peer = {text} is invalid, expected HOST:PORT (e.g. 127.0.0.1:5555): {why}"
+        ))
+    };
+    let mut addrs = text.to_socket_addrs().map_err(|e| bad(e.to_string()))?;
+    addrs.next().ok_or_else(|| bad("the host has no address".into()))
 }
 
 /// Set by SIGINT or SIGTERM while a loop runs.
