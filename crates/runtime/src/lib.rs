@@ -29,6 +29,7 @@
 #![warn(missing_docs)]
 
 pub mod device;
+pub mod interrupt;
 pub mod log;
 pub mod runtime;
 pub mod sim_device;

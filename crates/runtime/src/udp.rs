@@ -298,6 +298,14 @@ impl UdpDevice {
     }
 }
 
+/// The address of a bridge given as `HOST:PORT` (a host name is resolved; its first
+/// address is taken), or why it is not one.
+pub fn resolve_peer(text: &str) -> Result<SocketAddr, String> {
+    use std::net::ToSocketAddrs;
+    let mut addrs = text.to_socket_addrs().map_err(|e| e.to_string())?;
+    addrs.next().ok_or_else(|| "the host has no address".into())
+}
+
 impl Device for UdpDevice {
     fn name(&self) -> &'static str {
         "udp"

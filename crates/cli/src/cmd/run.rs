@@ -98,7 +98,8 @@ fn input(e: impl std::fmt::Display) -> anyhow::Error {
 
 /// Runs `run`.
 pub fn run(args: &Args) -> Result<()> {
-    catch_interrupts();
+    // Ctrl-C and SIGTERM stop the loop (zero force, device closed, log kept).
+    haptic_iss_runtime::interrupt::stop_on_interrupt();
     // A device's own flags with another device would be ignored: refused instead.
     let device_name = match args.device {
         DeviceArg::Sim => "sim",
@@ -180,7 +181,11 @@ pub fn run(args: &Args) -> Result<()> {
             let Some(peer_text) = &args.peer else {
                 return Err(input("--device udp needs --peer HOST:PORT (the bridge's address)"));
             };
-            let peer = resolve_peer(peer_text)?;
+            let peer = haptic_iss_runtime::udp::resolve_peer(peer_text).map_err(|why| {
+                input(format!(
+                    "--peer = {peer_text} is invalid, expected HOST:PORT (e.g. 127.0.0.1:5555): {why}"
+                ))
+            })?;
             let mut udp = UdpConfig::new(peer);
             if let Some(b) = args.bind {
                 udp.bind = b;
@@ -230,43 +235,6 @@ pub fn run(args: &Args) -> Result<()> {
     }
 }
 
-/// The bridge's address from `--peer HOST:PORT` (the first address a host name resolves to).
-fn resolve_peer(text: &str) -> Result<SocketAddr> {
-    use std::net::ToSocketAddrs;
-    let bad = |why: String| {
-        input(format!(
-            "--peer = {text} is invalid, expected HOST:PORT (e.g. 127.0.0.1:5555): {why}"
-        ))
-    };
-    let mut addrs = text.to_socket_addrs().map_err(|e| bad(e.to_string()))?;
-    addrs.next().ok_or_else(|| bad("the host has no address".into()))
-}
-
-/// Set by SIGINT or SIGTERM while a loop runs.
-static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-#[cfg(unix)]
-extern "C" fn on_interrupt(signal: libc::c_int) {
-    INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst);
-    // SAFETY: signal(2) is async-signal-safe; a second Ctrl-C then ends the process at once.
-    unsafe {
-        libc::signal(signal, libc::SIG_DFL);
-    }
-}
-
-/// Ctrl-C and SIGTERM stop the loop as a duration would: a zero force is written, the
-/// device closed (`udp`: its peer told `bye`) and the log renamed into place. Without
-/// this the process died with the last force still on the device and the log lost.
-fn catch_interrupts() {
-    #[cfg(unix)]
-    // SAFETY: the handler only stores to an atomic and calls signal(2), both async-signal-safe.
-    unsafe {
-        let handler = on_interrupt as extern "C" fn(libc::c_int) as libc::sighandler_t;
-        libc::signal(libc::SIGINT, handler);
-        libc::signal(libc::SIGTERM, handler);
-    }
-}
-
 /// Starts the loop, shows a progress line on a terminal, and waits for the end.
 fn drive<D: Device + 'static>(
     args: &Args,
@@ -285,7 +253,7 @@ fn drive<D: Device + 'static>(
     while handle.is_running() {
         std::thread::sleep(Duration::from_millis(20));
         polls += 1;
-        if INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
+        if haptic_iss_runtime::interrupt::interrupted() {
             handle.params().request_stop();
         }
         if tty && polls % 10 == 0 {
@@ -300,7 +268,7 @@ fn drive<D: Device + 'static>(
     if tty {
         eprintln!();
     }
-    if INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
+    if haptic_iss_runtime::interrupt::interrupted() {
         eprintln!("interrupted: the loop stopped (zero force written, device closed)");
     }
     handle.wait().map_err(|e| anyhow::anyhow!("{e}")).context("the loop")
