@@ -69,8 +69,18 @@ fn wall_from(kind: &str, stiffness: f64, damping: f64, exponent: f64, position_m
 
 impl Loop {
     /// The controller spec for `kind`: the scenario's design with no options, else the
-    /// toolkit's defaults with `options`; the period is always the loop's.
+    /// toolkit's defaults with `options`; the period is always the loop's, and a
+    /// `period_s` option that differs from it is refused (it was silently replaced).
     fn spec(&self, kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<ControllerSpec> {
+        if let Some(t) = options.map(|o| o.get_item("period_s")).transpose()?.flatten() {
+            let t: f64 = t.extract()?;
+            let loop_t = self.scenario.period.seconds();
+            if t != loop_t {
+                return Err(PyValueError::new_err(format!(
+                    "period_s = {t} is invalid, expected the loop's period {loop_t} s (1/rate_hz): a controller runs at its loop's rate"
+                )));
+            }
+        }
         let mut spec = match options {
             Some(o) if !o.is_empty() => spec_from(kind, Some(o))?,
             _ => {
@@ -171,6 +181,11 @@ impl Loop {
             ..LogConfig::default()
         };
         config.validate().map_err(runtime_error)?;
+        if device != "udp" && peer.is_some() {
+            return Err(PyValueError::new_err(format!(
+                "peer is invalid with device = '{device}': only device = 'udp' reads it"
+            )));
+        }
         let device = match device {
             "sim" => {
                 let n = config.max_samples.unwrap_or_else(|| SimDevice::scenario_samples(&sc));
@@ -179,9 +194,9 @@ impl Loop {
             }
             "udp" => {
                 let peer = peer.ok_or_else(|| PyValueError::new_err("device = 'udp' needs peer = 'host:port'"))?;
-                let addr = peer
-                    .parse()
-                    .map_err(|_| PyValueError::new_err(format!("peer = '{peer}' is invalid, expected 'host:port'")))?;
+                let addr = haptic_iss_runtime::udp::resolve_peer(peer).map_err(|why| {
+                    PyValueError::new_err(format!("peer = '{peer}' is invalid, expected 'host:port': {why}"))
+                })?;
                 let mut u = UdpConfig::new(addr);
                 u.stale_periods = stale_periods;
                 u.timeout_s = timeout_s;

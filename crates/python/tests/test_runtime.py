@@ -79,6 +79,13 @@ def test_bad_arguments_are_named():
         hi.Loop(device="serial")
     with pytest.raises(ValueError, match="peer"):
         hi.Loop(device="udp")
+    with pytest.raises(ValueError, match="peer is invalid with device = 'sim'"):
+        hi.Loop(device="sim", peer="127.0.0.1:5555")
+    with pytest.raises(ValueError, match="peer = 'no-such-host.invalid:1' is invalid"):
+        hi.Loop(device="udp", peer="no-such-host.invalid:1")
+    # A controller runs at its loop's rate: another period is refused, not replaced.
+    with pytest.raises(ValueError, match=r"period_s = 0.0005 is invalid, expected the loop's period 0.002"):
+        hi.Loop(controller="c2", period_s=0.0005)
     # The paper scenario's period is 2 ms: a spin must be shorter.
     with pytest.raises(ValueError, match="spin_us: got 2000, expected .* below the period 2000"):
         hi.Loop(spin_us=2000.0)
@@ -90,6 +97,8 @@ def test_bad_arguments_are_named():
             lp.set_environment("linear", stiffness=-1.0)
         with pytest.raises(ValueError, match="kind"):
             lp.set_environment("spring")
+        with pytest.raises(ValueError, match="period_s = 0.001 is invalid"):
+            lp.set_controller("c1", period_s=0.001)
     with pytest.raises(RuntimeError, match="started already"):
         lp.start()
 
