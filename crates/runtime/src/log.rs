@@ -26,7 +26,8 @@ pub struct LogRow {
     pub device_time_s: f64,
     /// Measured interval since the previous wake-up, s (0 for the first sample).
     pub interval_s: f64,
-    /// Measured penetration `x_h`, m.
+    /// Measured penetration `x_h`, m; NaN where no position was read (a failed, stale
+    /// or non-finite reading).
     pub measured_position_m: f64,
     /// Velocity estimate, m/s.
     pub velocity_estimate_m_per_s: f64,

@@ -576,6 +576,8 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
                 None
             }
         };
+        // The log shows no position where none was read (a failed, stale or NaN reading).
+        let read_ok = reading.as_ref().is_some_and(|r| r.position_m.is_finite());
         let (x, device_time_s) = match reading {
             Some(r) if r.position_m.is_finite() => (ctx.wall.penetration_m(r.position_m), r.device_time_s),
             Some(r) => {
@@ -663,7 +665,7 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
                 t_s: wake_ns as f64 * 1e-9,
                 device_time_s,
                 interval_s,
-                measured_position_m: x,
+                measured_position_m: if read_ok { x } else { f64::NAN },
                 velocity_estimate_m_per_s: v,
                 env_force_n: f_e,
                 command_force_n: command,

@@ -152,6 +152,7 @@ fn run(script: Vec<(u64, Action)>) -> Run {
     cfg.realtime_priority = None;
     // A bound on the run should the script's stop never come.
     cfg.max_samples = Some(20_000);
+    cfg.log.in_memory = true;
     let handle = LoopHandle::start(cfg, device, &spec(), wall(1000.0)).unwrap();
     assert!(params.set(handle.params().clone()).is_ok());
     let finished = handle.wait().unwrap();
@@ -230,6 +231,16 @@ fn a_nan_reading_and_a_stale_sample_latch_a_fault_with_zero_force() {
         let fault = r.finished.stats.fault.unwrap();
         assert_eq!(fault.kind, kind);
         assert_eq!(r.finished.stats.watchdog_trips, 1);
+        // The log shows no position where none was read, and one wherever one was.
+        let log = &r.finished.log;
+        assert!(
+            log.iter().any(|row| row.fault && row.measured_position_m.is_nan()),
+            "{action:?}"
+        );
+        assert!(log
+            .iter()
+            .filter(|row| !row.fault)
+            .all(|row| row.measured_position_m.is_finite()));
     }
 }
 
