@@ -89,9 +89,20 @@ fn run_on_the_sim_device_gives_simulates_force_rmse_and_writes_its_log() {
 
 #[test]
 fn bad_flags_are_named_and_exit_2() {
-    let cases: [(&[&str], &str); 7] = [
-        (&["--rate-hz", "20000"], "--rate-hz: got 20000"),
-        (&["--rate-hz", "nan"], "rate_hz"),
+    let log_dir = std::env::temp_dir().join(format!("hiss-run-logdir-{}", std::process::id()));
+    std::fs::create_dir_all(&log_dir).unwrap();
+    let log_dir = log_dir.to_string_lossy().into_owned();
+    let cases: [(&[&str], &str); 9] = [
+        (
+            &["--rate-hz", "20000"],
+            "--rate-hz = 20000 is invalid, expected a rate from 500 to 10000 Hz",
+        ),
+        (
+            &["--rate-hz", "0"],
+            "--rate-hz = 0 is invalid, expected a rate from 500",
+        ),
+        (&["--rate-hz", "nan"], "--rate-hz = NaN is invalid"),
+        (&["--log", &log_dir], "it is a directory"),
         (&["--duration-s=-1"], "--duration-s = -1"),
         (&["--device", "udp"], "--peer"),
         (&["--watchdog-periods", "0"], "--watchdog-periods: got 0"),
@@ -108,6 +119,7 @@ fn bad_flags_are_named_and_exit_2() {
         assert_eq!(out.status.code(), Some(2), "{flags:?}: {err}");
         assert!(err.contains(needle), "{flags:?}: {err}");
     }
+    let _ = std::fs::remove_dir_all(&log_dir);
 }
 
 /// `run --device c`: the example plugin (examples/c/device_plugin.c, built here as a

@@ -124,7 +124,17 @@ pub fn run(args: &Args) -> Result<()> {
     let kind = args.controller;
     let mut scenario = load_scenario(&args.scenario)?;
     if let Some(r) = args.rate_hz {
+        use haptic_iss_runtime::{MAX_RATE_HZ, MIN_RATE_HZ};
+        if !(MIN_RATE_HZ..=MAX_RATE_HZ).contains(&r) {
+            return Err(input(format!(
+                "--rate-hz = {r} is invalid, expected a rate from {MIN_RATE_HZ} to {MAX_RATE_HZ} Hz"
+            )));
+        }
         scenario = SimDevice::retimed(&scenario, r).map_err(|e| input(format!("--rate-hz: {e}")))?;
+    }
+    if let Some(log) = &args.log {
+        // A bad flag, refused as one (exit 2) before the device is opened.
+        haptic_iss_report::io::check_targets(&[log]).map_err(|e| input(format!("--log: {e:#}")))?;
     }
     let rate_hz = 1.0 / scenario.period.seconds();
     let mut cfg = RuntimeConfig::new(rate_hz);
