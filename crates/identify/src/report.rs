@@ -181,6 +181,11 @@ fn relative_difference(a: f64, b: f64) -> f64 {
     }
 }
 
+/// A relative error `‖F̄ − F̂‖/‖F̄‖` above which a fit is reported as poor: the bounds of
+/// docs/IDENTIFICATION.md (3 % on `m_d`) hold for fits well below it, and the paper's
+/// hardware fit of the Omega.7 reports 13.91 %.
+pub const POOR_FIT_RELATIVE_ERROR: f64 = 0.3;
+
 /// The record of an identification.
 pub fn report_of(log_name: &str, id: &Identification) -> IdentifyReport {
     let ee = &id.equation_error;
@@ -195,6 +200,17 @@ pub fn report_of(log_name: &str, id: &Identification) -> IdentifyReport {
         notes.push(format!(
             "f_c = {:.3e} N < 0: no measurable Coulomb friction (a device file saves 0 when within 3 standard errors of 0)",
             id.params.coulomb_n
+        ));
+    }
+    if id.relative_error > POOR_FIT_RELATIVE_ERROR {
+        let hint = match id.method {
+            Method::EquationError => "; try --method output-error, which fits the positions (a friction close to the force amplitude biases the derivatives' fit)",
+            Method::OutputError => "; check the log's excitation (amplitude well above f_c, frequencies below Nyquist)",
+        };
+        notes.push(format!(
+            "poor fit: relative error {:.0} % > {:.0} %, the estimates may be far off{hint}",
+            100.0 * id.relative_error,
+            100.0 * POOR_FIT_RELATIVE_ERROR
         ));
     }
     let ci = |v: f64, s: f64| [v - 1.96 * s, v + 1.96 * s];

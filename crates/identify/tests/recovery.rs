@@ -241,3 +241,21 @@ fn a_4_khz_log_of_a_heavy_device_is_identified_within_the_bounds() {
     let e = errors(&ee.params, 0.8, 3.0, 0.5);
     assert!(e.mass < 0.03 && e.damping < 0.15 && e.coulomb < 0.2, "{:?}", ee.params);
 }
+
+/// A friction close to the chirp's 1.5 N amplitude leaves the device stuck for most of
+/// each cycle: the equation-error fit of the derivatives is far off, and its record
+/// says so (a poor-fit note), while the Omega.7's log, well fitted, gets none.
+#[test]
+fn a_poor_fit_is_reported_and_a_good_one_is_not() {
+    use haptic_iss_identify::report::{report_of, POOR_FIT_RELATIVE_ERROR};
+    let poor = |device: DeviceParams| {
+        let log = synthetic_log(&ChirpSpec::PAPER_1KHZ, device, LogNoise::TYPICAL).unwrap();
+        let id = run(Method::EquationError, &log);
+        let noted = report_of("log", &id).notes.iter().any(|n| n.starts_with("poor fit"));
+        (id.relative_error, noted)
+    };
+    let (err, noted) = poor(DeviceParams::new(0.8, 3.0, 1.4).unwrap());
+    assert!(err > POOR_FIT_RELATIVE_ERROR && noted, "relative error {err}");
+    let (err, noted) = poor(DeviceParams::OMEGA7);
+    assert!(err < POOR_FIT_RELATIVE_ERROR && !noted, "relative error {err}");
+}
