@@ -75,6 +75,13 @@ impl Log {
             .headers()
             .map_err(|e| log_error(1, "header", format!("cannot read the header: {e}")))?
             .clone();
+        if header.iter().all(str::is_empty) {
+            return Err(log_error(
+                1,
+                "header",
+                "the file is empty, expected a header line (e.g. time_s,force_n,position_m) and rows",
+            ));
+        }
         let find = |name: &str| -> Result<usize, IdentifyError> {
             header.iter().position(|h| h == name).ok_or_else(|| {
                 log_error(
@@ -331,6 +338,11 @@ mod tests {
             "{e}"
         );
         assert!(e.to_string().contains("near-uniform"), "{e}");
+        // An empty file is said to be empty, not to lack a column.
+        for empty in ["", "\n", "  \n"] {
+            let e = err(empty, &cols);
+            assert!(e.to_string().contains("the file is empty"), "{empty:?}: {e}");
+        }
     }
 
     #[test]
