@@ -114,7 +114,7 @@ impl Loop {
             }
             Running::Udp(h) => {
                 let f = if stop { h.stop() } else { h.wait() }.map_err(runtime_error)?;
-                (RunSummary::new(&f, None), f.log)
+                (RunSummary::new(&f, None).with_udp(f.device.counters()), f.log)
             }
         };
         let summary = serde_json::to_string(&summary).map_err(runtime_error)?;

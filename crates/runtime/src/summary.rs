@@ -27,6 +27,9 @@ pub struct RunSummary {
     pub stats: Stats,
     /// `simulate`'s metrics of the run (`sim` device only).
     pub metrics: Option<Metrics>,
+    /// The UDP device's counters: positions taken, dropped as out of order or
+    /// malformed, samples that reused the last one (`udp` device only).
+    pub udp: Option<crate::udp::UdpCounters>,
 }
 
 impl RunSummary {
@@ -40,6 +43,15 @@ impl RunSummary {
             scheduling: run.scheduling.clone(),
             stats: run.stats,
             metrics,
+            udp: None,
+        }
+    }
+
+    /// The summary with the UDP device's counters.
+    pub fn with_udp(self, counters: crate::udp::UdpCounters) -> Self {
+        Self {
+            udp: Some(counters),
+            ..self
         }
     }
 }

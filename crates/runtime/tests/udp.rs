@@ -69,6 +69,11 @@ fn a_peer_process_serves_the_paper_device_to_c2_and_the_loop_stops_when_it_leave
     // Every position the peer sent was taken once: the first, then one after each force
     // but the last (which ended its run).
     assert_eq!(counters.positions, samples);
+    // The run's record carries them (`run --json`'s `udp`, Python's `stats()`).
+    let record =
+        serde_json::to_value(haptic_iss_runtime::summary::RunSummary::new(&done, None).with_udp(counters)).unwrap();
+    assert_eq!(record["udp"]["positions"], samples);
+    assert_eq!(record["udp"]["malformed"], 0);
     // C2 rendered the contact: the peer measured a press of several newtons.
     let peak = done.log.iter().map(|r| r.applied_force_n).fold(0.0, f64::max);
     assert!(peak > 1.0 && peak <= 12.0, "peak force {peak}");

@@ -215,20 +215,10 @@ pub fn run(args: &Args) -> Result<()> {
                 )
             })?;
             // The runtime's message names its field; say which bridge did not answer.
-            let done = drive(args, cfg, device, &spec, wall).map_err(|e| {
-                let m = format!("{e:#}");
-                match m.contains("within timeout_s") {
-                    true => anyhow::anyhow!(
-                        "{}",
-                        m.replace(
-                            "within timeout_s",
-                            &format!("{peer_text} ({peer}) within --timeout-s = {timeout_s} s; is the bridge running?")
-                        )
-                    ),
-                    false => e,
-                }
-            })?;
-            render(args, &RunSummary::new(&done, None))
+            let named = format!("{peer_text} ({peer}) within --timeout-s = {timeout_s} s; is the bridge running?");
+            let done = drive(args, cfg, device, &spec, wall)
+                .map_err(|e| anyhow::anyhow!("{}", format!("{e:#}").replace("within timeout_s", &named)))?;
+            render(args, &RunSummary::new(&done, None).with_udp(done.device.counters()))
         }
         DeviceArg::C => {
             let Some(lib) = &args.device_lib else {
@@ -314,6 +304,10 @@ fn render(args: &Args, s: &RunSummary) -> Result<()> {
     }
     if let Some(f) = st.fault {
         println!("fault latched: {} at sample {}", f.kind.as_str(), f.sample);
+    }
+    if let Some(u) = &s.udp {
+        let (p, o, m, r) = (u.positions, u.out_of_order, u.malformed, u.reused);
+        println!("udp: {p} positions taken, {o} out of order and {m} malformed dropped, {r} samples reused one");
     }
     if let Some(m) = &s.metrics {
         println!(
