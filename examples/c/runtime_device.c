@@ -87,14 +87,17 @@ int main(void) {
         ok = 0;
     }
     hiss_loop_stats(loop, &stats);
-    printf("running samples=%llu running=%d realtime=%d\n", (unsigned long long)stats.samples, stats.running,
-           stats.realtime);
+    printf("running samples=%llu running=%d realtime=%d stop_reason=%d\n", (unsigned long long)stats.samples,
+           stats.running, stats.realtime, stats.stop_reason);
+    ok = ok && stats.stop_reason == HISS_STOP_RUNNING;
     st = hiss_loop_wait(loop, &stats); /* frees the handle */
     printf("finished status=%d samples=%llu wall_changes=%llu watchdog_trips=%llu fault=%d achieved_rate_hz=%.3f "
-           "jitter_p99_us=%.1f deadline_misses=%llu\n",
+           "jitter_p99_us=%.1f deadline_misses=%llu stop_reason=%d max_read_ns=%llu\n",
            (int)st, (unsigned long long)stats.samples, (unsigned long long)stats.wall_changes,
            (unsigned long long)stats.watchdog_trips, stats.fault, stats.achieved_rate_hz, stats.jitter_p99_us,
-           (unsigned long long)stats.deadline_misses);
+           (unsigned long long)stats.deadline_misses, stats.stop_reason, (unsigned long long)stats.max_read_ns);
+    /* The loop ran its 1500 samples: stopped by its duration, not by the device. */
+    ok = ok && stats.stop_reason == HISS_STOP_DURATION && stats.max_read_ns > 0;
     printf("device opened=%d closed=%d position_m=%.9f velocity_m_per_s=%.3e last_force_n=%.6f\n", sdk.opened,
            sdk.closed, sdk.position_m, sdk.velocity_m_per_s, sdk.last_force_n);
     /* The clean stop wrote 0 N last; the rendered force before it balanced the hand. */

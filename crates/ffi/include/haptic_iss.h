@@ -96,6 +96,21 @@ typedef struct HissMultiAxis3 HissMultiAxis3;
 // `read`/`write`: the device went away; the loop stops without a last write.
 #define HISS_DEVICE_DISCONNECTED 3
 
+// The loop has not stopped yet ([`HissLoopStats::stop_reason`]).
+#define HISS_STOP_RUNNING 0
+
+// Its duration (`max_samples`) ran.
+#define HISS_STOP_DURATION 1
+
+// [`hiss_loop_stop`] asked for it.
+#define HISS_STOP_REQUESTED 2
+
+// The device ended the run ([`HISS_DEVICE_FINISHED`]).
+#define HISS_STOP_DEVICE_FINISHED 3
+
+// The device's peer went away ([`HISS_DEVICE_DISCONNECTED`]).
+#define HISS_STOP_PEER_GONE 4
+
 // No fault latched ([`HissLoopStats::fault`]).
 #define HISS_FAULT_NONE -1
 
@@ -490,6 +505,24 @@ typedef struct HissLoopStats {
   bool realtime;
   // The loop is still running.
   bool running;
+  // Why the loop stopped (`HISS_STOP_*`; [`HISS_STOP_RUNNING`] while it runs).
+  int32_t stop_reason;
+  // Deadlines skipped after a sample overran a whole period.
+  uint64_t skipped_deadlines;
+  // Sleeps cut short because the sample's work had eaten into them.
+  uint64_t short_sleeps;
+  // Mean controller step, ns.
+  double mean_step_ns;
+  // Longest `read`, ns.
+  uint64_t max_read_ns;
+  // Longest `write`, ns.
+  uint64_t max_write_ns;
+  // Samples whose force was clamped to the force limit.
+  uint64_t saturated_samples;
+  // Samples whose controller output was not finite (0 N written).
+  uint64_t nonfinite_outputs;
+  // Log rows dropped because the ring was full.
+  uint64_t log_dropped;
 } HissLoopStats;
 
 // The entry point a device plugin exports as `hiss_device_plugin`: fill `*out` (every

@@ -14,7 +14,8 @@ use super::{HissControllerSpec, HISS_ENVIRONMENT_HUNT_CROSSLEY};
 use core::ffi::{c_char, c_void};
 use haptic_iss_core::SamplingPeriod;
 use haptic_iss_runtime::{
-    Actuation, Device, DeviceError, FaultKind, LoopHandle, Params, Reading, RuntimeConfig, Scheduling, Stats, Wall,
+    Actuation, Device, DeviceError, FaultKind, LoopHandle, Params, Reading, RuntimeConfig, Scheduling, Stats,
+    StopReason, Wall,
 };
 
 /// A device callback succeeded.
@@ -25,6 +26,17 @@ pub const HISS_DEVICE_FINISHED: i32 = 1;
 pub const HISS_DEVICE_STALE: i32 = 2;
 /// `read`/`write`: the device went away; the loop stops without a last write.
 pub const HISS_DEVICE_DISCONNECTED: i32 = 3;
+
+/// The loop has not stopped yet ([`HissLoopStats::stop_reason`]).
+pub const HISS_STOP_RUNNING: i32 = 0;
+/// Its duration (`max_samples`) ran.
+pub const HISS_STOP_DURATION: i32 = 1;
+/// [`hiss_loop_stop`] asked for it.
+pub const HISS_STOP_REQUESTED: i32 = 2;
+/// The device ended the run ([`HISS_DEVICE_FINISHED`]).
+pub const HISS_STOP_DEVICE_FINISHED: i32 = 3;
+/// The device's peer went away ([`HISS_DEVICE_DISCONNECTED`]).
+pub const HISS_STOP_PEER_GONE: i32 = 4;
 
 /// No fault latched ([`HissLoopStats::fault`]).
 pub const HISS_FAULT_NONE: i32 = -1;
@@ -123,6 +135,24 @@ pub struct HissLoopStats {
     pub realtime: bool,
     /// The loop is still running.
     pub running: bool,
+    /// Why the loop stopped (`HISS_STOP_*`; [`HISS_STOP_RUNNING`] while it runs).
+    pub stop_reason: i32,
+    /// Deadlines skipped after a sample overran a whole period.
+    pub skipped_deadlines: u64,
+    /// Sleeps cut short because the sample's work had eaten into them.
+    pub short_sleeps: u64,
+    /// Mean controller step, ns.
+    pub mean_step_ns: f64,
+    /// Longest `read`, ns.
+    pub max_read_ns: u64,
+    /// Longest `write`, ns.
+    pub max_write_ns: u64,
+    /// Samples whose force was clamped to the force limit.
+    pub saturated_samples: u64,
+    /// Samples whose controller output was not finite (0 N written).
+    pub nonfinite_outputs: u64,
+    /// Log rows dropped because the ring was full.
+    pub log_dropped: u64,
 }
 
 /// The callbacks as a [`Device`].
@@ -216,7 +246,7 @@ fn fault_code(kind: FaultKind) -> i32 {
     }
 }
 
-fn stats_of(s: &Stats, realtime: bool, running: bool) -> HissLoopStats {
+fn stats_of(s: &Stats, realtime: bool, running: bool, stop: Option<StopReason>) -> HissLoopStats {
     HissLoopStats {
         samples: s.samples,
         achieved_rate_hz: s.achieved_rate_hz,
@@ -232,6 +262,21 @@ fn stats_of(s: &Stats, realtime: bool, running: bool) -> HissLoopStats {
         controller_changes: s.controller_changes,
         realtime,
         running,
+        stop_reason: match stop {
+            None => HISS_STOP_RUNNING,
+            Some(StopReason::Duration) => HISS_STOP_DURATION,
+            Some(StopReason::Requested) => HISS_STOP_REQUESTED,
+            Some(StopReason::DeviceFinished) => HISS_STOP_DEVICE_FINISHED,
+            Some(StopReason::PeerGone) => HISS_STOP_PEER_GONE,
+        },
+        skipped_deadlines: s.skipped_deadlines,
+        short_sleeps: s.short_sleeps,
+        mean_step_ns: s.mean_step_ns,
+        max_read_ns: s.max_read_ns,
+        max_write_ns: s.max_write_ns,
+        saturated_samples: s.saturated_samples,
+        nonfinite_outputs: s.nonfinite_outputs,
+        log_dropped: s.log_dropped,
     }
 }
 
@@ -443,7 +488,7 @@ pub unsafe extern "C" fn hiss_loop_stats(lp: *const HissLoop, out: *mut HissLoop
         match unsafe { handle_ref(lp) } {
             Ok(_) if out.is_null() => HissStatus::NullPointer,
             Ok(l) => {
-                let s = stats_of(&l.params.stats(), l.realtime, l.params.is_running());
+                let s = stats_of(&l.params.stats(), l.realtime, l.params.is_running(), None);
                 // SAFETY: non-null; validity is the caller's contract.
                 unsafe { out.write(s) };
                 HissStatus::Ok
@@ -474,7 +519,7 @@ unsafe fn finish(lp: *mut HissLoop, out: *mut HissLoopStats, stop: bool) -> Hiss
             Ok(f) => {
                 if !out.is_null() {
                     // SAFETY: non-null; validity is the caller's contract.
-                    unsafe { out.write(stats_of(&f.stats, l.realtime, false)) };
+                    unsafe { out.write(stats_of(&f.stats, l.realtime, false, Some(f.stop_reason))) };
                 }
                 HissStatus::Ok
             }

@@ -6,6 +6,7 @@
 
 mod common;
 use common::fields;
+use haptic_iss_ffi::{HISS_STOP_DURATION, HISS_STOP_RUNNING};
 use std::process::Command;
 
 #[test]
@@ -40,6 +41,9 @@ fn a_c_device_runs_through_the_abi_and_takes_a_live_wall_change() {
     assert_eq!(fin["wall_changes"], "1");
     assert_eq!(fin["watchdog_trips"], "0");
     assert_eq!(fin["fault"], "-1");
+    // Stopped by its duration (1500 samples), and running before that.
+    assert_eq!(fin["stop_reason"], HISS_STOP_DURATION.to_string());
+    assert_eq!(line("running ")["stop_reason"], HISS_STOP_RUNNING.to_string());
 
     let dev = line("device ");
     assert_eq!((dev["opened"].as_str(), dev["closed"].as_str()), ("1", "1"));
