@@ -190,6 +190,9 @@ pub struct Finished<D> {
     pub device: D,
     /// The rows kept in memory (empty unless [`LogConfig::in_memory`]).
     pub log: Vec<LogRow>,
+    /// Why the log could not be written at the end (a full disk, a target replaced by a
+    /// directory during the run), `None` when it was. The run's own record is kept.
+    pub log_error: Option<String>,
     /// Name of the controller in force at the end.
     pub controller: &'static str,
 }
@@ -445,9 +448,11 @@ fn run<D: Device>(
     let stop_reason = sample_loop(&mut ctx);
     ctx.shared.running.store(false, Ordering::Release);
     drop(ctx.log.take());
-    let log = match writer {
-        Some(w) => w.finish().map_err(RuntimeError)?,
-        None => Vec::new(),
+    // A log that cannot be written loses the log, not the run's record.
+    let (log, log_error) = match writer.map(LogWriter::finish) {
+        Some(Ok(rows)) => (rows, None),
+        Some(Err(e)) => (Vec::new(), Some(e)),
+        None => (Vec::new(), None),
     };
     Ok(Finished {
         stop_reason,
@@ -456,6 +461,7 @@ fn run<D: Device>(
         controller: ctx.controller.name(),
         device: ctx.device,
         log,
+        log_error,
     })
 }
 

@@ -30,6 +30,9 @@ pub struct RunSummary {
     /// The UDP device's counters: positions taken, dropped as out of order or
     /// malformed, samples that reused the last one (`udp` device only).
     pub udp: Option<crate::udp::UdpCounters>,
+    /// Why the log file could not be written at the end (`null` when it was, or none
+    /// was asked for).
+    pub log_error: Option<String>,
 }
 
 impl RunSummary {
@@ -44,6 +47,7 @@ impl RunSummary {
             stats: run.stats,
             metrics,
             udp: None,
+            log_error: run.log_error.clone(),
         }
     }
 

@@ -57,3 +57,35 @@ fn a_directory_as_the_log_file_is_refused_before_the_device_is_opened() {
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
     std::fs::remove_dir(&dir).unwrap();
 }
+
+/// A log that cannot be written at the end (here its target became a directory during
+/// the run; a full disk is the usual cause) loses the log, not the run's record: the
+/// run finishes with its counters and says why the log is missing.
+#[test]
+fn a_log_that_fails_at_the_end_keeps_the_runs_record() {
+    let dir = std::env::temp_dir().join(format!("hiss-log-late-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let target = dir.join("run.csv");
+    let mut spec = ControllerSpec::paper(ControllerKind::PassThrough);
+    spec.period = SamplingPeriod::from_rate_hz(1000.0).unwrap();
+    let wall = Wall::new(AnyEnvironment::Linear(LinearWall::new(1000.0, 0.0).unwrap()), 0.0).unwrap();
+    let mut cfg = RuntimeConfig::new(1000.0);
+    cfg.realtime_priority = None;
+    cfg.max_samples = Some(300);
+    cfg.log = LogConfig {
+        csv: Some(target.clone()),
+        ..LogConfig::default()
+    };
+    let handle = LoopHandle::start(cfg, Probe(Arc::new(AtomicBool::new(false))), &spec, wall).unwrap();
+    // A non-empty directory where the file goes: the final rename cannot replace it.
+    std::fs::create_dir_all(target.join("occupied")).unwrap();
+    let done = handle.wait().unwrap();
+    assert_eq!(done.stats.samples, 300);
+    let why = done.log_error.clone().unwrap(); // the log's failure is reported
+    assert!(!why.is_empty());
+    let record = serde_json::to_value(haptic_iss_runtime::summary::RunSummary::new(&done, None)).unwrap();
+    assert_eq!(record["samples"], 300);
+    assert_eq!(record["log_error"], serde_json::Value::String(why));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -275,9 +275,14 @@ fn drive<D: Device + 'static>(
 }
 
 fn render(args: &Args, s: &RunSummary) -> Result<()> {
+    // The record is shown either way; a log that was not written then fails the command.
+    let log_written = || match &s.log_error {
+        Some(e) => Err(anyhow::anyhow!("--log was not written (the record is shown): {e}")),
+        None => Ok(()),
+    };
     if args.json {
         println!("{}", serde_json::to_string_pretty(s)?);
-        return Ok(());
+        return log_written();
     }
     let st = &s.stats;
     println!(
@@ -322,6 +327,7 @@ fn render(args: &Args, s: &RunSummary) -> Result<()> {
     if s.stop_reason == StopReason::PeerGone {
         println!("the peer went away; the loop stopped");
     }
+    log_written()?;
     if let Some(p) = &args.log {
         println!("wrote {}", p.display());
     }
