@@ -9,7 +9,7 @@ use haptic_iss_identify::{IdentifyError, Log, LogNoise, Method, Options, Sweep};
 use haptic_iss_report::device::{identified_device_file, write_device_file};
 use haptic_iss_report::io::write_atomic_with;
 use haptic_iss_sim::device_file::{DeviceFile, DeviceFileError};
-use haptic_iss_sim::replay::{check_trajectory, replay as lib_replay, ReplayRequest, TrajectoryRow};
+use haptic_iss_study::replay::{check_trajectory, replay as lib_replay, ReplayRequest, TrajectoryRow};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

@@ -5,11 +5,11 @@
 use crate::record;
 use haptic_iss_core::controllers::{ControllerKind, RateReference};
 use haptic_iss_sim::faults::{run_fault_matrix, FaultMatrixRequest, FaultSizes};
-use haptic_iss_sim::paper::{self, ReproduceRequest};
 use haptic_iss_sim::run::TRACE_HEADER;
 use haptic_iss_sim::scenario::ReferenceToml;
 use haptic_iss_sim::sweep::{checked_grid, run_sweep, SweepRequest};
 use haptic_iss_sim::{study, StudyError, ValidScenario};
+use haptic_iss_study::paper::{self, ReproduceRequest};
 use numpy::IntoPyArray;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;

@@ -7,7 +7,7 @@
 
 use crate::io::write_atomic_with;
 use anyhow::Result;
-use haptic_iss_sim::replay::{check_trajectory, ReplayReport, TrajectoryRow};
+use haptic_iss_study::replay::{check_trajectory, ReplayReport, TrajectoryRow};
 use std::path::Path;
 
 /// Reads a trajectory CSV; errors name the line and column.

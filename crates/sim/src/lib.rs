@@ -25,15 +25,10 @@
 pub mod cache;
 pub mod device_file;
 pub mod faults;
-pub mod hardware;
-pub mod limits_check;
 pub mod metrics;
 pub mod monitor;
 pub mod operator;
-pub mod paper;
-pub mod paper_markdown;
 pub mod plant;
-pub mod replay;
 pub mod rng;
 pub mod run;
 pub mod scenario;

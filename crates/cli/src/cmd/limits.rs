@@ -314,13 +314,13 @@ pub fn certificate_report_markdown(device: DeviceParams, period: SamplingPeriod)
     s
 }
 
-/// [`haptic_iss_sim::limits_check::simulated_comparison`] as a markdown section (for
+/// [`haptic_iss_study::limits_check::simulated_comparison`] as a markdown section (for
 /// `reproduce` and docs/CERTIFICATE.md).
 pub fn certificate_simulation_markdown() -> Result<String> {
-    let runs = haptic_iss_sim::limits_check::simulated_comparison().map_err(|e| anyhow::anyhow!("{}", e.0))?;
+    let runs = haptic_iss_study::limits_check::simulated_comparison().map_err(|e| anyhow::anyhow!("{}", e.0))?;
     let mut s = String::from("## Simulated comparison: C1, C2, C3\n\n");
     s += "Built-in `paper` scenario (Omega.7, Hunt–Crossley k_e = 5000, b_e = 100, n = 1.5, hand pressing to \
-          10 N) and the impact scenario of `haptic_iss_sim::limits_check::impact_scenario` (force source, \
+          10 N) and the impact scenario of `haptic_iss_study::limits_check::impact_scenario` (force source, \
           50 mm/s impact on a linear wall, 5 N press). `c3-foh` is C3 with the exact FOH-inverse compensator; \
           σ is the growth rate of the velocity oscillation (negative: decaying).\n\n";
     s += "| scenario | controller | RMSE, N | max error, N | stored energy, J | σ, 1/s | verdict |\n\

@@ -6,7 +6,7 @@
 //! columns are ignored. `position_m` is the penetration (positive inside the
 //! wall), `env_force_n` the environment's force at that position.
 //!
-//! Output CSV and `--json` record: `haptic_iss_sim::replay::ReplayReport`, the input
+//! Output CSV and `--json` record: `haptic_iss_study::replay::ReplayReport`, the input
 //! columns, the velocity used, `rendered_force_n` and the controller's diagnostics under
 //! the names Python uses (`displayed_stiffness_n_per_m`, `rendered_stiffness_n_per_m`, …;
 //! docs/SCHEMAS.md, `replay`).
@@ -15,7 +15,7 @@ use crate::args::{ControllerArgs, DeviceArgs, EnvironmentArgs, PeriodArgs};
 use crate::error::InputError;
 use anyhow::Result;
 use haptic_iss_report::replay::{read_trajectory, write_replay_csv};
-use haptic_iss_sim::replay::{replay, ReplayRequest};
+use haptic_iss_study::replay::{replay, ReplayRequest};
 use std::path::PathBuf;
 
 /// Flags of `replay`.

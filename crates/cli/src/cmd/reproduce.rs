@@ -1,5 +1,5 @@
 //! `haptic-iss reproduce`: the paper's results in one command. The numbers come from one
-//! library call, `haptic_iss_sim::paper::reproduce` (written as `report.json`); this file
+//! library call, `haptic_iss_study::paper::reproduce` (written as `report.json`); this file
 //! renders them as `REPORT.md` with the figures, and adds the sections of the other
 //! commands (simulated Z-width, ISS maps, Bode plots, the weighted certificate, faults).
 
@@ -13,12 +13,12 @@ use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::{Compensator, RateBoundaryForm};
 use haptic_iss_report::io::{all_or_none, ensure_dir, write_atomic, write_csv, write_json};
 use haptic_iss_report::trace::write_trace_plots;
-use haptic_iss_sim::paper::{reproduce, ReproduceRequest};
-use haptic_iss_sim::paper_markdown::{
+use haptic_iss_sim::TraceRow;
+use haptic_iss_study::paper::{reproduce, ReproduceRequest};
+use haptic_iss_study::paper_markdown::{
     discussion, errata, force_source_section, hardware_section, lim, limits_section, metrics_table, opt,
     readings_section, table4_checks,
 };
-use haptic_iss_sim::TraceRow;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 

@@ -3,8 +3,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // tests may panic
 
 use haptic_iss_core::iss::{printed_eq41, printed_eq42};
-use haptic_iss_sim::hardware::{hypotheses, Hypothesis};
 use haptic_iss_sim::ValidScenario;
+use haptic_iss_study::hardware::{hypotheses, Hypothesis};
 
 fn rows() -> Vec<Hypothesis> {
     hypotheses(&ValidScenario::builtin("paper").unwrap()).unwrap()

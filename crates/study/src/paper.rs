@@ -12,15 +12,15 @@
 //! Key table: docs/SCHEMAS.md, `reproduce`.
 
 use crate::hardware::{best, best_combined, hypotheses, Hypothesis};
-use crate::monitor::MonitorReport;
-use crate::run::{Outcome, TraceRow};
-use crate::scenario::{ReferenceToml, ScenarioError, ValidScenario};
-use crate::{Metrics, Verdict};
 use haptic_iss_analysis::json::Limit;
 use haptic_iss_analysis::zwidth::{max_stable_stiffness_n_per_m, ZwidthLoop};
 use haptic_iss_core::controllers::{AnyController, ControllerKind};
 use haptic_iss_core::iss::virtual_coupling_limit;
 use haptic_iss_core::{Compensator, IssModel, RateBoundaryForm, SCHEMA_VERSION};
+use haptic_iss_sim::monitor::MonitorReport;
+use haptic_iss_sim::run::{Outcome, TraceRow};
+use haptic_iss_sim::scenario::{ReferenceToml, ScenarioError, ValidScenario};
+use haptic_iss_sim::{Metrics, Verdict};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -330,7 +330,7 @@ pub fn run_monitored(
     let spec = scenario.controller_spec(kind)?;
     let controller =
         AnyController::from_spec(&spec).map_err(|e| ScenarioError(format!("controller {}: {e}", kind.as_str())))?;
-    Ok(crate::study::run_monitored(
+    Ok(haptic_iss_sim::study::run_monitored(
         scenario,
         kind,
         &spec,

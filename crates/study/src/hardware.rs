@@ -10,11 +10,11 @@
 //! 0 with the conditions' `g(0), h(0) < 0` never leaves 0. Each hypothesis is simulated
 //! on the paper's scenario and scored by how far it is from the paper's figures.
 
-use crate::metrics::Metrics;
-use crate::run::{simulate, TraceRow};
-use crate::scenario::{BoundaryToml, RateStartToml, ReferenceToml, ScenarioError, ValidScenario};
 use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec};
 use haptic_iss_core::{Compensator, IssModel, RateBoundaryForm};
+use haptic_iss_sim::metrics::Metrics;
+use haptic_iss_sim::run::{simulate, TraceRow};
+use haptic_iss_sim::scenario::{BoundaryToml, RateStartToml, ReferenceToml, ScenarioError, ValidScenario};
 use serde::Serialize;
 
 /// What the paper reports for one controller.
@@ -213,12 +213,12 @@ mod tests {
         let all = hypotheses(&paper).unwrap();
         assert_eq!(all.len(), 16);
         assert_eq!(all.iter().filter(|h| h.boundary == "printed").count(), 8);
-        let text = crate::scenario::builtin("paper")
+        let text = haptic_iss_sim::scenario::builtin("paper")
             .unwrap()
             .replacen("mass_kg = 0.285", "mass_kg = 0.3", 1);
         assert_ne!(
             text,
-            crate::scenario::builtin("paper").unwrap(),
+            haptic_iss_sim::scenario::builtin("paper").unwrap(),
             "paper.toml names mass_kg = 0.285"
         );
         let heavier = ValidScenario::from_toml(&text, "heavier").unwrap();

@@ -2,12 +2,12 @@
 //! the built-in `paper` scenario and in a linear-wall impact scenario (built as a typed
 //! [`Scenario`], not from text), with and without Coulomb friction (docs/CERTIFICATE.md).
 
-use crate::scenario::{
-    DeviceToml, EnvironmentToml, InitialToml, IntegratorToml, LoopToml, MetricsToml, OperatorToml, Scenario,
-};
-use crate::{simulate, ScenarioError, ValidScenario};
 use haptic_iss_core::controllers::{AnyController, ControllerKind};
 use haptic_iss_core::SCHEMA_VERSION;
+use haptic_iss_sim::scenario::{
+    DeviceToml, EnvironmentToml, InitialToml, IntegratorToml, LoopToml, MetricsToml, OperatorToml, Scenario,
+};
+use haptic_iss_sim::{simulate, ScenarioError, ValidScenario};
 use serde::Serialize;
 
 /// Linear-wall stiffnesses of the impact sweep, N/m: below α, between α and C3's cap,

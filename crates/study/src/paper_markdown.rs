@@ -5,8 +5,8 @@
 //! function, so that every front-end writes the same report from the same record.
 
 use crate::paper::{closest_hypotheses, paper_row, ReproduceReport, RunRow};
-use crate::MonitorReport;
 use haptic_iss_analysis::json::Limit;
+use haptic_iss_sim::MonitorReport;
 use std::fmt::Write as _;
 
 /// A number with `digits` decimals, or `–` when absent.
@@ -226,7 +226,7 @@ pub fn limits_section(r: &ReproduceReport) -> String {
 }
 
 /// "What the paper's hardware ran": every reading × boundary × start of C1 and C2
-/// (`haptic_iss_sim::hardware`) against Figs 16/17 and Table 4.
+/// (`haptic_iss_study::hardware`) against Figs 16/17 and Table 4.
 pub fn hardware_section(r: &ReproduceReport) -> String {
     use crate::hardware::PAPER_OBSERVATIONS;
     let mut s = String::from("## What the paper's hardware ran (Figs 16 and 17)\n\n");
