@@ -30,3 +30,8 @@ pub mod limits_check;
 pub mod paper;
 pub mod paper_markdown;
 pub mod replay;
+
+/// This crate's README examples, compiled and run as doctests so they cannot rot.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
