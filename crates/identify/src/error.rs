@@ -44,6 +44,19 @@ impl IdentifyError {
         }
     }
 
+    /// The error of a log given as arrays, not read from a file (Python's and C's
+    /// `identify`): a [`Log`](Self::Log) error's line, which counts the header as line 1,
+    /// becomes the 0-based index of the sample in its array, `force_n[17]: NaN is not
+    /// finite, …`. Other errors are returned as they are.
+    pub fn for_arrays(self) -> Self {
+        match self {
+            Self::Log { line, column, message } if line >= 2 => {
+                Self::Data(format!("{column}[{}]: {message}", line - 2))
+            }
+            other => other,
+        }
+    }
+
     /// `true` when the error is caused by the user's input (log or option), not by the fit.
     pub fn is_input_error(&self) -> bool {
         !matches!(self, Self::Fit(_))
@@ -65,5 +78,39 @@ pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, Ident
         Ok(value)
     } else {
         Err(IdentifyError::option(field, value, "a finite number >= 0"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::Log;
+
+    /// A uniformly sampled, excited log of `n` samples.
+    fn log(n: usize) -> Log {
+        let time_s: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+        Log {
+            force_n: time_s.iter().map(|t| (40.0 * t).sin()).collect(),
+            position_m: time_s.iter().map(|t| 1e-3 * (40.0 * t).cos()).collect(),
+            time_s,
+        }
+    }
+
+    #[test]
+    fn array_errors_name_the_sample_index_not_a_file_line() {
+        let mut bad = log(300);
+        bad.force_n[17] = f64::NAN;
+        let e = bad.check().unwrap_err();
+        assert!(e.to_string().starts_with("line 19, column 'force_n'"), "{e}");
+        let msg = e.for_arrays().to_string();
+        assert!(msg.starts_with("force_n[17]: NaN is not finite"), "{msg}");
+
+        let mut bad = log(300);
+        bad.time_s[250] = bad.time_s[249];
+        let msg = bad.check().unwrap_err().for_arrays().to_string();
+        assert!(msg.starts_with("time_s[250]: time"), "{msg}");
+
+        // Errors of the whole log are unchanged.
+        let short = log(10).check().unwrap_err();
+        assert_eq!(short.clone().for_arrays(), short);
     }
 }

@@ -76,7 +76,7 @@ fn identify<'py>(
             output_error_highpass_hz: highpass_hz,
         },
     };
-    let (report, id) = identify_report(&data, &request).map_err(id_error)?;
+    let (report, id) = identify_report(&data, &request).map_err(|e| id_error(e.for_arrays()))?;
     if let Some(path) = save_device {
         let file = identified_device_file(&id, log).map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
         write_device_file(Path::new(path), &file).map_err(os_error)?;

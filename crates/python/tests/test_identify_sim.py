@@ -24,6 +24,16 @@ def test_identify_rejects_bad_logs():
         hi.identify([0.0, 0.001], [0.0, 1.0], [0.0])
     with pytest.raises(ValueError, match="amplitude_n"):
         hi.chirp_log(amplitude_n=-1.0)
+    # Arrays are not files: a bad sample is named by its index, not by a CSV line.
+    log = hi.chirp_log(duration_s=2.0)
+    f = np.array(log["force_n"])
+    f[17] = np.nan
+    with pytest.raises(ValueError, match=r"^force_n\[17\]: NaN is not finite"):
+        hi.identify(log["time_s"], f, log["position_m"])
+    t = np.array(log["time_s"])
+    t[300] = t[299]
+    with pytest.raises(ValueError, match=r"^time_s\[300\]: time .* does not increase"):
+        hi.identify(t, log["force_n"], log["position_m"])
 
 
 def test_paper_scenario_ordering():
