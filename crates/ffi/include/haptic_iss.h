@@ -84,6 +84,24 @@ typedef struct HissMultiAxis3 HissMultiAxis3;
 // Sampled-loop certificate normalisation `β = 0`: the loop's energy at `k`.
 #define HISS_NORMALIZATION_ENERGY 1
 
+// The equation-error fit: the force regressed on zero-phase filtered derivatives of the
+// position (the paper's method; the default).
+#define HISS_IDENTIFY_EQUATION_ERROR 0
+
+// The output-error fit: the positions of the exactly simulated model fitted to the
+// measured ones (Levenberg–Marquardt), started from the equation-error estimate.
+#define HISS_IDENTIFY_OUTPUT_ERROR 1
+
+// Linear sweep `f(t) = f0 + (f1 − f0)·t/D` (the paper's; the default).
+#define HISS_SWEEP_LINEAR 0
+
+// Logarithmic sweep `f(t) = f0·(f1/f0)^(t/D)`.
+#define HISS_SWEEP_LOG 1
+
+// The relative error above which [`HissIdentification::poor_fit`] is set (the
+// library's `POOR_FIT_RELATIVE_ERROR`; a literal, so that cbindgen can write it).
+#define HISS_POOR_FIT_RELATIVE_ERROR 0.3
+
 // A device callback succeeded.
 #define HISS_DEVICE_OK 0
 
@@ -431,6 +449,79 @@ typedef struct HissSampledCertificate {
   double decrease;
 } HissSampledCertificate;
 
+// The excitation `F(t_n) = A·sin φ(t_n)`, `t_n = n/rate`, `n = 0 … round(D·rate) − 1`,
+// held between samples. Start from [`hiss_chirp_default`].
+typedef struct HissChirp {
+  // Start frequency `f0`, Hz (> 0, at most `rate_hz/2`).
+  double f0_hz;
+  // End frequency `f1`, Hz (> 0, at most `rate_hz/2`).
+  double f1_hz;
+  // Force amplitude `A`, N (> 0).
+  double amplitude_n;
+  // Duration `D`, s (16 to 10⁹ samples at `rate_hz`).
+  double duration_s;
+  // Rate of the force loop that plays it, Hz (> 0).
+  double rate_hz;
+  // `HISS_SWEEP_LINEAR` or `HISS_SWEEP_LOG`.
+  int32_t sweep;
+} HissChirp;
+
+// How [`hiss_identify`] fits. Start from [`hiss_identify_options_default`].
+typedef struct HissIdentifyOptions {
+  // `HISS_IDENTIFY_EQUATION_ERROR` (default) or `HISS_IDENTIFY_OUTPUT_ERROR`.
+  int32_t method;
+  // Butterworth order of the zero-phase derivative filter, 1–8 (default 4, doubled by
+  // the forward–backward pass).
+  uint32_t filter_order;
+  // Cut-off of that filter, Hz (> 0); `NAN`: `rate/10`, at most 100 Hz.
+  double cutoff_hz;
+  // Speed at or below which a run of at least 3 samples counts as sticking, m/s
+  // (≥ 0; 0: never); `NAN`: twice the encoder step seen in the log times the cut-off.
+  double stick_velocity_m_per_s;
+  // High-pass of the output-error fit's position residual, Hz (≥ 0; 0: the raw
+  // positions); `NAN`: 1 Hz.
+  double output_error_highpass_hz;
+} HissIdentifyOptions;
+
+// What [`hiss_identify`] found (the main values of `haptic-iss identify --json`).
+typedef struct HissIdentification {
+  // The fit reported: `HISS_IDENTIFY_EQUATION_ERROR` or `HISS_IDENTIFY_OUTPUT_ERROR`.
+  int32_t method;
+  // The estimates of `m_d` (kg), `b_d` (N·s/m) and `f_c` (N) as fitted; `f_c` may be
+  // slightly negative on a device without measurable friction.
+  struct HissDevice fitted;
+  // Their standard errors (same units; they assume white residuals).
+  struct HissDevice std_errors;
+  // The device to build controllers for (what `identify --save-device` writes): the
+  // estimates with a negative `f_c` within 3 standard errors of 0 set to 0. All zero
+  // when `device_valid` is false.
+  struct HissDevice device;
+  // False when the estimates are not a physical device (`m_d` or `b_d` not positive,
+  // or `f_c` clearly negative).
+  bool device_valid;
+  // `‖F̄ − F̂‖/‖F̄‖` of the fit over the interior samples (the paper's 13.91 % metric).
+  double relative_error;
+  // True when `relative_error` exceeds `HISS_POOR_FIT_RELATIVE_ERROR`: the estimates
+  // may be far off (try the output-error fit, or a stronger excitation).
+  bool poor_fit;
+  // Condition number of the fit: large values mean poorly separable parameters.
+  double condition_number;
+  // Samples of the log.
+  size_t samples;
+  // Mean sampling period of the log, s.
+  double period_s;
+  // RMS and largest deviation of one interval from the mean, fractions of the mean.
+  double jitter_rms;
+  // See `jitter_rms`.
+  double jitter_max;
+  // Cut-off of the derivative filter used, Hz.
+  double cutoff_hz;
+  // Stick speed used, m/s.
+  double stick_velocity_m_per_s;
+  // Encoder step seen in the log (smallest non-zero position change), m.
+  double position_resolution_m;
+} HissIdentification;
+
 // How the loop runs; start from [`hiss_loop_config_default`].
 typedef struct HissLoopConfig {
   // Loop rate, Hz (500–10000).
@@ -740,6 +831,50 @@ const char *hiss_criterion_kind_name(int32_t kind);
 // `device`, `compensator` and `out` are NULL or valid; `stiffness_n_per_m` and `rates`
 // are NULL or valid for `count` elements; `err` is NULL or valid for `err_len` bytes.
 enum HissStatus hiss_sampled_certificate(const struct HissDevice *device, double period_s, const struct HissCompensator *compensator, uint32_t delay_samples, int32_t normalization, const double *stiffness_n_per_m, struct HissSampledRate *rates, size_t count, struct HissSampledCertificate *out, char *err, size_t err_len);
+
+// Fills `out` with the paper's excitation at 1 kHz (section V): 0.1 → 30 Hz, 1.5 N,
+// 20 s, linear sweep (the CLI's `chirp` defaults).
+//
+// # Safety
+// `out` is NULL or valid for writes.
+enum HissStatus hiss_chirp_default(struct HissChirp *out);
+
+// The chirp's forces `F(t_n)`, N, one per sample of the loop that plays it
+// (`haptic_iss_identify::ChirpSpec::profile`; `haptic-iss chirp`): written to
+// `force_n[0 .. samples)` with `samples = round(D·rate)`, which is stored in `*samples`.
+//
+// With `force_n` NULL or `capacity` below the count, nothing is written but `*samples`
+// and `HISS_STATUS_BUFFER_TOO_SMALL` is returned: call once with `capacity` 0 to learn
+// the size.
+//
+// # Safety
+// `chirp` and `samples` are NULL or valid; `force_n` is NULL or valid for `capacity`
+// writes; `err` is NULL or valid for `err_len` bytes.
+enum HissStatus hiss_chirp(const struct HissChirp *chirp, double *force_n, size_t capacity, size_t *samples, char *err, size_t err_len);
+
+// Fills `out` with the defaults of `haptic-iss identify` and Python's `identify()`:
+// the equation-error fit, order 4, and `NAN` (the library's default) for the cut-off,
+// the stick speed and the high-pass.
+//
+// # Safety
+// `out` is NULL or valid for writes.
+enum HissStatus hiss_identify_options_default(struct HissIdentifyOptions *out);
+
+// Identifies `m_d`, `b_d`, `f_c` (eq 40; `haptic_iss_identify::identify`; `haptic-iss
+// identify`, Python's `identify()`) from `samples` rows of a log: `time_s[n]` strictly
+// increasing and nearly uniform, `force_n[n]` the force commanded and held from
+// `time_s[n]` on, `position_m[n]` the encoder reading at `time_s[n]` (at least 200
+// samples; a chirp of several seconds, [`hiss_chirp`]). `options` NULL takes the
+// defaults.
+//
+// Bad input returns `HISS_STATUS_INVALID_ARGUMENT` with a message naming the array and
+// the 0-based sample (`force_n[17]: NaN is not finite, …`) or the option; a fit that
+// fails returns `HISS_STATUS_NUMERICAL` with the library's reason.
+//
+// # Safety
+// `time_s`, `force_n`, `position_m` are NULL or valid for `samples` reads; `options` and
+// `out` are NULL or valid; `err` is NULL or valid for `err_len` bytes.
+enum HissStatus hiss_identify(const double *time_s, const double *force_n, const double *position_m, size_t samples, const struct HissIdentifyOptions *options, struct HissIdentification *out, char *err, size_t err_len);
 
 // The defaults: 1 kHz, until stopped, 20 N, watchdog at 3 periods, `SCHED_FIFO` 80.
 //

@@ -40,9 +40,11 @@ use haptic_iss_core::{
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 mod analysis;
+mod identify;
 mod plugin;
 mod runtime;
 pub use analysis::*;
+pub use identify::*;
 pub use plugin::{load_device_plugin, HissDevicePluginFn, PluginDevice, HISS_DEVICE_PLUGIN_SYMBOL};
 pub use runtime::*;
 

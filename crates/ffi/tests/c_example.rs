@@ -150,3 +150,47 @@ fn c_loop_builds_runs_and_settles_on_the_wall() {
     );
     assert_eq!(line("null_handle ")["status"], "1");
 }
+
+/// `examples/c/identify_device.c`: the chirp played on the fake SDK's device (a
+/// frictionless mass-damper, 0.285 kg and 5 N·s/m, integrated in closed form), the fit,
+/// and a controller built for the result. The device's own parameters are the reference.
+#[test]
+fn c_program_identifies_its_device_and_builds_a_controller_for_it() {
+    let exe = common::compile_program("examples/c/identify_device.c", "identify_device");
+    let run = Command::new(&exe).output().unwrap();
+    let stdout = String::from_utf8(run.stdout).unwrap();
+    assert!(
+        run.status.success(),
+        "example failed: {stdout}\n{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let line = |prefix: &str| {
+        fields(
+            stdout
+                .lines()
+                .find(|l| l.starts_with(prefix))
+                .unwrap_or_else(|| panic!("no line starting with {prefix:?} in\n{stdout}")),
+        )
+    };
+    let chirp = line("chirp ");
+    assert_eq!(num(&chirp, "samples"), 10_000.0);
+    assert_eq!(num(&chirp, "first_force_n"), 0.0, "sin φ(0) = 0");
+    let id = line("identified ");
+    // A noise-free log of a frictionless device is recovered almost exactly
+    // (docs/IDENTIFICATION.md): what is left is the derivative filter's bias.
+    assert!((num(&id, "mass_kg") / 0.285 - 1.0).abs() < 1e-3, "{id:?}");
+    assert!((num(&id, "damping_ns_per_m") / 5.0 - 1.0).abs() < 2e-3, "{id:?}");
+    assert!(num(&id, "coulomb_n").abs() < 2e-3, "{id:?}");
+    assert!(num(&id, "relative_error") < 1e-3, "{id:?}");
+    assert_eq!((num(&id, "poor_fit"), num(&id, "device_valid")), (0.0, 1.0));
+    assert!(
+        (num(&id, "rate_hz") - 1000.0).abs() < 1e-6 && num(&id, "cutoff_hz") == 100.0,
+        "{id:?}"
+    );
+    let c = line("controller ");
+    assert_eq!(c["name"], "c2");
+    assert_eq!(num(&c, "mass_kg"), num(&id, "mass_kg"));
+    let bad = line("identify_bad_log ");
+    assert_eq!(num(&bad, "status"), 3.0, "HISS_STATUS_INVALID_ARGUMENT");
+    assert!(bad["message"].starts_with("force_n[5]: NaN is not finite"), "{bad:?}");
+}

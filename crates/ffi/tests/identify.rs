@@ -1,0 +1,299 @@
+//! Identification through the C ABI (`hiss_chirp`, `hiss_identify`), called through the
+//! rlib: the chirp is the library's to the bit and the paper's excitation by its closed
+//! form; the fit equals `haptic_iss_identify::identify` to the bit and recovers devices
+//! known independently of the code (the parameters a synthetic log was simulated with)
+//! within the bounds of docs/IDENTIFICATION.md; bad input gets a status and a message
+//! naming the array and sample or the option.
+#![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test helpers
+
+use haptic_iss_core::DeviceParams;
+use haptic_iss_ffi::*;
+use haptic_iss_identify::report::POOR_FIT_RELATIVE_ERROR;
+use haptic_iss_identify::{identify, synthetic_log, ChirpSpec, Log, LogNoise, Method, Options, Sweep};
+use std::ffi::{c_char, CStr};
+use std::mem::MaybeUninit;
+use std::ptr;
+
+/// Runs `f` with a message buffer; returns its status and message.
+fn with_err(f: impl FnOnce(*mut c_char, usize) -> HissStatus) -> (HissStatus, String) {
+    let mut err = [1 as c_char; 256];
+    let st = f(err.as_mut_ptr(), err.len());
+    let msg = unsafe { CStr::from_ptr(err.as_ptr()) }.to_str().unwrap().to_string();
+    assert_eq!(st == HissStatus::Ok, msg.is_empty(), "{st:?}: {msg:?}");
+    (st, msg)
+}
+
+fn chirp_default() -> HissChirp {
+    let mut c = MaybeUninit::uninit();
+    assert_eq!(unsafe { hiss_chirp_default(c.as_mut_ptr()) }, HissStatus::Ok);
+    unsafe { c.assume_init() }
+}
+
+fn options_default() -> HissIdentifyOptions {
+    let mut o = MaybeUninit::uninit();
+    assert_eq!(unsafe { hiss_identify_options_default(o.as_mut_ptr()) }, HissStatus::Ok);
+    unsafe { o.assume_init() }
+}
+
+/// The chirp's forces through the C ABI: the size query, then the fill.
+fn chirp_forces(c: &HissChirp) -> Vec<f64> {
+    let mut n = 0usize;
+    let (st, msg) = with_err(|e, l| unsafe { hiss_chirp(c, ptr::null_mut(), 0, &mut n, e, l) });
+    assert_eq!(st, HissStatus::BufferTooSmall, "{msg}");
+    assert!(msg.contains("capacity = 0"), "{msg}");
+    let mut f = vec![f64::NAN; n];
+    let mut written = 0usize;
+    let (st, msg) = with_err(|e, l| unsafe { hiss_chirp(c, f.as_mut_ptr(), f.len(), &mut written, e, l) });
+    assert_eq!(st, HissStatus::Ok, "{msg}");
+    assert_eq!(written, n);
+    f
+}
+
+/// The C ABI's identification of `log`.
+fn c_identify(log: &Log, options: Option<&HissIdentifyOptions>) -> Result<HissIdentification, (HissStatus, String)> {
+    let mut out = MaybeUninit::uninit();
+    let (st, msg) = with_err(|e, l| unsafe {
+        hiss_identify(
+            log.time_s.as_ptr(),
+            log.force_n.as_ptr(),
+            log.position_m.as_ptr(),
+            log.len(),
+            options.map_or(ptr::null(), |o| o as *const _),
+            out.as_mut_ptr(),
+            e,
+            l,
+        )
+    });
+    if st == HissStatus::Ok {
+        Ok(unsafe { out.assume_init() })
+    } else {
+        Err((st, msg))
+    }
+}
+
+#[test]
+fn the_chirp_is_the_papers_excitation() {
+    let c = chirp_default();
+    // Section V: 0.1 → 30 Hz, 1.5 N, 20 s at 1 kHz, linear.
+    assert_eq!(
+        (c.f0_hz, c.f1_hz, c.amplitude_n, c.duration_s, c.rate_hz),
+        (0.1, 30.0, 1.5, 20.0, 1000.0)
+    );
+    assert_eq!(c.sweep, HISS_SWEEP_LINEAR);
+    let f = chirp_forces(&c);
+    assert_eq!(f.len(), 20_000);
+    let (_, want) = ChirpSpec::PAPER_1KHZ.profile();
+    assert!(f.iter().zip(&want).all(|(a, b)| a.to_bits() == b.to_bits()));
+    // The closed form A·sin(2π(f0·t + (f1 − f0)·t²/(2D))) at a few samples.
+    for n in [0usize, 1, 777, 12_345, 19_999] {
+        let t = n as f64 * 1e-3;
+        let phase = 2.0 * std::f64::consts::PI * (0.1 * t + 29.9 * t * t / 40.0);
+        assert!((f[n] - 1.5 * phase.sin()).abs() < 1e-9, "sample {n}: {}", f[n]);
+    }
+
+    // A logarithmic sweep at another rate is the library's too.
+    let log_sweep = HissChirp {
+        sweep: HISS_SWEEP_LOG,
+        rate_hz: 500.0,
+        duration_s: 8.0,
+        f1_hz: 20.0,
+        ..c
+    };
+    let spec = ChirpSpec::new(0.1, 20.0, 1.5, 8.0, 500.0, Sweep::Log).unwrap();
+    let f = chirp_forces(&log_sweep);
+    assert_eq!(f, spec.profile().1);
+}
+
+#[test]
+fn a_bad_chirp_is_refused_naming_the_value() {
+    let c = chirp_default();
+    let mut n = 0usize;
+    let mut buf = [0.0; 16];
+    for (bad, needle) in [
+        (
+            HissChirp { f1_hz: 600.0, ..c },
+            "f1_hz = 600 is invalid, expected a frequency <= rate_hz/2 = 500 Hz",
+        ),
+        (
+            HissChirp {
+                amplitude_n: f64::NAN,
+                ..c
+            },
+            "amplitude_n = NaN is invalid",
+        ),
+        (
+            HissChirp { duration_s: 0.001, ..c },
+            "duration_s = 0.001 is invalid, expected 16 to 1e9 samples",
+        ),
+        (
+            HissChirp { sweep: 7, ..c },
+            "sweep = 7 is invalid, expected HISS_SWEEP_LINEAR (0) or HISS_SWEEP_LOG (1)",
+        ),
+    ] {
+        let (st, msg) = with_err(|e, l| unsafe { hiss_chirp(&bad, buf.as_mut_ptr(), buf.len(), &mut n, e, l) });
+        assert_eq!(st, HissStatus::InvalidArgument, "{msg}");
+        assert!(msg.contains(needle), "{msg}");
+    }
+    let (st, _) = with_err(|e, l| unsafe { hiss_chirp(ptr::null(), buf.as_mut_ptr(), 16, &mut n, e, l) });
+    assert_eq!(st, HissStatus::NullPointer);
+    let (st, _) = with_err(|e, l| unsafe { hiss_chirp(&c, buf.as_mut_ptr(), 16, ptr::null_mut(), e, l) });
+    assert_eq!(st, HissStatus::NullPointer);
+    // A buffer one short writes nothing.
+    let mut short = vec![7.0; 19_999];
+    let (st, _) = with_err(|e, l| unsafe { hiss_chirp(&c, short.as_mut_ptr(), short.len(), &mut n, e, l) });
+    assert_eq!((st, n), (HissStatus::BufferTooSmall, 20_000));
+    assert!(short.iter().all(|&v| v == 7.0));
+}
+
+#[test]
+fn identify_is_the_librarys_fit_and_recovers_known_devices() {
+    // The Omega.7 of the paper and a heavier, more damped device (10 s logs).
+    for (m, b, fc, seed) in [(0.285, 0.739, 0.243, 3), (0.8, 2.5, 0.4, 4)] {
+        let device = DeviceParams::new(m, b, fc).unwrap();
+        let chirp = ChirpSpec::new(0.1, 30.0, 1.5, 10.0, 1000.0, Sweep::Linear).unwrap();
+        let log = synthetic_log(
+            &chirp,
+            device,
+            LogNoise {
+                seed,
+                ..LogNoise::TYPICAL
+            },
+        )
+        .unwrap();
+        for method in [HISS_IDENTIFY_EQUATION_ERROR, HISS_IDENTIFY_OUTPUT_ERROR] {
+            let options = HissIdentifyOptions {
+                method,
+                ..options_default()
+            };
+            let got = c_identify(&log, Some(&options)).unwrap();
+            let lib_method = if method == HISS_IDENTIFY_OUTPUT_ERROR {
+                Method::OutputError
+            } else {
+                Method::EquationError
+            };
+            let want = identify(
+                &log,
+                &Options {
+                    method: lib_method,
+                    ..Options::default()
+                },
+            )
+            .unwrap();
+            let label = format!("({m}, {b}, {fc}) method {method}: {got:?}");
+            assert_eq!(got.method, method, "{label}");
+            for (a, w) in [
+                (got.fitted.mass_kg, want.params.mass_kg),
+                (got.fitted.damping_ns_per_m, want.params.damping_ns_per_m),
+                (got.fitted.coulomb_n, want.params.coulomb_n),
+                (got.std_errors.mass_kg, want.std_errors.mass_kg),
+                (got.relative_error, want.relative_error),
+                (got.condition_number, want.condition_number),
+                (got.cutoff_hz, want.cutoff_hz),
+            ] {
+                assert_eq!(a.to_bits(), w.to_bits(), "{label}");
+            }
+            // The true device, within docs/IDENTIFICATION.md's bounds of the default fit.
+            assert!((got.fitted.mass_kg / m - 1.0).abs() < 0.03, "{label}");
+            assert!((got.fitted.damping_ns_per_m / b - 1.0).abs() < 0.15, "{label}");
+            assert!((got.fitted.coulomb_n / fc - 1.0).abs() < 0.2, "{label}");
+            assert!(got.device_valid && !got.poor_fit, "{label}");
+            assert_eq!(got.device, got.fitted, "{label}: a positive friction is kept");
+            // The log's timing and the defaults the library resolved: 1 kHz, rate/10.
+            assert_eq!(got.samples, 10_000);
+            assert!((got.period_s - 1e-3).abs() < 1e-12 && got.jitter_max < 1e-6, "{label}");
+            assert_eq!(got.cutoff_hz, 100.0);
+            assert!((got.position_resolution_m - 1e-6).abs() < 1e-12, "{label}");
+            assert_eq!(got.stick_velocity_m_per_s, 2.0 * got.position_resolution_m * 100.0);
+        }
+        // NULL options are the defaults.
+        let got = c_identify(&log, None).unwrap();
+        let want = c_identify(&log, Some(&options_default())).unwrap();
+        assert_eq!(got, want);
+    }
+    assert_eq!(HISS_POOR_FIT_RELATIVE_ERROR, POOR_FIT_RELATIVE_ERROR);
+}
+
+#[test]
+fn bad_logs_and_options_are_refused_naming_the_sample_or_the_option() {
+    let device = DeviceParams::OMEGA7;
+    let chirp = ChirpSpec::new(0.1, 30.0, 1.5, 2.0, 1000.0, Sweep::Linear).unwrap();
+    let log = synthetic_log(&chirp, device, LogNoise::TYPICAL).unwrap();
+    let invalid = |log: &Log, options: Option<&HissIdentifyOptions>, needle: &str| {
+        let (st, msg) = c_identify(log, options).unwrap_err();
+        assert_eq!(st, HissStatus::InvalidArgument, "{msg}");
+        assert!(msg.contains(needle), "{needle:?} not in {msg:?}");
+    };
+    let mut bad = log.clone();
+    bad.force_n[17] = f64::NAN;
+    invalid(&bad, None, "force_n[17]: NaN is not finite, expected a finite number");
+    let mut bad = log.clone();
+    bad.position_m[1999] = f64::INFINITY;
+    invalid(&bad, None, "position_m[1999]: inf is not finite");
+    let mut bad = log.clone();
+    bad.time_s[500] = bad.time_s[499];
+    invalid(&bad, None, "time_s[500]: time");
+    let short = Log {
+        time_s: log.time_s[..150].to_vec(),
+        force_n: log.force_n[..150].to_vec(),
+        position_m: log.position_m[..150].to_vec(),
+    };
+    invalid(&short, None, "the log has 150 samples, expected at least 200");
+    let o = options_default();
+    invalid(
+        &log,
+        Some(&HissIdentifyOptions { method: 2, ..o }),
+        "method = 2 is invalid",
+    );
+    invalid(
+        &log,
+        Some(&HissIdentifyOptions { filter_order: 0, ..o }),
+        "filter_order",
+    );
+    invalid(
+        &log,
+        Some(&HissIdentifyOptions { cutoff_hz: -5.0, ..o }),
+        "cutoff_hz = -5 is invalid",
+    );
+    invalid(
+        &log,
+        Some(&HissIdentifyOptions {
+            cutoff_hz: f64::INFINITY,
+            ..o
+        }),
+        "cutoff_hz = inf is invalid",
+    );
+    invalid(
+        &log,
+        Some(&HissIdentifyOptions {
+            stick_velocity_m_per_s: -1e-3,
+            ..o
+        }),
+        "stick_velocity_m_per_s = -0.001 is invalid",
+    );
+    // An option the chosen fit does not use is checked too.
+    invalid(
+        &log,
+        Some(&HissIdentifyOptions {
+            output_error_highpass_hz: -1.0,
+            ..o
+        }),
+        "output_error_highpass_hz = -1 is invalid",
+    );
+
+    let mut out = MaybeUninit::uninit();
+    let p = log.time_s.as_ptr();
+    let (st, msg) =
+        with_err(|e, l| unsafe { hiss_identify(p, ptr::null(), p, 2000, ptr::null(), out.as_mut_ptr(), e, l) });
+    assert_eq!(st, HissStatus::NullPointer, "{msg}");
+    let (st, _) = with_err(|e, l| unsafe { hiss_identify(p, p, p, 2000, ptr::null(), ptr::null_mut(), e, l) });
+    assert_eq!(st, HissStatus::NullPointer);
+    let mut o = MaybeUninit::<HissIdentifyOptions>::uninit();
+    assert_eq!(
+        unsafe { hiss_identify_options_default(ptr::null_mut()) },
+        HissStatus::NullPointer
+    );
+    assert_eq!(unsafe { hiss_identify_options_default(o.as_mut_ptr()) }, HissStatus::Ok);
+    let o = unsafe { o.assume_init() };
+    assert!(o.cutoff_hz.is_nan() && o.stick_velocity_m_per_s.is_nan() && o.output_error_highpass_hz.is_nan());
+    assert_eq!((o.method, o.filter_order), (HISS_IDENTIFY_EQUATION_ERROR, 4));
+}
