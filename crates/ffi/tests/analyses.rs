@@ -16,19 +16,12 @@ use haptic_iss_core::iss::StiffnessInterval;
 use haptic_iss_core::registry::CompensatorKind;
 use haptic_iss_core::sampled::{Normalization, TransitionOptions};
 use haptic_iss_core::{Compensator, DeviceParams, IssModel, SamplingPeriod};
+mod common;
+use common::with_err;
 use haptic_iss_ffi::*;
 use std::ffi::{c_char, CStr};
 use std::mem::MaybeUninit;
 use std::ptr;
-
-/// Runs `f` with a message buffer; returns its status and message.
-fn with_err(f: impl FnOnce(*mut c_char, usize) -> HissStatus) -> (HissStatus, String) {
-    let mut err = [1 as c_char; 256];
-    let st = f(err.as_mut_ptr(), err.len());
-    let msg = unsafe { CStr::from_ptr(err.as_ptr()) }.to_str().unwrap().to_string();
-    assert_eq!(st == HissStatus::Ok, msg.is_empty(), "{st:?}: {msg:?}");
-    (st, msg)
-}
 
 /// `None` as the C ABI writes it.
 fn or(v: Option<f64>, none: f64) -> f64 {

@@ -13,7 +13,6 @@ use haptic_iss_analysis::{max_stable_stiffness_for_wall_n_per_m, Wall, ZwidthLoo
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::{DeviceParams, SamplingPeriod};
 use std::collections::HashMap;
-use std::process::Command;
 
 fn num(f: &HashMap<String, String>, key: &str) -> f64 {
     f.get(key)
@@ -24,22 +23,8 @@ fn num(f: &HashMap<String, String>, key: &str) -> f64 {
 
 #[test]
 fn c_loop_builds_runs_and_settles_on_the_wall() {
-    let exe = common::compile_program("examples/c/haptic_loop.c", "haptic_loop");
-    let run = Command::new(&exe).output().unwrap();
-    let stdout = String::from_utf8(run.stdout).unwrap();
-    assert!(
-        run.status.success(),
-        "example failed: {stdout}\n{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let line = |prefix: &str| {
-        fields(
-            stdout
-                .lines()
-                .find(|l| l.starts_with(prefix))
-                .unwrap_or_else(|| panic!("no line starting with {prefix:?} in\n{stdout}")),
-        )
-    };
+    let stdout = common::run_example("examples/c/haptic_loop.c", "haptic_loop");
+    let line = |prefix: &str| common::line(&stdout, prefix);
 
     assert_eq!(line("haptic_iss ")["version"], env!("CARGO_PKG_VERSION"));
     // The linked library is the one just built: it knows every registered kind.
@@ -156,22 +141,8 @@ fn c_loop_builds_runs_and_settles_on_the_wall() {
 /// and a controller built for the result. The device's own parameters are the reference.
 #[test]
 fn c_program_identifies_its_device_and_builds_a_controller_for_it() {
-    let exe = common::compile_program("examples/c/identify_device.c", "identify_device");
-    let run = Command::new(&exe).output().unwrap();
-    let stdout = String::from_utf8(run.stdout).unwrap();
-    assert!(
-        run.status.success(),
-        "example failed: {stdout}\n{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let line = |prefix: &str| {
-        fields(
-            stdout
-                .lines()
-                .find(|l| l.starts_with(prefix))
-                .unwrap_or_else(|| panic!("no line starting with {prefix:?} in\n{stdout}")),
-        )
-    };
+    let stdout = common::run_example("examples/c/identify_device.c", "identify_device");
+    let line = |prefix: &str| common::line(&stdout, prefix);
     let chirp = line("chirp ");
     assert_eq!(num(&chirp, "samples"), 10_000.0);
     assert_eq!(num(&chirp, "first_force_n"), 0.0, "sin φ(0) = 0");

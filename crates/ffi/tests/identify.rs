@@ -7,21 +7,14 @@
 #![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test helpers
 
 use haptic_iss_core::DeviceParams;
+mod common;
+use common::with_err;
 use haptic_iss_ffi::*;
 use haptic_iss_identify::report::POOR_FIT_RELATIVE_ERROR;
 use haptic_iss_identify::{identify, synthetic_log, ChirpSpec, Log, LogNoise, Method, Options, Sweep};
-use std::ffi::{c_char, CStr};
+
 use std::mem::MaybeUninit;
 use std::ptr;
-
-/// Runs `f` with a message buffer; returns its status and message.
-fn with_err(f: impl FnOnce(*mut c_char, usize) -> HissStatus) -> (HissStatus, String) {
-    let mut err = [1 as c_char; 256];
-    let st = f(err.as_mut_ptr(), err.len());
-    let msg = unsafe { CStr::from_ptr(err.as_ptr()) }.to_str().unwrap().to_string();
-    assert_eq!(st == HissStatus::Ok, msg.is_empty(), "{st:?}: {msg:?}");
-    (st, msg)
-}
 
 fn chirp_default() -> HissChirp {
     let mut c = MaybeUninit::uninit();

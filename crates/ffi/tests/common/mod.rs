@@ -1,9 +1,11 @@
-//! Shared by the tests that build the C examples: the static library of this build,
-//! the C compiler (`cc`, or `$CC`) with the examples' strict flags, and the
-//! `key=value` lines the examples print.
+//! Shared by the tests of the C ABI: the static library of this build, the C compiler
+//! (`cc`, or `$CC`) with the examples' strict flags, the `key=value` lines the examples
+//! print, and the status and message of a call through the rlib.
 #![allow(dead_code, clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)]
 
+use haptic_iss_ffi::HissStatus;
 use std::collections::HashMap;
+use std::ffi::{c_char, CStr};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -86,4 +88,39 @@ pub fn fields(line: &str) -> HashMap<String, String> {
         rest = next;
     }
     out
+}
+
+/// Runs the C example `source` (see [`compile_program`]) to success; returns its
+/// standard output.
+pub fn run_example(source: &str, output: &str) -> String {
+    let exe = compile_program(source, output);
+    let run = Command::new(&exe).output().unwrap();
+    let stdout = String::from_utf8(run.stdout).unwrap();
+    assert!(
+        run.status.success(),
+        "{source} failed: {stdout}\n{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    stdout
+}
+
+/// The fields of the first line of `stdout` that starts with `prefix`.
+pub fn line(stdout: &str, prefix: &str) -> HashMap<String, String> {
+    fields(
+        stdout
+            .lines()
+            .find(|l| l.starts_with(prefix))
+            .unwrap_or_else(|| panic!("no line starting with {prefix:?} in\n{stdout}")),
+    )
+}
+
+/// Runs `f` with a message buffer; returns its status and message (empty exactly when
+/// the status is OK).
+pub fn with_err(f: impl FnOnce(*mut c_char, usize) -> HissStatus) -> (HissStatus, String) {
+    let mut err = [1 as c_char; 256];
+    let st = f(err.as_mut_ptr(), err.len());
+    // SAFETY: the ABI writes a NUL-terminated message into the buffer.
+    let msg = unsafe { CStr::from_ptr(err.as_ptr()) }.to_str().unwrap().to_string();
+    assert_eq!(st == HissStatus::Ok, msg.is_empty(), "{st:?}: {msg:?}");
+    (st, msg)
 }
