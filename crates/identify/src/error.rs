@@ -109,8 +109,13 @@ mod tests {
         let msg = bad.check().unwrap_err().for_arrays().to_string();
         assert!(msg.starts_with("time_s[250]: time"), "{msg}");
 
-        // Errors of the whole log are unchanged.
+        // Errors of the whole log, or of a whole column, are unchanged: no sample is named.
         let short = log(10).check().unwrap_err();
         assert_eq!(short.clone().for_arrays(), short);
+        let mut flat = log(300);
+        flat.force_n.iter_mut().for_each(|f| *f = 0.5);
+        let e = flat.check().unwrap_err();
+        assert_eq!(e.clone().for_arrays(), e);
+        assert!(e.to_string().starts_with("force_n: the force is constant"), "{e}");
     }
 }

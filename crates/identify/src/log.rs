@@ -237,21 +237,18 @@ impl Log {
         };
         let force_range = range(&self.force_n);
         if force_range <= 0.0 {
-            return Err(log_error(
-                2,
-                &columns.force,
-                format!("the force is constant over all {n} samples: no excitation, expected a chirp"),
-            ));
+            // A whole column, not one of its lines.
+            return Err(IdentifyError::Data(format!(
+                "{}: the force is constant over all {n} samples: no excitation, expected a chirp",
+                columns.force
+            )));
         }
         let position_range = range(&self.position_m);
         if position_range <= 0.0 {
-            return Err(log_error(
-                2,
-                &columns.position,
-                format!(
-                    "the position never changes over all {n} samples: the device did not move, expected a response to the force"
-                ),
-            ));
+            return Err(IdentifyError::Data(format!(
+                "{}: the position never changes over all {n} samples: the device did not move, expected a response to the force",
+                columns.position
+            )));
         }
         Ok(Sampling {
             samples: n,
@@ -352,15 +349,16 @@ mod tests {
         assert!(matches!(&e, IdentifyError::Data(m) if m.contains("50 samples")), "{e}");
         let flat = text(300, |i| format!("{},0.5,{}", i as f64 * 1e-3, i as f64 * 1e-6));
         let e = err(&flat, &cols);
+        // A whole column is named without a line.
         assert!(
-            matches!(&e, IdentifyError::Log { column, .. } if column == "force_n"),
+            matches!(&e, IdentifyError::Data(m) if m.starts_with("force_n: the force is constant")),
             "{e}"
         );
         assert!(e.to_string().contains("no excitation"), "{e}");
         let still = text(300, |i| format!("{},{},0.01", i as f64 * 1e-3, (i as f64).sin()));
         let e = err(&still, &cols);
         assert!(
-            matches!(&e, IdentifyError::Log { column, .. } if column == "position_m"),
+            matches!(&e, IdentifyError::Data(m) if m.starts_with("position_m: the position never changes")),
             "{e}"
         );
     }
