@@ -3,7 +3,7 @@
  * section V, docs/IDENTIFICATION.md), then building a controller for what was found.
  *
  * 1. hiss_chirp gives the excitation (the paper's 0.1 -> 30 Hz, 1.5 N linear chirp at
- *    1 kHz, here 10 s of it), one force per sample of the force loop.
+ *    1 kHz, here swept over 10 s instead of 20), one force per sample of the force loop.
  * 2. The loop plays each force on the device for one period and logs the time, the
  *    force and the position it reads, through the device callbacks of fake_sdk.h (the
  *    ones `haptic-iss run --device c` drives): its device is a mass-damper

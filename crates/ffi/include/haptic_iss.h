@@ -473,7 +473,7 @@ typedef struct HissIdentifyOptions {
   // Butterworth order of the zero-phase derivative filter, 1–8 (default 4, doubled by
   // the forward–backward pass).
   uint32_t filter_order;
-  // Cut-off of that filter, Hz (> 0); `NAN`: `rate/10`, at most 100 Hz.
+  // Cut-off of that filter, Hz (> 0, below `rate/2`); `NAN`: `rate/10`, at most 100 Hz.
   double cutoff_hz;
   // Speed at or below which a run of at least 3 samples counts as sticking, m/s
   // (≥ 0; 0: never); `NAN`: twice the encoder step seen in the log times the cut-off.
@@ -844,8 +844,9 @@ enum HissStatus hiss_chirp_default(struct HissChirp *out);
 // `force_n[0 .. samples)` with `samples = round(D·rate)`, which is stored in `*samples`.
 //
 // With `force_n` NULL or `capacity` below the count, nothing is written but `*samples`
-// and `HISS_STATUS_BUFFER_TOO_SMALL` is returned: call once with `capacity` 0 to learn
-// the size.
+// and `HISS_STATUS_BUFFER_TOO_SMALL` is returned: call once with `force_n` NULL to learn
+// the size. A bad chirp returns `HISS_STATUS_INVALID_ARGUMENT` and leaves `*samples` as
+// it was.
 //
 // # Safety
 // `chirp` and `samples` are NULL or valid; `force_n` is NULL or valid for `capacity`

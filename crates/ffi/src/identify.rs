@@ -109,8 +109,9 @@ fn chirp_spec(c: &HissChirp) -> Result<ChirpSpec, Failure> {
 /// `force_n[0 .. samples)` with `samples = round(D·rate)`, which is stored in `*samples`.
 ///
 /// With `force_n` NULL or `capacity` below the count, nothing is written but `*samples`
-/// and `HISS_STATUS_BUFFER_TOO_SMALL` is returned: call once with `capacity` 0 to learn
-/// the size.
+/// and `HISS_STATUS_BUFFER_TOO_SMALL` is returned: call once with `force_n` NULL to learn
+/// the size. A bad chirp returns `HISS_STATUS_INVALID_ARGUMENT` and leaves `*samples` as
+/// it was.
 ///
 /// # Safety
 /// `chirp` and `samples` are NULL or valid; `force_n` is NULL or valid for `capacity`
@@ -136,14 +137,19 @@ pub unsafe extern "C" fn hiss_chirp(
             let spec = chirp_spec(c)?;
             let n = spec.samples();
             samples.write(n);
-            if force_n.is_null() || capacity < n {
+            if force_n.is_null() {
+                return Err(Failure(
+                    HissStatus::BufferTooSmall,
+                    format!("force_n is NULL: the chirp has {n} forces"),
+                ));
+            }
+            if capacity < n {
                 return Err(Failure(
                     HissStatus::BufferTooSmall,
                     format!("capacity = {capacity} is too small, expected at least {n} forces"),
                 ));
             }
-            let (_, forces) = spec.profile();
-            core::slice::from_raw_parts_mut(force_n, n).copy_from_slice(&forces);
+            spec.forces_into(core::slice::from_raw_parts_mut(force_n, n));
             Ok(())
         })
     }
@@ -161,7 +167,7 @@ pub struct HissIdentifyOptions {
     /// Butterworth order of the zero-phase derivative filter, 1–8 (default 4, doubled by
     /// the forward–backward pass).
     pub filter_order: u32,
-    /// Cut-off of that filter, Hz (> 0); `NAN`: `rate/10`, at most 100 Hz.
+    /// Cut-off of that filter, Hz (> 0, below `rate/2`); `NAN`: `rate/10`, at most 100 Hz.
     pub cutoff_hz: f64,
     /// Speed at or below which a run of at least 3 samples counts as sticking, m/s
     /// (≥ 0; 0: never); `NAN`: twice the encoder step seen in the log times the cut-off.
@@ -304,17 +310,27 @@ pub unsafe extern "C" fn hiss_identify(
     // SAFETY: pointers are checked for NULL; validity is the caller's contract.
     unsafe {
         report(err, err_len, || {
-            if time_s.is_null() || force_n.is_null() || position_m.is_null() || out.is_null() {
+            if out.is_null() {
+                return Err(Failure(HissStatus::NullPointer, "out must not be NULL".into()));
+            }
+            if samples > 0 && (time_s.is_null() || force_n.is_null() || position_m.is_null()) {
                 return Err(Failure(
                     HissStatus::NullPointer,
-                    "time_s, force_n, position_m and out must not be NULL".into(),
+                    format!("time_s, force_n and position_m must not be NULL for {samples} samples"),
                 ));
             }
             let options = match options.as_ref() {
                 Some(o) => options_of(o)?,
                 None => Options::default(),
             };
-            let column = |p: *const f64| core::slice::from_raw_parts(p, samples).to_vec();
+            // No samples: an empty log (refused by the library as too short), NULL or not.
+            let column = |p: *const f64| {
+                if samples == 0 {
+                    Vec::new()
+                } else {
+                    core::slice::from_raw_parts(p, samples).to_vec()
+                }
+            };
             let log = Log {
                 time_s: column(time_s),
                 force_n: column(force_n),

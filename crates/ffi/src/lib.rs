@@ -20,6 +20,9 @@
 //! - **Controllers are chosen by name** (`"c1"`, `"c2"`, `"vc"`, `"passthrough"`, and
 //!   every kind added to the toolkit later): a new kind needs no new C function. List
 //!   them with [`hiss_controller_kind_count`] / [`hiss_controller_kind_name`].
+//! - **Optional inputs** are 0 for "not given" where 0 is not a valid value (a virtual
+//!   coupling's stiffness, a velocity filter's cut-off), and `NAN` where it is
+//!   ([`HissIdentifyOptions`]: no stick detection, no high-pass).
 //! - Step functions never allocate; the real-time loop calls only `*_step`.
 //!
 //! Units are SI (m, s, N, kg). Sign convention: penetration positive inside the wall,

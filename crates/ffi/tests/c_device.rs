@@ -5,17 +5,12 @@
 #![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test helpers
 
 mod common;
-use common::fields;
 use haptic_iss_ffi::{HISS_STOP_DURATION, HISS_STOP_RUNNING};
-use std::process::Command;
 
 #[test]
 fn a_c_device_runs_through_the_abi_and_takes_a_live_wall_change() {
-    let exe = common::compile_program("examples/c/runtime_device.c", "runtime_device");
-    let run = Command::new(&exe).output().unwrap();
-    let stdout = String::from_utf8(run.stdout).unwrap();
-    assert!(run.status.success(), "example failed: {stdout}");
-    let line = |prefix: &str| fields(stdout.lines().find(|l| l.starts_with(prefix)).unwrap());
+    let stdout = common::run_example("examples/c/runtime_device.c", "runtime_device");
+    let line = |prefix: &str| common::line(&stdout, prefix);
 
     let bad = line("error_path ");
     assert_eq!(bad["status"], "3", "{bad:?}");

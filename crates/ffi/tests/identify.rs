@@ -33,7 +33,7 @@ fn chirp_forces(c: &HissChirp) -> Vec<f64> {
     let mut n = 0usize;
     let (st, msg) = with_err(|e, l| unsafe { hiss_chirp(c, ptr::null_mut(), 0, &mut n, e, l) });
     assert_eq!(st, HissStatus::BufferTooSmall, "{msg}");
-    assert!(msg.contains("capacity = 0"), "{msg}");
+    assert_eq!(msg, format!("force_n is NULL: the chirp has {n} forces"));
     let mut f = vec![f64::NAN; n];
     let mut written = 0usize;
     let (st, msg) = with_err(|e, l| unsafe { hiss_chirp(c, f.as_mut_ptr(), f.len(), &mut written, e, l) });
@@ -133,9 +133,15 @@ fn a_bad_chirp_is_refused_naming_the_value() {
     assert_eq!(st, HissStatus::NullPointer);
     // A buffer one short writes nothing.
     let mut short = vec![7.0; 19_999];
-    let (st, _) = with_err(|e, l| unsafe { hiss_chirp(&c, short.as_mut_ptr(), short.len(), &mut n, e, l) });
+    let (st, msg) = with_err(|e, l| unsafe { hiss_chirp(&c, short.as_mut_ptr(), short.len(), &mut n, e, l) });
     assert_eq!((st, n), (HissStatus::BufferTooSmall, 20_000));
+    assert_eq!(msg, "capacity = 19999 is too small, expected at least 20000 forces");
     assert!(short.iter().all(|&v| v == 7.0));
+    // A bad chirp leaves the count as it was.
+    let mut kept = 123usize;
+    let bad = HissChirp { f0_hz: -1.0, ..c };
+    let (st, _) = with_err(|e, l| unsafe { hiss_chirp(&bad, ptr::null_mut(), 0, &mut kept, e, l) });
+    assert_eq!((st, kept), (HissStatus::InvalidArgument, 123));
 }
 
 #[test]
@@ -179,9 +185,16 @@ fn identify_is_the_librarys_fit_and_recovers_known_devices() {
                 (got.fitted.damping_ns_per_m, want.params.damping_ns_per_m),
                 (got.fitted.coulomb_n, want.params.coulomb_n),
                 (got.std_errors.mass_kg, want.std_errors.mass_kg),
+                (got.std_errors.damping_ns_per_m, want.std_errors.damping_ns_per_m),
+                (got.std_errors.coulomb_n, want.std_errors.coulomb_n),
                 (got.relative_error, want.relative_error),
                 (got.condition_number, want.condition_number),
+                (got.period_s, want.sampling.period_s),
+                (got.jitter_rms, want.sampling.jitter_rms),
+                (got.jitter_max, want.sampling.jitter_max),
                 (got.cutoff_hz, want.cutoff_hz),
+                (got.stick_velocity_m_per_s, want.stick_velocity_m_per_s),
+                (got.position_resolution_m, want.position_resolution_m),
             ] {
                 assert_eq!(a.to_bits(), w.to_bits(), "{label}");
             }
@@ -274,6 +287,20 @@ fn bad_logs_and_options_are_refused_naming_the_sample_or_the_option() {
     );
 
     let mut out = MaybeUninit::uninit();
+    let (st, msg) = with_err(|e, l| unsafe {
+        hiss_identify(
+            ptr::null(),
+            ptr::null(),
+            ptr::null(),
+            0,
+            ptr::null(),
+            out.as_mut_ptr(),
+            e,
+            l,
+        )
+    });
+    assert_eq!(st, HissStatus::InvalidArgument, "{msg}");
+    assert!(msg.contains("the log has 0 samples, expected at least 200"), "{msg}");
     let p = log.time_s.as_ptr();
     let (st, msg) =
         with_err(|e, l| unsafe { hiss_identify(p, ptr::null(), p, 2000, ptr::null(), out.as_mut_ptr(), e, l) });
@@ -289,4 +316,93 @@ fn bad_logs_and_options_are_refused_naming_the_sample_or_the_option() {
     let o = unsafe { o.assume_init() };
     assert!(o.cutoff_hz.is_nan() && o.stick_velocity_m_per_s.is_nan() && o.output_error_highpass_hz.is_nan());
     assert_eq!((o.method, o.filter_order), (HISS_IDENTIFY_EQUATION_ERROR, 4));
+}
+
+#[test]
+fn options_given_reach_the_library() {
+    let chirp = ChirpSpec::new(0.1, 30.0, 1.5, 5.0, 1000.0, Sweep::Linear).unwrap();
+    let log = synthetic_log(&chirp, DeviceParams::OMEGA7, LogNoise::TYPICAL).unwrap();
+    let given = HissIdentifyOptions {
+        method: HISS_IDENTIFY_OUTPUT_ERROR,
+        filter_order: 2,
+        cutoff_hz: 50.0,
+        stick_velocity_m_per_s: 0.0,
+        output_error_highpass_hz: 0.0,
+    };
+    let got = c_identify(&log, Some(&given)).unwrap();
+    let want = identify(
+        &log,
+        &Options {
+            method: Method::OutputError,
+            filter_order: 2,
+            cutoff_hz: Some(50.0),
+            stick_velocity_m_per_s: Some(0.0),
+            output_error_highpass_hz: Some(0.0),
+        },
+    )
+    .unwrap();
+    assert_eq!((got.cutoff_hz, got.stick_velocity_m_per_s), (50.0, 0.0));
+    assert_eq!(got.fitted.mass_kg.to_bits(), want.params.mass_kg.to_bits());
+    // 0: the raw positions were fitted (no high-pass).
+    assert_eq!(want.output_error.as_ref().map(|o| o.highpass_hz), Some(None));
+    // And differ from the defaults' fit.
+    assert_ne!(got, c_identify(&log, None).unwrap());
+}
+
+/// `device` is what a device file would hold (a negative friction within three standard
+/// errors of 0 as 0; zeros and `device_valid` false for a fit that is no device), and
+/// `poor_fit` flags a log the model does not explain.
+#[test]
+fn the_device_to_build_for_and_the_poor_fit_flag() {
+    let chirp = ChirpSpec::new(0.1, 30.0, 1.5, 10.0, 1000.0, Sweep::Linear).unwrap();
+    let frictionless = DeviceParams::new(0.285, 0.739, 0.0).unwrap();
+    let log = synthetic_log(
+        &chirp,
+        frictionless,
+        LogNoise {
+            seed: 0,
+            ..LogNoise::TYPICAL
+        },
+    )
+    .unwrap();
+    let id = c_identify(&log, None).unwrap();
+    assert!(
+        id.fitted.coulomb_n < 0.0 && id.fitted.coulomb_n > -3.0 * id.std_errors.coulomb_n,
+        "{id:?}"
+    );
+    assert!(id.device_valid && !id.poor_fit, "{id:?}");
+    assert_eq!(id.device.coulomb_n, 0.0);
+    assert_eq!(
+        (id.device.mass_kg, id.device.damping_ns_per_m),
+        (id.fitted.mass_kg, id.fitted.damping_ns_per_m)
+    );
+
+    // The force's sign turned: a good fit of a negative mass and damping, no device.
+    let mut flipped = log.clone();
+    flipped.force_n.iter_mut().for_each(|f| *f = -*f);
+    let id = c_identify(&flipped, None).unwrap();
+    assert!(id.fitted.mass_kg < 0.0 && !id.device_valid && !id.poor_fit, "{id:?}");
+    assert_eq!(
+        id.device,
+        HissDevice {
+            mass_kg: 0.0,
+            damping_ns_per_m: 0.0,
+            coulomb_n: 0.0
+        }
+    );
+
+    // Positions unrelated to the force: the model explains almost nothing.
+    let mut noise = log.clone();
+    let mut state = 1u64;
+    for p in &mut noise.position_m {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        *p = 1e-3 * (state >> 11) as f64 / (1u64 << 53) as f64;
+    }
+    let id = c_identify(&noise, None).unwrap();
+    assert!(
+        id.poor_fit && id.relative_error > HISS_POOR_FIT_RELATIVE_ERROR,
+        "{id:?}"
+    );
 }

@@ -148,11 +148,19 @@ impl ChirpSpec {
     pub fn profile(&self) -> (Vec<f64>, Vec<f64>) {
         let period_s = self.period_s();
         let time_s: Vec<f64> = (0..self.samples()).map(|n| n as f64 * period_s).collect();
-        let force_n = time_s
-            .iter()
-            .map(|&t| self.amplitude_n * self.phase_rad(t).sin())
-            .collect();
+        let mut force_n = vec![0.0; time_s.len()];
+        self.forces_into(&mut force_n);
         (time_s, force_n)
+    }
+
+    /// The forces `F_n` of [`profile`](Self::profile) written into the first
+    /// `min(force_n.len(), samples())` entries of `force_n`, without allocating (a C
+    /// caller's buffer).
+    pub fn forces_into(&self, force_n: &mut [f64]) {
+        let period_s = self.period_s();
+        for (n, f) in force_n.iter_mut().take(self.samples()).enumerate() {
+            *f = self.amplitude_n * self.phase_rad(n as f64 * period_s).sin();
+        }
     }
 }
 

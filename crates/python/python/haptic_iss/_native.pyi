@@ -373,18 +373,6 @@ def chirp(
     """The identification chirp (or, with simulate_device, a synthetic log): the record of
     `haptic-iss chirp --json`; with `out` the CSV is written there."""
 
-def replay(
-    kind: str,
-    time_s: Sequence[float],
-    position_m: Sequence[float],
-    env_force_n: Sequence[float],
-    velocity_m_per_s: Optional[Sequence[float]] = None,
-    options: Optional[Dict[str, Any]] = None,
-) -> Dict[str, Any]:
-    """A trajectory through a controller (options: Controller's keywords): the record of
-    `haptic-iss replay --json`, one list per column (rendered_force_n,
-    displayed_stiffness_n_per_m, rendered_stiffness_n_per_m, max_stiffness_n_per_m, ...)."""
-
 # --- simulation (crates/sim) ----------------------------------------------------
 
 def scenarios() -> List[str]:
@@ -444,6 +432,20 @@ def faults(
     """Fault-injection matrix: the record of `haptic-iss faults --json` with the same
     defaults (rows: controller x fault x wall with verdict, error ratios,
     within_c4_model_margin and certificate_violations; faults_outside_c4_model_margin)."""
+
+# --- studies (crates/study) -----------------------------------------------------
+
+def replay(
+    kind: str,
+    time_s: Sequence[float],
+    position_m: Sequence[float],
+    env_force_n: Sequence[float],
+    velocity_m_per_s: Optional[Sequence[float]] = None,
+    options: Optional[Dict[str, Any]] = None,
+) -> Dict[str, Any]:
+    """A trajectory through a controller (options: Controller's keywords): the record of
+    `haptic-iss replay --json`, one list per column (rendered_force_n,
+    displayed_stiffness_n_per_m, rendered_stiffness_n_per_m, max_stiffness_n_per_m, ...)."""
 
 def reproduce(
     *,
