@@ -325,11 +325,14 @@ fn budget<'py>(
 // Identification
 
 /// A synthetic chirp log of a device (eq 40, exact stick–slip simulation): returns
-/// `{"time_s", "force_n", "position_m"}` arrays.
+/// `{"time_s", "force_n", "position_m"}` arrays. `force_noise_n` is the σ of a white
+/// force disturbance on the device (the log records the commanded force), as in
+/// `chirp()` and `haptic-iss chirp --force-noise-n` (default 10 mN); `force_std_n` is
+/// its older name, still accepted.
 #[pyfunction]
 #[pyo3(signature = (*, mass_kg = 0.285, damping_ns_per_m = 0.739, coulomb_n = 0.243, f0_hz = 0.1, f1_hz = 30.0,
                     amplitude_n = 1.5, duration_s = 10.0, rate_hz = 1000.0, sweep = "linear",
-                    force_std_n = 0.01, encoder_resolution_m = 1e-6, seed = None))]
+                    force_noise_n = None, encoder_resolution_m = 1e-6, seed = None, force_std_n = None))]
 #[allow(clippy::too_many_arguments)]
 fn chirp_log<'py>(
     py: Python<'py>,
@@ -342,10 +345,19 @@ fn chirp_log<'py>(
     duration_s: f64,
     rate_hz: f64,
     sweep: &str,
-    force_std_n: f64,
+    force_noise_n: Option<f64>,
     encoder_resolution_m: f64,
     seed: Option<crate::Seed>,
+    force_std_n: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let force_std_n = match (force_noise_n, force_std_n) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "force_noise_n and force_std_n are one setting (force_std_n is its older name): give one",
+            ))
+        }
+        (given, older) => given.or(older).unwrap_or(LogNoise::TYPICAL.force_std_n),
+    };
     // None: the typical log's seed (an `int` default would show as `...` in Python).
     let seed = seed.map_or(LogNoise::TYPICAL.seed, |s| s.0);
     let dev = device(mass_kg, damping_ns_per_m, coulomb_n)?;

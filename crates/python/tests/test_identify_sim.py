@@ -56,3 +56,21 @@ def test_simulate_errors():
         hi.simulate("c2", "nope")
     with pytest.raises(ValueError, match="kind"):
         hi.simulate("c9")
+
+
+def test_chirp_log_force_noise_has_chirps_name():
+    # The log records the commanded chirp A·sin(2π(f0·t + (f1 − f0)·t²/(2D))); the
+    # noise is a force disturbance on the device, so it shows in the positions only.
+    quiet = hi.chirp_log(duration_s=2.0, force_noise_n=0.0, encoder_resolution_m=0.0)
+    t = quiet["time_s"]
+    want = 1.5 * np.sin(2 * np.pi * (0.1 * t + 29.9 * t**2 / (2 * 2.0)))
+    np.testing.assert_allclose(quiet["force_n"], want, atol=1e-12)
+    # The older name is the same setting; the default is 10 mN of noise.
+    older = hi.chirp_log(duration_s=2.0, force_std_n=0.0, encoder_resolution_m=0.0)
+    np.testing.assert_array_equal(older["position_m"], quiet["position_m"])
+    noisy = hi.chirp_log(duration_s=2.0, encoder_resolution_m=0.0)
+    given = hi.chirp_log(duration_s=2.0, force_noise_n=0.01, encoder_resolution_m=0.0)
+    np.testing.assert_array_equal(noisy["position_m"], given["position_m"])
+    assert np.max(np.abs(noisy["position_m"] - quiet["position_m"])) > 0
+    with pytest.raises(ValueError, match="force_noise_n and force_std_n are one setting"):
+        hi.chirp_log(force_noise_n=0.0, force_std_n=0.0)

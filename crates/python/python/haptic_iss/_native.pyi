@@ -308,12 +308,14 @@ def chirp_log(
     duration_s: float = 10.0,
     rate_hz: float = 1000.0,
     sweep: Literal["linear", "log"] = "linear",
-    force_std_n: float = 0.01,
+    force_noise_n: Optional[float] = None,
     encoder_resolution_m: float = 1e-6,
     seed: Optional[int] = None,
+    force_std_n: Optional[float] = None,
 ) -> Dict[str, FloatArray]:
     """A synthetic chirp log of a device (eq 40): {"time_s", "force_n", "position_m"}
-    (seed None: the typical log's, 1)."""
+    (force_noise_n None: 10 mN, as chirp(); force_std_n is its older name; seed None:
+    the typical log's, 1)."""
 
 def identify(
     time_s: Sequence[float],
