@@ -92,10 +92,11 @@ int main(void) {
     ok = ok && stats.stop_reason == HISS_STOP_RUNNING;
     st = hiss_loop_wait(loop, &stats); /* frees the handle */
     printf("finished status=%d samples=%llu wall_changes=%llu watchdog_trips=%llu fault=%d achieved_rate_hz=%.3f "
-           "jitter_p99_us=%.1f deadline_misses=%llu stop_reason=%d max_read_ns=%llu\n",
+           "jitter_p99_us=%.1f deadline_misses=%llu stop_reason=%d max_read_ns=%llu stepped_samples=%llu\n",
            (int)st, (unsigned long long)stats.samples, (unsigned long long)stats.wall_changes,
            (unsigned long long)stats.watchdog_trips, stats.fault, stats.achieved_rate_hz, stats.jitter_p99_us,
-           (unsigned long long)stats.deadline_misses, stats.stop_reason, (unsigned long long)stats.max_read_ns);
+           (unsigned long long)stats.deadline_misses, stats.stop_reason, (unsigned long long)stats.max_read_ns,
+           (unsigned long long)stats.stepped_samples);
     /* The loop ran its 1500 samples: stopped by its duration, not by the device. */
     ok = ok && stats.stop_reason == HISS_STOP_DURATION && stats.max_read_ns > 0;
     printf("device opened=%d closed=%d position_m=%.9f velocity_m_per_s=%.3e last_force_n=%.6f\n", sdk.opened,

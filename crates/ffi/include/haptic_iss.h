@@ -602,7 +602,7 @@ typedef struct HissLoopStats {
   uint64_t skipped_deadlines;
   // Sleeps cut short because the sample's work had eaten into them.
   uint64_t short_sleeps;
-  // Mean controller step, ns.
+  // Mean controller step, ns, over the `stepped_samples`.
   double mean_step_ns;
   // Longest `read`, ns.
   uint64_t max_read_ns;
@@ -614,6 +614,8 @@ typedef struct HissLoopStats {
   uint64_t nonfinite_outputs;
   // Log rows dropped because the ring was full.
   uint64_t log_dropped;
+  // Samples whose controller step ran (all but those under a latched fault).
+  uint64_t stepped_samples;
 } HissLoopStats;
 
 // The entry point a device plugin exports as `hiss_device_plugin`: fill `*out` (every

@@ -141,7 +141,7 @@ pub struct HissLoopStats {
     pub skipped_deadlines: u64,
     /// Sleeps cut short because the sample's work had eaten into them.
     pub short_sleeps: u64,
-    /// Mean controller step, ns.
+    /// Mean controller step, ns, over the `stepped_samples`.
     pub mean_step_ns: f64,
     /// Longest `read`, ns.
     pub max_read_ns: u64,
@@ -153,6 +153,8 @@ pub struct HissLoopStats {
     pub nonfinite_outputs: u64,
     /// Log rows dropped because the ring was full.
     pub log_dropped: u64,
+    /// Samples whose controller step ran (all but those under a latched fault).
+    pub stepped_samples: u64,
 }
 
 /// The callbacks as a [`Device`].
@@ -277,6 +279,7 @@ fn stats_of(s: &Stats, realtime: bool, running: bool, stop: Option<StopReason>) 
         saturated_samples: s.saturated_samples,
         nonfinite_outputs: s.nonfinite_outputs,
         log_dropped: s.log_dropped,
+        stepped_samples: s.stepped_samples,
     }
 }
 

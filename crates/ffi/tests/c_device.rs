@@ -36,6 +36,8 @@ fn a_c_device_runs_through_the_abi_and_takes_a_live_wall_change() {
     assert_eq!(fin["wall_changes"], "1");
     assert_eq!(fin["watchdog_trips"], "0");
     assert_eq!(fin["fault"], "-1");
+    // No fault: every sample was stepped.
+    assert_eq!(fin["stepped_samples"], "1500");
     // Stopped by its duration (1500 samples), and running before that.
     assert_eq!(fin["stop_reason"], HISS_STOP_DURATION.to_string());
     assert_eq!(line("running ")["stop_reason"], HISS_STOP_RUNNING.to_string());

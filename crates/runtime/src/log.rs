@@ -41,7 +41,7 @@ pub struct LogRow {
     pub displayed_stiffness_n_per_m: f64,
     /// Rendered stiffness `k_c(n)`, N/m.
     pub rendered_stiffness_n_per_m: f64,
-    /// Controller step, ns.
+    /// Controller step, ns (0 where it was not stepped: `fault`).
     pub step_ns: u64,
     /// A fault was latched when the force was written.
     pub fault: bool,

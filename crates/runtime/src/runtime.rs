@@ -608,16 +608,17 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
         };
 
         // Step.
-        let mut step_ns = 0;
+        let mut step_ns = None;
         let mut command = 0.0;
         let mut force = 0.0;
         let mut saturated = false;
         if fault.is_none() {
             let s0 = Instant::now();
             command = ctx.controller.step(&Sample::new(x, f_e).with_velocity(v));
-            step_ns = ns(s0, Instant::now());
-            if step_ns > watchdog_ns {
-                latch(&mut fault, stats, n, FaultKind::StepOverrun, step_ns);
+            let took_ns = ns(s0, Instant::now());
+            step_ns = Some(took_ns);
+            if took_ns > watchdog_ns {
+                latch(&mut fault, stats, n, FaultKind::StepOverrun, took_ns);
             } else if !command.is_finite() {
                 bump(&stats.nonfinite, 1);
             } else if command > limit {
@@ -678,7 +679,7 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
                 applied_force_n: force,
                 displayed_stiffness_n_per_m: if latched { 0.0 } else { d.displayed_stiffness_n_per_m },
                 rendered_stiffness_n_per_m: if latched { 0.0 } else { d.rendered_stiffness_n_per_m },
-                step_ns,
+                step_ns: step_ns.unwrap_or(0),
                 fault: latched,
             };
             if log.push(row).is_err() {

@@ -107,8 +107,11 @@ pub struct Stats {
     pub fault: Option<Fault>,
     /// Longest controller step, ns.
     pub max_step_ns: u64,
-    /// Mean controller step, ns.
+    /// Mean controller step, ns, over the samples whose step ran (`stepped_samples`).
     pub mean_step_ns: f64,
+    /// Samples whose controller step ran: all but those under a latched fault, where
+    /// the force is 0 and the controller is not stepped.
+    pub stepped_samples: u64,
     /// Longest `Device::read`, ns.
     pub max_read_ns: u64,
     /// Longest `Device::write`, ns.
@@ -147,6 +150,7 @@ pub(crate) struct SharedStats {
     fault_ns: AtomicU64,
     max_step_ns: AtomicU64,
     step_ns_sum: AtomicU64,
+    steps: AtomicU64,
     max_read_ns: AtomicU64,
     max_write_ns: AtomicU64,
     max_sample_ns: AtomicU64,
@@ -193,6 +197,7 @@ impl SharedStats {
             fault_ns: AtomicU64::new(0),
             max_step_ns: AtomicU64::new(0),
             step_ns_sum: AtomicU64::new(0),
+            steps: AtomicU64::new(0),
             max_read_ns: AtomicU64::new(0),
             max_write_ns: AtomicU64::new(0),
             max_sample_ns: AtomicU64::new(0),
@@ -222,11 +227,16 @@ impl SharedStats {
         self.last_wake_ns.store(wake_ns, Relaxed);
     }
 
+    /// One sample's times; `step_ns` is `None` where the controller was not stepped (a
+    /// latched fault), which then counts in no step statistic.
     #[inline]
-    pub(crate) fn push_times(&self, read_ns: u64, step_ns: u64, write_ns: u64, sample_ns: u64) {
+    pub(crate) fn push_times(&self, read_ns: u64, step_ns: Option<u64>, write_ns: u64, sample_ns: u64) {
         raise(&self.max_read_ns, read_ns);
-        raise(&self.max_step_ns, step_ns);
-        bump(&self.step_ns_sum, step_ns);
+        if let Some(step_ns) = step_ns {
+            raise(&self.max_step_ns, step_ns);
+            bump(&self.step_ns_sum, step_ns);
+            bump(&self.steps, 1);
+        }
         raise(&self.max_write_ns, write_ns);
         raise(&self.max_sample_ns, sample_ns);
     }
@@ -300,11 +310,11 @@ impl SharedStats {
                 None
             },
             max_step_ns: self.max_step_ns.load(Relaxed),
-            mean_step_ns: if samples > 0 {
-                self.step_ns_sum.load(Relaxed) as f64 / samples as f64
-            } else {
-                0.0
+            mean_step_ns: match self.steps.load(Relaxed) {
+                0 => 0.0,
+                steps => self.step_ns_sum.load(Relaxed) as f64 / steps as f64,
             },
+            stepped_samples: self.steps.load(Relaxed),
             max_read_ns: self.max_read_ns.load(Relaxed),
             max_write_ns: self.max_write_ns.load(Relaxed),
             max_sample_ns: self.max_sample_ns.load(Relaxed),

@@ -195,6 +195,17 @@ fn a_stalled_read_trips_the_watchdog_and_the_force_is_zero_until_reset() {
     assert_eq!(st.watchdog_trips, 1);
     assert_eq!(st.fault, None, "cleared by the reset");
     assert!(st.max_read_ns >= 300_000_000);
+    // The step statistics cover the samples that were stepped: all but the 16 under the
+    // fault, whose log rows show no step.
+    assert_eq!(st.stepped_samples, st.samples - 16);
+    let log = &r.finished.log;
+    assert_eq!(log.len() as u64, st.samples, "no row dropped");
+    assert!(log.iter().filter(|row| row.fault).all(|row| row.step_ns == 0));
+    let stepped: Vec<u64> = log.iter().filter(|row| !row.fault).map(|row| row.step_ns).collect();
+    assert_eq!(stepped.len() as u64, st.stepped_samples);
+    let sum: u64 = stepped.iter().sum();
+    assert_eq!(st.mean_step_ns, sum as f64 / stepped.len() as f64);
+    assert_eq!(st.max_step_ns, stepped.iter().copied().max().unwrap());
     // The clean stop's write: zero.
     assert_eq!(r.by_rel.last().unwrap().force_n, 0.0);
 }
