@@ -13,7 +13,7 @@
 //! stiffness (`fmin(k, NaN)` is `k`). `NaN` is kept for values that are not limits (a
 //! margin, the rates of an uncertified stiffness, the coupling of another loop).
 
-use super::{compensator, device_of, guard, report, Failure, HissCompensator, HissDevice, HissStatus};
+use super::{compensator, device_of, report, write_default, Failure, HissCompensator, HissDevice, HissStatus};
 use super::{
     HISS_COMPENSATOR_CUSTOM, HISS_COMPENSATOR_EXACT_FOH, HISS_COMPENSATOR_NONE, HISS_COMPENSATOR_PAPER_ROUNDED,
 };
@@ -151,29 +151,26 @@ fn given(v: f64) -> Option<f64> {
 /// `out` is NULL or valid for writes.
 #[no_mangle]
 pub unsafe extern "C" fn hiss_zwidth_request_default(out: *mut HissZwidthRequest) -> HissStatus {
-    guard(|| {
-        if out.is_null() {
-            return HissStatus::NullPointer;
-        }
-        let r = ZwidthRequest::default();
-        let req = HissZwidthRequest {
-            controller: c"passthrough".as_ptr(),
-            device: r.device.into(),
-            period_s: r.period.seconds(),
-            compensator: compensator_code(r.compensator.unwrap_or_default()),
-            vc_stiffness_n_per_m: r.vc_stiffness_n_per_m.unwrap_or(0.0),
-            vc_damping_ns_per_m: r.vc_damping_ns_per_m.unwrap_or(0.0),
-            wall_damping_ns_per_m: r.wall.damping_ns_per_m,
-            velocity_filter_hz: match r.wall.velocity {
-                VelocityEstimate::LowPass { cutoff_hz } => cutoff_hz,
-                VelocityEstimate::BackwardDifference => 0.0,
-            },
-            delay_samples: r.delay_samples as u32,
-        };
-        // SAFETY: non-null; validity is the caller's contract.
-        unsafe { out.write(req) };
-        HissStatus::Ok
-    })
+    // SAFETY: `out` is NULL or valid for writes, the caller's contract.
+    unsafe {
+        write_default(out, || {
+            let r = ZwidthRequest::default();
+            HissZwidthRequest {
+                controller: c"passthrough".as_ptr(),
+                device: r.device.into(),
+                period_s: r.period.seconds(),
+                compensator: compensator_code(r.compensator.unwrap_or_default()),
+                vc_stiffness_n_per_m: r.vc_stiffness_n_per_m.unwrap_or(0.0),
+                vc_damping_ns_per_m: r.vc_damping_ns_per_m.unwrap_or(0.0),
+                wall_damping_ns_per_m: r.wall.damping_ns_per_m,
+                velocity_filter_hz: match r.wall.velocity {
+                    VelocityEstimate::LowPass { cutoff_hz } => cutoff_hz,
+                    VelocityEstimate::BackwardDifference => 0.0,
+                },
+                delay_samples: r.delay_samples as u32,
+            }
+        })
+    }
 }
 
 /// The exact discrete-time stability boundary (Z-width, Colgate & Brown 1994;
@@ -366,32 +363,29 @@ fn fixed_name<const N: usize>(s: &str) -> [c_char; N] {
 /// `out` is NULL or valid for writes.
 #[no_mangle]
 pub unsafe extern "C" fn hiss_budget_request_default(out: *mut HissBudgetRequest) -> HissStatus {
-    guard(|| {
-        if out.is_null() {
-            return HissStatus::NullPointer;
-        }
-        let b = BudgetInput::paper();
-        let comp = CompensatorKind::ALL
-            .iter()
-            .copied()
-            .find(|k| k.compensator() == b.compensator)
-            .unwrap_or_default();
-        let req = HissBudgetRequest {
-            device: b.device.into(),
-            period_s: b.period.seconds(),
-            compensator: compensator_code(comp),
-            delay_samples: b.delay_samples as u32,
-            wall_damping_ns_per_m: b.wall.damping_ns_per_m,
-            velocity_filter_hz: match b.wall.velocity {
-                VelocityEstimate::LowPass { cutoff_hz } => cutoff_hz,
-                VelocityEstimate::BackwardDifference => 0.0,
-            },
-            encoder_quantum_m: b.encoder_quantum_m,
-        };
-        // SAFETY: non-null; validity is the caller's contract.
-        unsafe { out.write(req) };
-        HissStatus::Ok
-    })
+    // SAFETY: `out` is NULL or valid for writes, the caller's contract.
+    unsafe {
+        write_default(out, || {
+            let b = BudgetInput::paper();
+            let comp = CompensatorKind::ALL
+                .iter()
+                .copied()
+                .find(|k| k.compensator() == b.compensator)
+                .unwrap_or_default();
+            HissBudgetRequest {
+                device: b.device.into(),
+                period_s: b.period.seconds(),
+                compensator: compensator_code(comp),
+                delay_samples: b.delay_samples as u32,
+                wall_damping_ns_per_m: b.wall.damping_ns_per_m,
+                velocity_filter_hz: match b.wall.velocity {
+                    VelocityEstimate::LowPass { cutoff_hz } => cutoff_hz,
+                    VelocityEstimate::BackwardDifference => 0.0,
+                },
+                encoder_quantum_m: b.encoder_quantum_m,
+            }
+        })
+    }
 }
 
 /// The stiffness budget of a device (`haptic_iss_analysis::budget::stiffness_budget`;

@@ -9,7 +9,7 @@
 //! Optional values of [`HissIdentifyOptions`] are `NAN` for "the library's default",
 //! because 0 is a valid setting of two of them (no stick detection, no high-pass).
 
-use super::{report, Failure, HissDevice, HissStatus};
+use super::{report, write_default, Failure, HissDevice, HissStatus};
 use core::ffi::c_char;
 use haptic_iss_identify::report::{check_options, device_to_save, POOR_FIT_RELATIVE_ERROR};
 use haptic_iss_identify::{identify, ChirpSpec, IdentifyError, Log, Method, Options, Sweep};
@@ -65,23 +65,20 @@ pub struct HissChirp {
 /// `out` is NULL or valid for writes.
 #[no_mangle]
 pub unsafe extern "C" fn hiss_chirp_default(out: *mut HissChirp) -> HissStatus {
-    super::guard(|| {
-        if out.is_null() {
-            return HissStatus::NullPointer;
-        }
-        let c = ChirpSpec::PAPER_1KHZ;
-        let chirp = HissChirp {
-            f0_hz: c.f0_hz(),
-            f1_hz: c.f1_hz(),
-            amplitude_n: c.amplitude_n(),
-            duration_s: c.duration_s(),
-            rate_hz: c.rate_hz(),
-            sweep: sweep_code(c.sweep()),
-        };
-        // SAFETY: non-null; validity is the caller's contract.
-        unsafe { out.write(chirp) };
-        HissStatus::Ok
-    })
+    // SAFETY: `out` is NULL or valid for writes, the caller's contract.
+    unsafe {
+        write_default(out, || {
+            let c = ChirpSpec::PAPER_1KHZ;
+            HissChirp {
+                f0_hz: c.f0_hz(),
+                f1_hz: c.f1_hz(),
+                amplitude_n: c.amplitude_n(),
+                duration_s: c.duration_s(),
+                rate_hz: c.rate_hz(),
+                sweep: sweep_code(c.sweep()),
+            }
+        })
+    }
 }
 
 fn sweep_code(s: Sweep) -> i32 {
@@ -185,22 +182,19 @@ pub struct HissIdentifyOptions {
 /// `out` is NULL or valid for writes.
 #[no_mangle]
 pub unsafe extern "C" fn hiss_identify_options_default(out: *mut HissIdentifyOptions) -> HissStatus {
-    super::guard(|| {
-        if out.is_null() {
-            return HissStatus::NullPointer;
-        }
-        let o = Options::default();
-        let options = HissIdentifyOptions {
-            method: method_code(o.method),
-            filter_order: o.filter_order as u32,
-            cutoff_hz: o.cutoff_hz.unwrap_or(f64::NAN),
-            stick_velocity_m_per_s: o.stick_velocity_m_per_s.unwrap_or(f64::NAN),
-            output_error_highpass_hz: o.output_error_highpass_hz.unwrap_or(f64::NAN),
-        };
-        // SAFETY: non-null; validity is the caller's contract.
-        unsafe { out.write(options) };
-        HissStatus::Ok
-    })
+    // SAFETY: `out` is NULL or valid for writes, the caller's contract.
+    unsafe {
+        write_default(out, || {
+            let o = Options::default();
+            HissIdentifyOptions {
+                method: method_code(o.method),
+                filter_order: o.filter_order as u32,
+                cutoff_hz: o.cutoff_hz.unwrap_or(f64::NAN),
+                stick_velocity_m_per_s: o.stick_velocity_m_per_s.unwrap_or(f64::NAN),
+                output_error_highpass_hz: o.output_error_highpass_hz.unwrap_or(f64::NAN),
+            }
+        })
+    }
 }
 
 fn method_code(m: Method) -> i32 {

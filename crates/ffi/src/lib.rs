@@ -289,6 +289,23 @@ fn guard(f: impl FnOnce() -> HissStatus) -> HissStatus {
     catch_unwind(AssertUnwindSafe(f)).unwrap_or(HissStatus::Panic)
 }
 
+/// The body of every `*_default` function: `HISS_STATUS_NULL_POINTER` when `out` is
+/// NULL, else `value()` written to it, under [`guard`].
+///
+/// # Safety
+/// `out` is NULL or valid for writes.
+unsafe fn write_default<T>(out: *mut T, value: impl FnOnce() -> T) -> HissStatus {
+    guard(|| {
+        if out.is_null() {
+            return HissStatus::NullPointer;
+        }
+        let v = value();
+        // SAFETY: non-null; validity is the caller's contract.
+        unsafe { out.write(v) };
+        HissStatus::Ok
+    })
+}
+
 /// Writes `msg` NUL-terminated into `err[..len]`, truncated at a UTF-8 boundary.
 ///
 /// # Safety
@@ -804,52 +821,49 @@ pub unsafe extern "C" fn hiss_rate_boundary(
 /// `out` is NULL or valid for writes.
 #[no_mangle]
 pub unsafe extern "C" fn hiss_controller_spec_default(out: *mut HissControllerSpec) -> HissStatus {
-    guard(|| {
-        if out.is_null() {
-            return HissStatus::NullPointer;
-        }
-        let d = DeviceParams::OMEGA7;
-        let (k_e, b_e, n) = HuntCrossley::PAPER.parameters();
-        let ladder = LadderOptions::default();
-        let paper = ControllerSpec::paper(ControllerKind::C2);
-        let spec = HissControllerSpec {
-            kind: c"c2".as_ptr(),
-            device: HissDevice {
-                mass_kg: d.mass_kg(),
-                damping_ns_per_m: d.damping_ns_per_m(),
-                coulomb_n: d.coulomb_n(),
-            },
-            period_s: SamplingPeriod::PAPER.seconds(),
-            compensator: HissCompensator {
-                kind: HISS_COMPENSATOR_EXACT_FOH,
-                zero: 0.0,
-                den_z: 0.0,
-                den_1: 0.0,
-            },
-            reference: HISS_REFERENCE_MEASURED,
-            boundary_form: HISS_BOUNDARY_EXACT,
-            force_limit_n: f64::INFINITY,
-            vc_damping_ns_per_m: 0.0,
-            vc_stiffness_n_per_m: 0.0,
-            environment: HissEnvironment {
-                kind: HISS_ENVIRONMENT_HUNT_CROSSLEY,
-                stiffness: k_e,
-                damping: b_e,
-                exponent: n,
-            },
-            delay_samples: 0,
-            // The library's defaults (the CLI's and Python's), not numbers of their own.
-            encoder_resolution_m: ladder.encoder_resolution_m,
-            model_tolerance: ladder.model_tolerance,
-            rate_start: rate_start_code(paper.rate_start),
-            fba_damping_scale: paper.fba_damping_scale,
-            tdpa_variant: tdpa_variant_code(paper.tdpa_variant),
-            cap_margin: ladder.cap_margin,
-        };
-        // SAFETY: non-null; validity is the caller's contract.
-        unsafe { out.write(spec) };
-        HissStatus::Ok
-    })
+    // SAFETY: `out` is NULL or valid for writes, the caller's contract.
+    unsafe {
+        write_default(out, || {
+            let d = DeviceParams::OMEGA7;
+            let (k_e, b_e, n) = HuntCrossley::PAPER.parameters();
+            let ladder = LadderOptions::default();
+            let paper = ControllerSpec::paper(ControllerKind::C2);
+            HissControllerSpec {
+                kind: c"c2".as_ptr(),
+                device: HissDevice {
+                    mass_kg: d.mass_kg(),
+                    damping_ns_per_m: d.damping_ns_per_m(),
+                    coulomb_n: d.coulomb_n(),
+                },
+                period_s: SamplingPeriod::PAPER.seconds(),
+                compensator: HissCompensator {
+                    kind: HISS_COMPENSATOR_EXACT_FOH,
+                    zero: 0.0,
+                    den_z: 0.0,
+                    den_1: 0.0,
+                },
+                reference: HISS_REFERENCE_MEASURED,
+                boundary_form: HISS_BOUNDARY_EXACT,
+                force_limit_n: f64::INFINITY,
+                vc_damping_ns_per_m: 0.0,
+                vc_stiffness_n_per_m: 0.0,
+                environment: HissEnvironment {
+                    kind: HISS_ENVIRONMENT_HUNT_CROSSLEY,
+                    stiffness: k_e,
+                    damping: b_e,
+                    exponent: n,
+                },
+                delay_samples: 0,
+                // The library's defaults (the CLI's and Python's), not numbers of their own.
+                encoder_resolution_m: ladder.encoder_resolution_m,
+                model_tolerance: ladder.model_tolerance,
+                rate_start: rate_start_code(paper.rate_start),
+                fba_damping_scale: paper.fba_damping_scale,
+                tdpa_variant: tdpa_variant_code(paper.tdpa_variant),
+                cap_margin: ladder.cap_margin,
+            }
+        })
+    }
 }
 
 /// Creates a controller from `spec`. On success `*out` holds a new handle (free it

@@ -9,7 +9,9 @@
 //! not block for long (the watchdog trips on a call longer than `watchdog_periods`
 //! periods and zeroes the force until [`hiss_loop_reset_fault`]).
 
-use super::{core_spec, environment, guard, handle_ref, report, Failure, Handle, HissEnvironment, HissStatus};
+use super::{
+    core_spec, environment, guard, handle_ref, report, write_default, Failure, Handle, HissEnvironment, HissStatus,
+};
 use super::{HissControllerSpec, HISS_ENVIRONMENT_HUNT_CROSSLEY};
 use core::ffi::{c_char, c_void};
 use haptic_iss_core::SamplingPeriod;
@@ -289,23 +291,20 @@ fn stats_of(s: &Stats, realtime: bool, running: bool, stop: Option<StopReason>) 
 /// `out` is NULL or valid for writes.
 #[no_mangle]
 pub unsafe extern "C" fn hiss_loop_config_default(out: *mut HissLoopConfig) -> HissStatus {
-    guard(|| {
-        if out.is_null() {
-            return HissStatus::NullPointer;
-        }
-        let d = RuntimeConfig::new(1000.0);
-        let cfg = HissLoopConfig {
-            rate_hz: d.rate_hz,
-            duration_s: 0.0,
-            force_limit_n: d.force_limit_n,
-            watchdog_periods: d.watchdog_periods,
-            realtime_priority: d.realtime_priority.unwrap_or(0),
-            spin_us: -1.0,
-        };
-        // SAFETY: non-null; validity is the caller's contract.
-        unsafe { out.write(cfg) };
-        HissStatus::Ok
-    })
+    // SAFETY: `out` is NULL or valid for writes, the caller's contract.
+    unsafe {
+        write_default(out, || {
+            let d = RuntimeConfig::new(1000.0);
+            HissLoopConfig {
+                rate_hz: d.rate_hz,
+                duration_s: 0.0,
+                force_limit_n: d.force_limit_n,
+                watchdog_periods: d.watchdog_periods,
+                realtime_priority: d.realtime_priority.unwrap_or(0),
+                spin_us: -1.0,
+            }
+        })
+    }
 }
 
 /// The paper's wall at `position_m = 0`: Hunt–Crossley `k_e = 5000, b_e = 100, n = 1.5`.
@@ -314,24 +313,21 @@ pub unsafe extern "C" fn hiss_loop_config_default(out: *mut HissLoopConfig) -> H
 /// `out` is NULL or valid for writes.
 #[no_mangle]
 pub unsafe extern "C" fn hiss_wall_default(out: *mut HissWall) -> HissStatus {
-    guard(|| {
-        if out.is_null() {
-            return HissStatus::NullPointer;
-        }
-        let (k, b, n) = haptic_iss_core::HuntCrossley::PAPER.parameters();
-        let wall = HissWall {
-            environment: HissEnvironment {
-                kind: HISS_ENVIRONMENT_HUNT_CROSSLEY,
-                stiffness: k,
-                damping: b,
-                exponent: n,
-            },
-            position_m: 0.0,
-        };
-        // SAFETY: non-null; validity is the caller's contract.
-        unsafe { out.write(wall) };
-        HissStatus::Ok
-    })
+    // SAFETY: `out` is NULL or valid for writes, the caller's contract.
+    unsafe {
+        write_default(out, || {
+            let (k, b, n) = haptic_iss_core::HuntCrossley::PAPER.parameters();
+            HissWall {
+                environment: HissEnvironment {
+                    kind: HISS_ENVIRONMENT_HUNT_CROSSLEY,
+                    stiffness: k,
+                    damping: b,
+                    exponent: n,
+                },
+                position_m: 0.0,
+            }
+        })
+    }
 }
 
 /// Starts the loop thread on the device `device` with the controller `spec` (its
