@@ -275,6 +275,8 @@ impl SharedStats {
 
     pub(crate) fn snapshot(&self) -> Stats {
         let samples = self.samples.load(Relaxed);
+        // Read once: the mean and the count of a running loop then agree.
+        let steps = self.steps.load(Relaxed);
         let counts: Vec<u64> = self.histogram.iter().map(|b| b.load(Relaxed)).collect();
         let total: u64 = counts.iter().sum();
         let (first, last) = (self.first_wake_ns.load(Relaxed), self.last_wake_ns.load(Relaxed));
@@ -310,11 +312,11 @@ impl SharedStats {
                 None
             },
             max_step_ns: self.max_step_ns.load(Relaxed),
-            mean_step_ns: match self.steps.load(Relaxed) {
+            mean_step_ns: match steps {
                 0 => 0.0,
                 steps => self.step_ns_sum.load(Relaxed) as f64 / steps as f64,
             },
-            stepped_samples: self.steps.load(Relaxed),
+            stepped_samples: steps,
             max_read_ns: self.max_read_ns.load(Relaxed),
             max_write_ns: self.max_write_ns.load(Relaxed),
             max_sample_ns: self.max_sample_ns.load(Relaxed),
