@@ -225,37 +225,6 @@ pub fn velocity_filter_gain(cutoff_hz: f64, period_s: f64) -> f64 {
     1.0 - libm::exp(-2.0 * core::f64::consts::PI * cutoff_hz * period_s)
 }
 
-/// [`f64::round`] (half away from zero, `-0.0` kept), without the library call that
-/// `round` becomes on the baseline x86-64 target (no SSE4.1 `roundsd`). The encoder
-/// quantises every sample and sits on the loop's critical path, so this is two additions
-/// (`1.5·2⁵²` forces rounding to an integer, ties to even) and a rarely taken branch
-/// that turns an exact tie into half away from zero.
-#[inline]
-pub(crate) fn round_half_away(y: f64) -> f64 {
-    const SHIFT: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
-    if y.abs() < 2_251_799_813_685_248.0 {
-        // |y| < 2^51: y + SHIFT lies in [2^52, 2^53), where the spacing is 1.
-        let r = (y + SHIFT) - SHIFT;
-        let d = y - r; // exact
-        if d.abs() == 0.5 {
-            // A tie (y = k + ½, so y ± ½ is exact): away from zero.
-            return y + 0.5f64.copysign(y);
-        }
-        r.copysign(y)
-    } else if y.abs() < 4_503_599_627_370_496.0 {
-        // 2^51 ≤ |y| < 2^52: halves only; truncate (exact) and step away on a half.
-        let t = y as i64 as f64;
-        if (y - t).abs() == 0.5 {
-            t + 1.0f64.copysign(y)
-        } else {
-            t
-        }
-    } else {
-        // Integral already (or NaN, ±∞), as `round` leaves it.
-        y
-    }
-}
-
 /// The last value of a pure function of two floats, reused when both arguments repeat
 /// to the bit: while friction holds the device still (most samples of a contact), the
 /// encoder and the environment see the same numbers sample after sample.
@@ -372,7 +341,8 @@ pub fn simulate_reference<C: Controller, E: Environment>(
 ///
 /// On an x86-64 CPU with AVX2 and FMA the loop is compiled for them (detected at run
 /// time, so the binary still runs on one without): the VEX forms take three operands and
-/// save the register copies of SSE2 (docs/PERFORMANCE.md). The results are the same to
+/// save the register copies of SSE2, and the encoder's `f64::round` is an instruction
+/// sequence rather than the library call it is without SSE4.1 (docs/PERFORMANCE.md). The results are the same to
 /// the bit: the compiler keeps every floating-point operation's IEEE rounding whatever
 /// the target features and fuses none without being asked (`mul_add` is one correctly
 /// rounded operation in either build). [`simulate_reference`] runs the baseline build
@@ -457,7 +427,7 @@ fn run_loop_body<C: Controller, E: Environment, const LEAN: bool>(
     let inv_q = if q > 0.0 { 1.0 / q } else { 0.0 };
     let inv_t = 1.0 / t_nom;
     let (mut encoder, mut env_measured, mut env_true) = (Memo2::EMPTY, Memo2::EMPTY, Memo2::EMPTY);
-    let quantise = |x: f64, _: f64| if q > 0.0 { q * round_half_away(x * inv_q) } else { x };
+    let quantise = |x: f64, _: f64| if q > 0.0 { q * (x * inv_q).round() } else { x };
     let mut done = 0u64;
     while done < n_samples {
         done += 1;
@@ -582,54 +552,5 @@ fn run_loop_body<C: Controller, E: Environment, const LEAN: bool>(
         metrics: acc.finish(crossings),
         trace,
         final_state: s,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::round_half_away;
-
-    #[test]
-    fn round_half_away_is_f64_round_to_the_bit() {
-        let mut cases = vec![
-            0.0,
-            -0.0,
-            0.3,
-            -0.3,
-            0.5,
-            -0.5,
-            1.5,
-            2.5,
-            -2.5,
-            3.5,
-            -3.5,
-            0.49999999999999994,
-            -0.49999999999999994,
-        ];
-        cases.extend([
-            4503599627370495.5,
-            2251799813685247.5,
-            -2251799813685247.5,
-            2251799813685248.0,
-            1e300,
-            -1e300,
-        ]);
-        cases.extend([f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE, 5e-324, f64::MAX]);
-        // A spread over magnitudes and fractions, with a fixed generator.
-        let mut z = 0x2545_F491_4F6C_DD1Du64;
-        for _ in 0..200_000 {
-            z ^= z << 13;
-            z ^= z >> 7;
-            z ^= z << 17;
-            let mag = libm::pow(10.0, f64::from((z % 40) as i32 - 10));
-            let frac = (z >> 11) as f64 / (1u64 << 53) as f64;
-            let y = (frac - 0.5) * mag;
-            cases.push(y);
-            cases.push(y.round() + 0.5); // ties
-        }
-        for y in cases {
-            assert_eq!(round_half_away(y).to_bits(), y.round().to_bits(), "y = {y:e}");
-        }
-        assert!(round_half_away(f64::NAN).is_nan());
     }
 }
