@@ -12,11 +12,12 @@ fn benches(c: &mut Criterion) {
     c.bench_function("c2d foh, first order", |b| {
         b.iter(|| c2d(black_box(&pade), t, Method::Foh).unwrap())
     });
-    // Sixth order: (s + 1)…(s + 6) with a second-order numerator.
+    // Sixth order: (s + 1)…(s + 6) with a second-order numerator, at a period where its
+    // coefficients hold it (c2d refuses 10 ms: the poles crowd near z = 1).
     let den = [1.0, 21.0, 175.0, 735.0, 1624.0, 1764.0, 720.0];
     let g6 = TransferFunction::new(&[1.0, 3.0, 2.0], &den).unwrap();
     c.bench_function("c2d zoh, sixth order", |b| {
-        b.iter(|| c2d(black_box(&g6), 0.01, Method::Zoh).unwrap())
+        b.iter(|| c2d(black_box(&g6), 0.05, Method::Zoh).unwrap())
     });
     let d = DeviceParams::OMEGA7;
     let p = SamplingPeriod::PAPER;

@@ -67,7 +67,18 @@ impl Method {
 /// Errors: a non-positive or non-finite period, an impulse-invariant
 /// discretization of a model with a direct feed-through (`D ≠ 0`), a prewarp
 /// frequency at or above Nyquist, a Tustin map singular at a pole `s = 2/T'`,
-/// or a matched discretization whose gain cannot be matched.
+/// a matched discretization whose gain cannot be matched, or a result whose
+/// coefficients do not represent the discretized model (see below).
+///
+/// `H(z)` in coefficients can lose the model: the `n` poles of a model with small
+/// `|p|·T` crowd within `|p|·T` of `z = 1`, and near there the polynomial's value is a
+/// difference of coefficients some `(|p|·T)⁻ⁿ` times larger (for `1/(s⁶ + 1)` at 2 ms,
+/// `den(1) ≈ 6·10⁻¹⁷` from coefficients of order 20, below their rounding). The
+/// result is therefore evaluated against the discrete model it was converted from
+/// (the state-space model, or the mapped poles and zeros for `matched`) at
+/// `z = e^{jθ}`, `θ ∈ {0, π/256, π/16, π/2, π}`, and refused when the two differ by
+/// more than [`COEFFICIENT_FORM_TOLERANCE`] of the response anywhere: as MATLAB warns
+/// for such a `tf`, the remedy is a larger period or a lower order.
 pub fn c2d(tf: &TransferFunction, period_s: f64, method: Method) -> Result<DiscreteTf, AnalysisError> {
     let t = positive("period_s", period_s)?;
     if tf.order() == 0 {
@@ -90,7 +101,69 @@ pub fn c2d(tf: &TransferFunction, period_s: f64, method: Method) -> Result<Discr
         Method::Matched => return matched(tf, t),
     };
     let (num, den) = discrete.to_tf()?;
-    Ok(DiscreteTf::from_parts(num, den, t))
+    let h = DiscreteTf::from_parts(num, den, t);
+    check_coefficient_form(&h, method, |z| state_space_response(&discrete, z))?;
+    Ok(h)
+}
+
+/// Largest relative difference [`c2d`] accepts between `H(z)` in coefficients and the
+/// discrete model it came from, at its check points.
+pub const COEFFICIENT_FORM_TOLERANCE: f64 = 1e-6;
+
+/// `C(zI − A)⁻¹B + D`, `None` where `zI − A` is singular to working precision (a pole).
+fn state_space_response(ss: &StateSpace, z: C64) -> Option<C64> {
+    let n = ss.order();
+    let m = DMatrix::from_fn(n, n, |i, j| {
+        let a = C64::new(-ss.a[(i, j)], 0.0);
+        if i == j {
+            a + z
+        } else {
+            a
+        }
+    });
+    let b = DVector::from_fn(n, |i, _| C64::new(ss.b[i], 0.0));
+    let x = m.lu().solve(&b)?;
+    let y = (0..n).fold(C64::new(ss.d, 0.0), |acc, i| acc + x[i] * ss.c[i]);
+    (y.re.is_finite() && y.im.is_finite()).then_some(y)
+}
+
+/// [`c2d`]'s test of its result `h` against `reference` (the discrete model `h` was
+/// computed from) on the unit circle; points where the reference has a pole, or a zero
+/// (below 10⁻⁶ of its largest value there), are skipped.
+fn check_coefficient_form(
+    h: &DiscreteTf,
+    method: Method,
+    reference: impl Fn(C64) -> Option<C64>,
+) -> Result<(), AnalysisError> {
+    let pi = std::f64::consts::PI;
+    let points: Vec<(f64, C64)> = [0.0, pi / 256.0, pi / 16.0, pi / 2.0, pi]
+        .iter()
+        .filter_map(|&theta| reference(C64::from_polar(1.0, theta)).map(|r| (theta, r)))
+        .collect();
+    let largest = points.iter().fold(0.0_f64, |m, (_, r)| m.max(r.norm()));
+    for &(theta, want) in &points {
+        if want.norm() < 1e-6 * largest {
+            continue;
+        }
+        let got = h.eval(C64::from_polar(1.0, theta));
+        let error = (got - want).norm() / want.norm();
+        if error.is_nan() || error > COEFFICIENT_FORM_TOLERANCE {
+            return Err(AnalysisError::Numerical(format!(
+                "the coefficients of H(z) ({} at T = {} s, order {}) do not represent the discretized model: \
+                 at z = e^(j{theta:.4}) they give {:.6e}{:+.6e}j against {:.6e}{:+.6e}j (relative error {error:.1e}, \
+                 at most {COEFFICIENT_FORM_TOLERANCE:e} accepted); the poles crowd near z = 1 (small |p|·T), where a \
+                 polynomial of this order cannot place them in double precision: use a larger period or a lower-order model",
+                method.name(),
+                h.period_s(),
+                h.den().len() - 1,
+                got.re,
+                got.im,
+                want.re,
+                want.im,
+            )));
+        }
+    }
+    Ok(())
 }
 
 fn impulse_error() -> AnalysisError {
@@ -244,7 +317,13 @@ fn matched(tf: &TransferFunction, t: f64) -> Result<DiscreteTf, AnalysisError> {
     let num = poly::scale(&poly::from_roots(&num_roots), gain);
     let den = poly::from_roots(&den_roots);
     finite("matched gain", gain)?;
-    DiscreteTf::new(&num, &den, t)
+    let h = DiscreteTf::new(&num, &den, t)?;
+    let factored = |z: C64| {
+        let y = gain * prod(&num_roots, &|r| z - r) / prod(&den_roots, &|r| z - r);
+        (y.re.is_finite() && y.im.is_finite()).then_some(y)
+    };
+    check_coefficient_form(&h, Method::Matched, factored)?;
+    Ok(h)
 }
 
 #[cfg(test)]

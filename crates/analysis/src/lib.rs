@@ -56,7 +56,7 @@ pub mod zwidth;
 pub mod zwidth_report;
 
 pub use budget::{stiffness_budget, Budget, BudgetInput, Criterion, CriterionKind};
-pub use c2d::{c2d, Method};
+pub use c2d::{c2d, Method, COEFFICIENT_FORM_TOLERANCE};
 pub use compensator::{design_compensator, hold_taylor, CompensatorReport, HoldTaylor};
 pub use error::AnalysisError;
 pub use freq::{bode, Bode};

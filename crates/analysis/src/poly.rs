@@ -151,9 +151,22 @@ pub fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<C64>, AnalysisError> {
     if !m.iter().all(|v| v.is_finite()) {
         return Err(AnalysisError::Numerical("matrix with a non-finite entry".into()));
     }
-    let schur = nalgebra::linalg::Schur::try_new(m.clone(), f64::EPSILON, SCHUR_MAX_ITERATIONS)
+    // The shifted QR iteration can stall where every eigenvalue has the same modulus
+    // (the companion matrix of zⁿ + 1 is a signed permutation). The eigenvalues are
+    // those of M + σI less σ, whose moduli differ; σ of the size of M costs ~ε·|M|.
+    // Each is tried with the budget a converging iteration needs (a few steps an
+    // eigenvalue), then the shifted one with the full budget.
+    let sigma = 0.5 * m.iter().fold(0.0_f64, |a, v| a.max(v.abs())).max(f64::MIN_POSITIVE);
+    let shifted = m + DMatrix::identity(m.nrows(), m.ncols()) * sigma;
+    let quick = 50 * m.nrows() + 100;
+    let schur = |a: &DMatrix<f64>, budget: usize| nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, budget);
+    if let Some(s) = schur(m, quick) {
+        return Ok(s.complex_eigenvalues().iter().copied().collect());
+    }
+    let s = schur(&shifted, quick)
+        .or_else(|| schur(&shifted, SCHUR_MAX_ITERATIONS))
         .ok_or_else(|| AnalysisError::Numerical("the Schur eigenvalue iteration did not converge".into()))?;
-    Ok(schur.complex_eigenvalues().iter().copied().collect())
+    Ok(s.complex_eigenvalues().iter().map(|l| l - sigma).collect())
 }
 
 /// Spectral radius `max |λᵢ|` of a real square matrix.
@@ -182,6 +195,32 @@ mod tests {
         assert_relative_eq!(r[3].re, 1.0, epsilon = 1e-12);
         assert_eq!(roots(&[2.0, 0.0, 0.0]).unwrap().len(), 2);
         assert!(roots(&[3.0]).unwrap().is_empty());
+    }
+
+    /// `zⁿ ± 1`: roots of unity (or their rotation by π/n), every one of modulus 1, where
+    /// the plain QR iteration stalls.
+    #[test]
+    fn roots_of_equal_modulus() {
+        for n in 2..=12usize {
+            for sign in [1.0, -1.0] {
+                let mut p = vec![0.0; n + 1];
+                p[0] = 1.0;
+                p[n] = sign;
+                let r = roots(&p).unwrap();
+                assert_eq!(r.len(), n);
+                for z in &r {
+                    // zⁿ = −sign, |z| = 1
+                    let zn = z.powu(n as u32);
+                    assert!((zn.re + sign).abs() < 1e-12 && zn.im.abs() < 1e-12, "n = {n}, z = {z}");
+                }
+                let mut sorted: Vec<f64> = r.iter().map(|z| z.arg()).collect();
+                sorted.sort_by(f64::total_cmp);
+                assert!(
+                    sorted.windows(2).all(|w| w[1] - w[0] > 0.5 / n as f64),
+                    "n = {n}: distinct roots"
+                );
+            }
+        }
     }
 
     #[test]

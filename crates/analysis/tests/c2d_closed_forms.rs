@@ -225,3 +225,43 @@ fn matched_and_zoh_with_complex_poles() {
     assert_relative_eq!(h.dc_gain(), 1.0, max_relative = 1e-12);
     assert_eq!(poly::degree(h.num()), 0);
 }
+
+/// A model whose `n` poles crowd within `|p|·T` of `z = 1`: `H(z)` in coefficients cannot
+/// hold it (its `H(1)` would be a difference of coefficients ~`(|p|T)⁻ⁿ` times larger
+/// than itself), and `c2d` says so rather than return a wrong DC gain; at a period
+/// where the poles are apart the same model keeps its DC gain `G(0) = 1`, as step
+/// invariance (ZOH) and Tustin must.
+#[test]
+fn coefficients_that_cannot_hold_the_model_are_refused() {
+    let mut den = vec![0.0; 7];
+    den[0] = 1.0;
+    den[6] = 1.0; // s⁶ + 1
+    let g = TransferFunction::new(&[1.0], &den).unwrap();
+    for m in Method::ALL {
+        if m == Method::Impulse {
+            continue; // no DC-gain rule; tested for refusal only below
+        }
+        let e = c2d(&g, 0.002, m).unwrap_err().to_string();
+        assert!(
+            e.contains("coefficients of H(z)") && e.contains("larger period"),
+            "{}: {e}",
+            m.name()
+        );
+        let h = c2d(&g, 0.5, m).unwrap();
+        if m != Method::Matched {
+            assert_relative_eq!(h.dc_gain(), 1.0, max_relative = 1e-9);
+        }
+    }
+    assert!(c2d(&g, 0.002, Method::Impulse).is_err());
+    // Twenty real poles −10 … −200 rad/s at 2 ms: stable, DC gain 1, not representable.
+    let den20 = (1..=20).fold(vec![1.0], |p, i| poly::mul(&p, &[1.0, 10.0 * i as f64]));
+    let g20 = TransferFunction::new(&[*den20.last().unwrap()], &den20).unwrap();
+    assert!(c2d(&g20, 0.002, Method::Zoh).is_err());
+    // The sixth-order model above: kept at 50 ms (its DC gain to 10⁻⁶ there); at 10 ms
+    // the coefficient form's H(1) is off by ~4·10⁻⁴ and refused.
+    let den6 = [1.0, 21.0, 175.0, 735.0, 1624.0, 1764.0, 720.0];
+    let g6 = TransferFunction::new(&[1.0, 3.0, 2.0], &den6).unwrap();
+    assert!(c2d(&g6, 0.05, Method::Zoh).is_ok());
+    let e = c2d(&g6, 0.01, Method::Zoh).unwrap_err().to_string();
+    assert!(e.contains("order 6") && e.contains("2.777778e-3"), "{e}");
+}
