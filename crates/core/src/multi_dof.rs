@@ -248,17 +248,26 @@ impl<C: Controller> NormalAxis<C> {
         }
     }
 
-    /// One step; returns the force vector, N.
+    /// One step; returns the force vector, N: the controller's normal force `f_n·n̂`
+    /// plus the environment's tangential force `F_e − (F_e·n̂)n̂`, passed unchanged.
+    ///
+    /// Safe output: the vector is always finite. A non-finite input holds the normal
+    /// force (the controller's rule) and drops the tangential part; so does a sum that
+    /// overflows (inputs near `f64::MAX`), leaving the finite normal force alone.
     pub fn step(&mut self, sample: &VectorSample<3>) -> [f64; 3] {
         let s = self.normal_sample(sample);
         let f_n = self.controller.step(&s);
         let [nx, ny, nz] = self.normal.0;
         let [fx, fy, fz] = sample.env_force_n;
         let f_en = s.env_force_n;
+        let normal = [f_n * nx, f_n * ny, f_n * nz];
         let t = [fx - f_en * nx, fy - f_en * ny, fz - f_en * nz];
-        // A non-finite input holds the normal force; the tangential part is then dropped.
-        let [tx, ty, tz] = if t.iter().all(|x| x.is_finite()) { t } else { [0.0; 3] };
-        [f_n * nx + tx, f_n * ny + ty, f_n * nz + tz]
+        let out = [normal[0] + t[0], normal[1] + t[1], normal[2] + t[2]];
+        if out.iter().all(|x| x.is_finite()) {
+            out
+        } else {
+            normal
+        }
     }
 
     /// Resets the controller.
@@ -413,6 +422,37 @@ mod tests {
             f[2],
             alpha * 0.01
         );
+    }
+
+    /// Inputs near `f64::MAX` whose normal force and tangential part are each finite but
+    /// whose sum overflows: the output stays finite, the normal force alone.
+    #[test]
+    fn normal_axis_output_is_finite_when_the_sum_would_overflow() {
+        let n = UnitNormal::new([2.0, 2.0, 2.0]).unwrap();
+        let c2 = AnyController::from_spec(&ControllerSpec::paper(ControllerKind::C2)).unwrap();
+        let mut c = NormalAxis::new(n, c2);
+        let rest = VectorSample {
+            penetration_m: [0.002; 3],
+            velocity_m_per_s: [0.0; 3],
+            env_force_n: [2.0; 3],
+        };
+        for _ in 0..3 {
+            c.step(&rest);
+        }
+        let huge = VectorSample {
+            penetration_m: [1.7e308, 1e300, 1.0],
+            velocity_m_per_s: [0.0; 3],
+            env_force_n: [1.7e308, 1e-3, 1.0],
+        };
+        // The same step by hand: the normal force and the tangential part.
+        let mut twin = c;
+        let s = twin.normal_sample(&huge);
+        let f_n = twin.controller.step(&s);
+        let normal = n.0.map(|ni| f_n * ni);
+        let raw: [f64; 3] = core::array::from_fn(|i| normal[i] + (huge.env_force_n[i] - s.env_force_n * n.0[i]));
+        assert!(normal.iter().all(|x| x.is_finite()), "{normal:?}");
+        assert!(raw.iter().any(|x| !x.is_finite()), "the case must overflow: {raw:?}");
+        assert_eq!(c.step(&huge), normal);
     }
 
     #[test]
