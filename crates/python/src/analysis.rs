@@ -222,8 +222,8 @@ fn design_compensator<'py>(
 #[pyfunction]
 #[pyo3(signature = (loop_kind = "passthrough", *, wall_damping_ns_per_m = 0.0, delay_samples = 0,
                     mass_kg = 0.285, damping_ns_per_m = 0.739, coulomb_n = 0.243, period_s = 0.002,
-                    compensator = "foh", compensator_coefficients = None,
-                    vc_stiffness_n_per_m = None, vc_damping_ns_per_m = 0.0, velocity_filter_hz = None))]
+                    compensator = None, compensator_coefficients = None,
+                    vc_stiffness_n_per_m = None, vc_damping_ns_per_m = None, velocity_filter_hz = None))]
 #[allow(clippy::too_many_arguments)]
 fn max_stable_stiffness(
     loop_kind: &str,
@@ -233,43 +233,72 @@ fn max_stable_stiffness(
     damping_ns_per_m: f64,
     coulomb_n: f64,
     period_s: f64,
-    compensator: &str,
+    compensator: Option<&str>,
     compensator_coefficients: Option<(f64, f64, f64)>,
     vc_stiffness_n_per_m: Option<f64>,
-    vc_damping_ns_per_m: f64,
+    vc_damping_ns_per_m: Option<f64>,
     velocity_filter_hz: Option<f64>,
 ) -> PyResult<f64> {
     let delay_samples = crate::count("delay_samples", delay_samples)?;
     let dev = device(mass_kg, damping_ns_per_m, coulomb_n)?;
     let per = period(period_s)?;
-    let kind = match loop_kind {
-        "passthrough" => ZwidthLoop::PassThrough,
-        "vc" => ZwidthLoop::VirtualCoupling {
-            // The core's passive default 0.995·2(b_d − b_vc)/T, as `zwidth` derives it.
-            coupling_stiffness_n_per_m: match vc_stiffness_n_per_m {
-                Some(k) => k,
-                None => {
-                    haptic_iss_core::controllers::VirtualCouplingConfig::passive_default(dev, per, vc_damping_ns_per_m)
-                        .map_err(value_error)?
-                        .stiffness_n_per_m
+    // An option of another loop is refused rather than ignored, as `zwidth()` does.
+    let unused = |given: bool, name: &str, of: &str| {
+        if given {
+            Err(PyValueError::new_err(format!(
+                "{name} is an option of loop_kind = '{of}', not of '{loop_kind}'"
+            )))
+        } else {
+            Ok(())
+        }
+    };
+    if loop_kind != "c2" {
+        unused(compensator.is_some(), "compensator", "c2")?;
+        unused(compensator_coefficients.is_some(), "compensator_coefficients", "c2")?;
+    }
+    if loop_kind != "vc" {
+        unused(vc_stiffness_n_per_m.is_some(), "vc_stiffness_n_per_m", "vc")?;
+        unused(vc_damping_ns_per_m.is_some(), "vc_damping_ns_per_m", "vc")?;
+    }
+    let kind =
+        match loop_kind {
+            "passthrough" => ZwidthLoop::PassThrough,
+            "vc" => {
+                let vc_damping_ns_per_m = vc_damping_ns_per_m.unwrap_or(0.0);
+                ZwidthLoop::VirtualCoupling {
+                    // The core's passive default 0.995·2(b_d − b_vc)/T, as `zwidth` derives it.
+                    coupling_stiffness_n_per_m: match vc_stiffness_n_per_m {
+                        Some(k) if k.is_finite() && k > 0.0 => k,
+                        Some(k) => {
+                            return Err(PyValueError::new_err(format!(
+                                "vc_stiffness_n_per_m = {k} is invalid, expected a finite stiffness > 0 N/m"
+                            )))
+                        }
+                        None => {
+                            haptic_iss_core::controllers::VirtualCouplingConfig::passive_default(
+                                dev,
+                                per,
+                                vc_damping_ns_per_m,
+                            )
+                            .map_err(value_error)?
+                            .stiffness_n_per_m
+                        }
+                    },
+                    coupling_damping_ns_per_m: vc_damping_ns_per_m,
                 }
-            },
-            coupling_damping_ns_per_m: vc_damping_ns_per_m,
-        },
-        "c2" => {
-            match crate::compensator(compensator, compensator_coefficients)? {
+            }
+            "c2" => match crate::compensator(compensator.unwrap_or("foh"), compensator_coefficients)? {
                 Some(c) => ZwidthLoop::Compensated(c),
                 None => return Err(PyValueError::new_err(
                     "compensator = 'none' is invalid for loop_kind = 'c2', expected 'foh', 'foh-rounded' or 'custom'",
                 )),
+            },
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "loop_kind = '{other}' is invalid, expected 'passthrough', 'vc' or 'c2'"
+                )))
             }
-        }
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "loop_kind = '{other}' is invalid, expected 'passthrough', 'vc' or 'c2'"
-            )))
-        }
-    };
+        };
     let wall = wall(wall_damping_ns_per_m, velocity_filter_hz);
     haptic_iss_analysis::max_stable_stiffness_for_wall_n_per_m(&dev, per, &kind, &wall, delay_samples)
         .map(|k| k.unwrap_or(f64::INFINITY))
@@ -328,10 +357,10 @@ fn budget<'py>(
 /// `{"time_s", "force_n", "position_m"}` arrays. `force_noise_n` is the σ of a white
 /// force disturbance on the device (the log records the commanded force), as in
 /// `chirp()` and `haptic-iss chirp --force-noise-n` (default 10 mN); `force_std_n` is
-/// its older name, still accepted.
+/// its older name, still accepted. The chirp's defaults are `chirp()`'s (20 s at 1 kHz).
 #[pyfunction]
 #[pyo3(signature = (*, mass_kg = 0.285, damping_ns_per_m = 0.739, coulomb_n = 0.243, f0_hz = 0.1, f1_hz = 30.0,
-                    amplitude_n = 1.5, duration_s = 10.0, rate_hz = 1000.0, sweep = "linear",
+                    amplitude_n = 1.5, duration_s = 20.0, rate_hz = 1000.0, sweep = "linear",
                     force_noise_n = None, encoder_resolution_m = 1e-6, seed = None, force_std_n = None))]
 #[allow(clippy::too_many_arguments)]
 fn chirp_log<'py>(
@@ -350,6 +379,12 @@ fn chirp_log<'py>(
     seed: Option<crate::Seed>,
     force_std_n: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    // The keyword the caller used, for a message about the noise.
+    let noise_keyword = if force_std_n.is_some() {
+        "force_std_n"
+    } else {
+        "force_noise_n"
+    };
     let force_std_n = match (force_noise_n, force_std_n) {
         (Some(_), Some(_)) => {
             return Err(PyValueError::new_err(
@@ -362,7 +397,21 @@ fn chirp_log<'py>(
     let seed = seed.map_or(LogNoise::TYPICAL.seed, |s| s.0);
     let dev = device(mass_kg, damping_ns_per_m, coulomb_n)?;
     let sweep = crate::identify::sweep_law(sweep)?;
-    let err = |e: haptic_iss_identify::IdentifyError| PyValueError::new_err(e.to_string());
+    let err = |e: haptic_iss_identify::IdentifyError| match e {
+        haptic_iss_identify::IdentifyError::Option {
+            field: "force_std_n",
+            value,
+            expected,
+        } => PyValueError::new_err(
+            haptic_iss_identify::IdentifyError::Option {
+                field: noise_keyword,
+                value,
+                expected,
+            }
+            .to_string(),
+        ),
+        e => PyValueError::new_err(e.to_string()),
+    };
     let chirp = ChirpSpec::new(f0_hz, f1_hz, amplitude_n, duration_s, rate_hz, sweep).map_err(err)?;
     let noise = LogNoise {
         force_std_n,

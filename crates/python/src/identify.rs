@@ -32,6 +32,23 @@ fn id_error(e: IdentifyError) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
+/// [`id_error`] with the options named by this module's keywords (the library's
+/// `output_error_highpass_hz` is `identify(highpass_hz=)`).
+fn identify_error(e: IdentifyError) -> PyErr {
+    match e {
+        IdentifyError::Option {
+            field: "output_error_highpass_hz",
+            value,
+            expected,
+        } => id_error(IdentifyError::Option {
+            field: "highpass_hz",
+            value,
+            expected,
+        }),
+        e => id_error(e),
+    }
+}
+
 /// Identifies `m_d, b_d, f_c` (eq 40) from a log of time, held force and position: the
 /// record of `haptic-iss identify --json` (`log` names the data in it).
 #[pyfunction]
@@ -76,7 +93,7 @@ fn identify<'py>(
             output_error_highpass_hz: highpass_hz,
         },
     };
-    let (report, id) = identify_report(&data, &request).map_err(|e| id_error(e.for_arrays()))?;
+    let (report, id) = identify_report(&data, &request).map_err(|e| identify_error(e.for_arrays()))?;
     if let Some(path) = save_device {
         let file = identified_device_file(&id, log).map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
         write_device_file(Path::new(path), &file).map_err(os_error)?;
@@ -193,7 +210,13 @@ fn chirp<'py>(
             seed: seed.as_ref().map_or(t.seed, |s| s.0),
         };
         Some((d, noise))
-    } else if mass_kg.is_some() || force_noise_n.is_some() || encoder_resolution_m.is_some() || seed.is_some() {
+    } else if mass_kg.is_some()
+        || damping_ns_per_m.is_some()
+        || coulomb_n.is_some()
+        || force_noise_n.is_some()
+        || encoder_resolution_m.is_some()
+        || seed.is_some()
+    {
         return Err(PyValueError::new_err(
             "device and noise options only apply with simulate_device=True",
         ));

@@ -197,6 +197,16 @@ where
     }
 }
 
+/// The ISS conditions are of a wall's stiffness `k ≥ 0` (a rate may be negative).
+fn stiffnesses_non_negative<'a>(mut ks: impl Iterator<Item = &'a f64>) -> PyResult<()> {
+    match ks.find(|k| !(k.is_finite() && **k >= 0.0)) {
+        Some(k) => Err(PyValueError::new_err(format!(
+            "stiffness_n_per_m = {k} is invalid, expected finite stiffnesses >= 0 N/m"
+        ))),
+        None => Ok(()),
+    }
+}
+
 fn to_vec(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
     let v: Vec<f64> = a.as_array().iter().copied().collect();
     finite_all(name, &v)?;
@@ -236,11 +246,7 @@ fn rate_boundary<'py>(
     m.check_boundary_form_delayed(form, delay_samples)
         .map_err(value_error)?;
     let ks = stiffness_n_per_m.as_array();
-    if let Some(k) = ks.iter().find(|k| !(k.is_finite() && **k >= 0.0)) {
-        return Err(PyValueError::new_err(format!(
-            "stiffness_n_per_m = {k} is invalid, expected finite stiffnesses >= 0 N/m"
-        )));
-    }
+    stiffnesses_non_negative(ks.iter())?;
     let out: Array1<f64> = ks.map(|&k| m.rate_boundary(k, form).unwrap_or(f64::NAN));
     Ok(out.into_pyarray(py))
 }
@@ -272,6 +278,7 @@ fn region<'py>(
         count("delay_samples", delay_samples)?,
     )?;
     let ks = to_vec("stiffness_n_per_m", &stiffness_n_per_m)?;
+    stiffnesses_non_negative(ks.iter())?;
     let rs = to_vec("rate_n_per_m_s", &rate_n_per_m_s)?;
     let shape = (rs.len(), ks.len());
     let mut c = [
@@ -325,7 +332,7 @@ fn controller_kinds() -> Vec<&'static str> {
 fn parse_kind(kind: &str) -> PyResult<ControllerKind> {
     ControllerKind::parse(kind).ok_or_else(|| {
         PyValueError::new_err(format!(
-            "kind = '{kind}' is unknown, expected one of {}",
+            "controller kind '{kind}' is unknown, expected one of {}",
             controller_kinds().join(", ")
         ))
     })
@@ -344,6 +351,25 @@ const SPEC_OPTIONS: &str = "mass_kg, damping_ns_per_m, coulomb_n, period_s, comp
      cap_margin, environment, environment_params";
 
 /// A controller spec from a kind name and keyword options (defaults: the paper's).
+/// Option `key`'s `value` as a `T`; a value of the wrong type or shape is an error that
+/// names the option (pyo3's own message does not).
+fn extract<'py, T: FromPyObject<'py>>(key: &str, value: &Bound<'py, PyAny>) -> PyResult<T> {
+    value.extract().map_err(|e| {
+        let py = value.py();
+        let text = format!("{key}: {}", e.value(py));
+        if e.is_instance_of::<PyValueError>(py) {
+            PyValueError::new_err(text)
+        } else {
+            PyTypeError::new_err(text)
+        }
+    })
+}
+
+/// A wall parameter refused by the core, named by the option it came from.
+fn env_params_error(e: ParamError) -> PyErr {
+    PyValueError::new_err(format!("environment_params: {e}"))
+}
+
 fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<ControllerSpec> {
     let k = parse_kind(kind)?;
     let mut spec = ControllerSpec::paper(k);
@@ -374,14 +400,14 @@ fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Contro
                 )));
             }
             match key.as_str() {
-                "mass_kg" => m = value.extract()?,
-                "damping_ns_per_m" => b = value.extract()?,
-                "coulomb_n" => fc = value.extract()?,
-                "period_s" => spec.period = period(value.extract()?)?,
-                "compensator" => comp_name = value.extract()?,
-                "compensator_coefficients" => comp_coef = value.extract()?,
+                "mass_kg" => m = extract(&key, &value)?,
+                "damping_ns_per_m" => b = extract(&key, &value)?,
+                "coulomb_n" => fc = extract(&key, &value)?,
+                "period_s" => spec.period = period(extract(&key, &value)?)?,
+                "compensator" => comp_name = extract(&key, &value)?,
+                "compensator_coefficients" => comp_coef = extract(&key, &value)?,
                 "reference" => {
-                    let r: String = value.extract()?;
+                    let r: String = extract(&key, &value)?;
                     // The registry's parser, as the CLI and the studies read it.
                     spec.reference = RateReference::parse(&r).ok_or_else(|| {
                         PyValueError::new_err(format!(
@@ -389,12 +415,12 @@ fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Contro
                         ))
                     })?;
                 }
-                "boundary" => spec.boundary_form = boundary_form(&value.extract::<String>()?)?,
-                "force_limit_n" => spec.force_limit_n = value.extract()?,
-                "vc_damping_ns_per_m" => spec.vc_damping_ns_per_m = value.extract()?,
-                "vc_stiffness_n_per_m" => spec.vc_stiffness_n_per_m = value.extract()?,
+                "boundary" => spec.boundary_form = boundary_form(&extract::<String>(&key, &value)?)?,
+                "force_limit_n" => spec.force_limit_n = extract(&key, &value)?,
+                "vc_damping_ns_per_m" => spec.vc_damping_ns_per_m = extract(&key, &value)?,
+                "vc_stiffness_n_per_m" => spec.vc_stiffness_n_per_m = extract(&key, &value)?,
                 "rate_start" => {
-                    let v: String = value.extract()?;
+                    let v: String = extract(&key, &value)?;
                     spec.rate_start = match v.as_str() {
                         "zero" => RateStart::Zero,
                         "first-contact" => RateStart::FirstContact,
@@ -405,21 +431,21 @@ fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Contro
                         }
                     };
                 }
-                "fba_damping_scale" => spec.fba_damping_scale = value.extract()?,
+                "fba_damping_scale" => spec.fba_damping_scale = extract(&key, &value)?,
                 "tdpa_variant" => {
-                    let v: String = value.extract()?;
+                    let v: String = extract(&key, &value)?;
                     spec.tdpa_variant = TdpaVariant::parse(&v).ok_or_else(|| {
                         PyValueError::new_err(format!(
                             "tdpa_variant = '{v}' is invalid, expected 'textbook' or 'held-force'"
                         ))
                     })?;
                 }
-                "delay_samples" => spec.delay_samples = count("delay_samples", value.extract()?)?,
-                "encoder_resolution_m" => spec.ladder.encoder_resolution_m = value.extract()?,
-                "model_tolerance" => spec.ladder.model_tolerance = value.extract()?,
-                "cap_margin" => spec.ladder.cap_margin = value.extract()?,
-                "environment" => env_name = value.extract()?,
-                "environment_params" => env_params = value.extract()?,
+                "delay_samples" => spec.delay_samples = count("delay_samples", extract(&key, &value)?)?,
+                "encoder_resolution_m" => spec.ladder.encoder_resolution_m = extract(&key, &value)?,
+                "model_tolerance" => spec.ladder.model_tolerance = extract(&key, &value)?,
+                "cap_margin" => spec.ladder.cap_margin = extract(&key, &value)?,
+                "environment" => env_name = extract(&key, &value)?,
+                "environment_params" => env_params = extract(&key, &value)?,
                 other => {
                     return Err(PyTypeError::new_err(format!(
                         "unknown option '{other}', expected one of {SPEC_OPTIONS}"
@@ -442,9 +468,9 @@ fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<Contro
     spec.environment = match (env_name.as_str(), env_params.as_deref()) {
         ("hunt-crossley", None) => AnyEnvironment::HuntCrossley(HuntCrossley::PAPER),
         ("hunt-crossley", Some([ke, be, n])) => {
-            AnyEnvironment::HuntCrossley(HuntCrossley::new(*ke, *be, *n).map_err(value_error)?)
+            AnyEnvironment::HuntCrossley(HuntCrossley::new(*ke, *be, *n).map_err(env_params_error)?)
         }
-        ("linear", Some([k, bw])) => AnyEnvironment::Linear(LinearWall::new(*k, *bw).map_err(value_error)?),
+        ("linear", Some([k, bw])) => AnyEnvironment::Linear(LinearWall::new(*k, *bw).map_err(env_params_error)?),
         (name, p) => {
             return Err(PyValueError::new_err(format!(
                 "environment = '{name}' with environment_params = {p:?} is invalid, expected 'hunt-crossley' \

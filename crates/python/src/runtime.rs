@@ -6,7 +6,7 @@
 
 use crate::{spec_from, value_error};
 use haptic_iss_core::controllers::{ControllerKind, ControllerSpec};
-use haptic_iss_core::{AnyEnvironment, HuntCrossley, LinearWall};
+use haptic_iss_core::{AnyEnvironment, HuntCrossley, LinearWall, ParamError};
 use haptic_iss_runtime::{
     LogConfig, LogRow, LoopHandle, Params, RunSummary, RuntimeConfig, SimDevice, UdpConfig, UdpDevice, Wall,
 };
@@ -53,10 +53,22 @@ fn runtime_error(e: impl std::fmt::Display) -> PyErr {
 
 /// A wall from keywords.
 fn wall_from(kind: &str, stiffness: f64, damping: f64, exponent: f64, position_m: f64) -> PyResult<Wall> {
+    // The core names the wall's fields (`hunt_crossley.stiffness`, …); say the keyword.
+    let keyword_error = |e: ParamError| {
+        let keyword = ["stiffness", "damping", "exponent", "position_m"]
+            .into_iter()
+            .find(|k| e.field.contains(k.trim_end_matches("_m")))
+            .unwrap_or(e.field);
+        PyValueError::new_err(format!(
+            "{keyword} = {} is invalid, expected {}",
+            haptic_iss_core::error::ShortFloat(e.value),
+            e.expected
+        ))
+    };
     let env = match kind {
-        "linear" => AnyEnvironment::Linear(LinearWall::new(stiffness, damping).map_err(value_error)?),
+        "linear" => AnyEnvironment::Linear(LinearWall::new(stiffness, damping).map_err(keyword_error)?),
         "hunt-crossley" => {
-            AnyEnvironment::HuntCrossley(HuntCrossley::new(stiffness, damping, exponent).map_err(value_error)?)
+            AnyEnvironment::HuntCrossley(HuntCrossley::new(stiffness, damping, exponent).map_err(keyword_error)?)
         }
         other => {
             return Err(PyValueError::new_err(format!(
@@ -64,7 +76,7 @@ fn wall_from(kind: &str, stiffness: f64, damping: f64, exponent: f64, position_m
             )))
         }
     };
-    Wall::new(env, position_m).map_err(value_error)
+    Wall::new(env, position_m).map_err(keyword_error)
 }
 
 impl Loop {
@@ -84,8 +96,7 @@ impl Loop {
         let mut spec = match options {
             Some(o) if !o.is_empty() => spec_from(kind, Some(o))?,
             _ => {
-                let k = ControllerKind::parse(kind)
-                    .ok_or_else(|| PyValueError::new_err(format!("controller = '{kind}' is unknown")))?;
+                let k = crate::parse_kind(kind)?;
                 self.scenario
                     .controller_spec(k)
                     .map_err(|e| PyValueError::new_err(e.0))?

@@ -254,15 +254,18 @@ def max_stable_stiffness(
     damping_ns_per_m: float = 0.739,
     coulomb_n: float = 0.243,
     period_s: float = 0.002,
-    compensator: CompensatorName = "foh",
+    compensator: Optional[CompensatorName] = None,
     compensator_coefficients: Optional[Tuple[float, float, float]] = None,
     vc_stiffness_n_per_m: Optional[float] = None,
-    vc_damping_ns_per_m: float = 0.0,
+    vc_damping_ns_per_m: Optional[float] = None,
     velocity_filter_hz: Optional[float] = None,
 ) -> float:
     """Z-width: the largest stable wall stiffness, N/m (inf: stable up to the search cap,
     zwidth()'s "unbounded"; 0: no positive stiffness is stable), for the wall
-    F = k x + B v, v the backward difference or its low-pass (velocity_filter_hz)."""
+    F = k x + B v, v the backward difference or its low-pass (velocity_filter_hz).
+    compensator (None: 'foh') is an option of 'c2' only, vc_stiffness_n_per_m (None: the
+    passive default) and vc_damping_ns_per_m (None: 0) of 'vc' only; another loop's
+    option is an error."""
 
 def budget(
     *,
@@ -305,7 +308,7 @@ def chirp_log(
     f0_hz: float = 0.1,
     f1_hz: float = 30.0,
     amplitude_n: float = 1.5,
-    duration_s: float = 10.0,
+    duration_s: float = 20.0,
     rate_hz: float = 1000.0,
     sweep: Literal["linear", "log"] = "linear",
     force_noise_n: Optional[float] = None,
