@@ -312,8 +312,14 @@ fn input(name: &'static str, value: impl ToString, expected: impl Into<String>) 
 }
 
 fn fmt(x: f64) -> String {
-    format!("{x}")
+    format!("{}", haptic_iss_core::error::ShortFloat(x))
 }
+
+/// Largest stiffness a region map's axis may reach, N/m (the simulator's largest wall).
+pub const MAX_GRID_STIFFNESS_N_PER_M: f64 = 1e9;
+
+/// Largest stiffness rate a region map's axis may reach in size, N/(m·s).
+pub const MAX_GRID_RATE_N_PER_M_S: f64 = 1e12;
 
 /// The validated grid of a request (before any widening to the Z-width).
 pub fn grid(req: &RegionRequest) -> Result<Grid, AnalysisError> {
@@ -322,18 +328,37 @@ pub fn grid(req: &RegionRequest) -> Result<Grid, AnalysisError> {
     }
     let compensated = req.compensator.compensator().is_some();
     let mut g = Grid::paper(compensated, req.resolution);
-    let pick = |name: &'static str, v: Option<f64>, default: f64| match v {
-        Some(x) if x.is_finite() => Ok(x),
-        Some(x) => Err(input(name, fmt(x), "a finite number")),
+    // Bounded so that the grid's width and every cell are finite numbers (a range of
+    // ±1e308 overflowed its width to inf and never finished).
+    let pick = |name: &'static str, v: Option<f64>, default: f64, limit: f64, unit: &str| match v {
+        Some(x) if x.is_finite() && x.abs() <= limit => Ok(x),
+        Some(x) => Err(input(
+            name,
+            fmt(x),
+            format!("a finite number with |value| <= {limit:e} {unit}"),
+        )),
         None => Ok(default),
     };
+    let (k_limit, rate_limit) = (MAX_GRID_STIFFNESS_N_PER_M, MAX_GRID_RATE_N_PER_M_S);
     g.k_range = (
-        pick("k_min_n_per_m", req.k_min_n_per_m, g.k_range.0)?,
-        pick("k_max_n_per_m", req.k_max_n_per_m, g.k_range.1)?,
+        pick("k_min_n_per_m", req.k_min_n_per_m, g.k_range.0, k_limit, "N/m")?,
+        pick("k_max_n_per_m", req.k_max_n_per_m, g.k_range.1, k_limit, "N/m")?,
     );
     g.rate_range = (
-        pick("rate_min_n_per_m_s", req.rate_min_n_per_m_s, g.rate_range.0)?,
-        pick("rate_max_n_per_m_s", req.rate_max_n_per_m_s, g.rate_range.1)?,
+        pick(
+            "rate_min_n_per_m_s",
+            req.rate_min_n_per_m_s,
+            g.rate_range.0,
+            rate_limit,
+            "N/(m·s)",
+        )?,
+        pick(
+            "rate_max_n_per_m_s",
+            req.rate_max_n_per_m_s,
+            g.rate_range.1,
+            rate_limit,
+            "N/(m·s)",
+        )?,
     );
     if g.k_range.0 < 0.0 {
         return Err(input("k_min_n_per_m", fmt(g.k_range.0), "a stiffness >= 0 N/m"));

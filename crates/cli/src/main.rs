@@ -52,11 +52,8 @@ enum Command {
 fn command() -> clap::Command {
     Cli::command().mut_subcommands(|sub| {
         sub.mut_args(|a| {
-            if a.get_action().takes_values() {
-                a.allow_negative_numbers(true)
-            } else {
-                a
-            }
+            let takes_values = a.get_action().takes_values();
+            a.allow_negative_numbers(takes_values)
         })
     })
 }

@@ -95,6 +95,12 @@ fn check(c: &Case) -> Option<String> {
     if !stderr.starts_with("error") {
         problems.push("message does not start with 'error'".into());
     }
+    // A refused command leaves its inputs as they were (none is an output over an input).
+    for (name, text) in &c.files {
+        if std::fs::read_to_string(dir.join(name)).ok().as_deref() != Some(text.as_str()) {
+            problems.push(format!("input {name} was changed"));
+        }
+    }
     let written = visible_files(&out_dir);
     if !written.is_empty() {
         problems.push(format!("wrote files on failure: {written:?}"));
@@ -116,6 +122,9 @@ fn scenario_with(old: &str, new: &str) -> String {
     assert!(PAPER_SCENARIO.contains(old), "paper.toml lacks {old:?}");
     PAPER_SCENARIO.replacen(old, new, 1)
 }
+
+/// A valid device file.
+const DEVICE_FILE: &str = "[device]\nmass_kg = 0.3\ndamping_ns_per_m = 0.7\n";
 
 const TRAJECTORY_HEADER: &str = "time_s,position_m,env_force_n\n";
 
@@ -798,6 +807,36 @@ fn cases() -> Vec<Case> {
             &["--out = traj.csv is the --in file"],
         )
         .with_file("traj.csv", ok_traj.clone()),
+        // An output over any other input file (a review: each used to replace its input).
+        case(
+            "replay-out-is-device-file",
+            "replay --controller c1 --in traj.csv --device-file dev.toml --out dev.toml",
+            2,
+            &["--out = dev.toml is the --device-file file"],
+        )
+        .with_file("traj.csv", ok_traj.clone())
+        .with_file("dev.toml", DEVICE_FILE),
+        case(
+            "identify-save-device-is-in",
+            "identify --in log.csv --save-device log.csv",
+            2,
+            &["--save-device = log.csv is the --in file"],
+        )
+        .with_file("log.csv", "time_s,force_n,position_m\n0,0,0\n"),
+        case(
+            "run-log-is-scenario",
+            "run --scenario p.toml --log p.toml --duration-s 0.2",
+            2,
+            &["--log = p.toml is the --scenario file"],
+        )
+        .with_file("p.toml", PAPER_SCENARIO),
+        case(
+            "chirp-out-is-device-file",
+            "chirp --simulate-device --device-file dev.toml --out dev.toml",
+            2,
+            &["--out = dev.toml is the --device-file file"],
+        )
+        .with_file("dev.toml", DEVICE_FILE),
         // A negative number reaches the value's check (clap alone said "unexpected argument").
         case(
             "run-duration-negative",

@@ -43,7 +43,7 @@ fn limits_names_the_flag_as_typed() {
 fn region_names_the_flag_as_typed_and_says_what_is_expected_in_words() {
     let dir = tmp("bad-region");
     let out = s(&dir);
-    let cases: [(&[&str], &[&str]); 6] = [
+    let cases: [(&[&str], &[&str]); 8] = [
         (
             &["region", "--resolution", "0", "--out", out],
             &["--resolution = 0", "2 to 4000 cells"],
@@ -75,6 +75,24 @@ fn region_names_the_flag_as_typed_and_says_what_is_expected_in_words() {
         (
             &["region", "--lambda-per-s", "1", "--out", out],
             &["--lambda-per-s = 1"],
+        ),
+        // A range whose width overflowed to inf used to run forever; inf/NaN cells.
+        (
+            &[
+                "region",
+                "--rate-min-n-per-m-s=-1e308",
+                "--rate-max-n-per-m-s",
+                "1e308",
+                "--resolution",
+                "3",
+                "--out",
+                out,
+            ],
+            &["--rate-min-n-per-m-s = -1e308", "|value| <= 1e12"],
+        ),
+        (
+            &["region", "--k-max-n-per-m", "1e308", "--out", out],
+            &["--k-max-n-per-m = 1e308", "|value| <= 1e9 N/m"],
         ),
     ];
     for (args, needles) in cases {

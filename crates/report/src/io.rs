@@ -184,6 +184,23 @@ pub fn temp_path_for(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
 
+/// `Err` naming both flags when the output `out` is the file of one of `inputs` (flag,
+/// path): writing it would replace an input the command reads. An output that does not
+/// exist yet is no input; a path that is not a file (a built-in scenario's name) is none.
+pub fn check_not_input(out_flag: &str, out: &Path, inputs: &[(&str, Option<&Path>)]) -> Result<(), String> {
+    let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    match inputs.iter().find(|(_, p)| p.is_some_and(|p| same(out, p))) {
+        Some((flag, _)) => Err(format!(
+            "{out_flag} = {} is the {flag} file, expected another file (the input would be overwritten)",
+            out.display()
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Fails, naming it, when one of `paths` is a directory. A command that writes several
 /// files checks them all before it writes the first, so that a target it cannot replace
 /// is refused before any work is staged (see [`all_or_none`]; each file is whole either way).

@@ -133,6 +133,8 @@ pub fn request(args: &Args) -> Result<ChirpRequest> {
 /// Builds the chirp through the library and writes the CSV; returns the record.
 pub fn compute(args: &Args) -> Result<ChirpReport> {
     let (mut report, data) = chirp(&request(args)?).map_err(chirp_flag_error)?;
+    let inputs = [("--device-file", args.device.device_file.as_deref())];
+    haptic_iss_report::io::check_not_input("--out", &args.out, &inputs).map_err(InputError::new)?;
     write_atomic_with(&args.out, |w| data.write_csv(w).map_err(Into::into))?;
     report.out = Some(args.out.display().to_string());
     Ok(report)

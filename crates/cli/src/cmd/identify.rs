@@ -10,6 +10,7 @@ use haptic_iss_identify::{
     identify_report, Columns, Identification, IdentifyError, IdentifyReport, IdentifyRequest, Log, Method, Options,
 };
 use haptic_iss_report::device::{identified_device_file, write_device_file};
+use haptic_iss_report::io;
 use std::path::{Path, PathBuf};
 
 /// Which fit to report.
@@ -209,6 +210,9 @@ pub fn render_text(r: &IdentifyReport) -> String {
 
 /// Runs `identify`.
 pub fn run(args: &Args) -> Result<()> {
+    if let Some(out) = &args.save_device {
+        io::check_not_input("--save-device", out, &[("--in", Some(args.log_path()?))]).map_err(InputError::new)?;
+    }
     let (report, id) = compute(args)?;
     // Check the device before writing anything, so a failed save leaves no partial output.
     let device_file = match &args.save_device {

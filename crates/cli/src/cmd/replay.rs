@@ -46,15 +46,11 @@ pub fn run(args: &Args) -> Result<()> {
     let period = args.period.resolve()?;
     let environment = args.environment.resolve()?;
     let spec = args.controller.spec(device, period, environment)?;
-    if let (Ok(a), Ok(b)) = (std::fs::canonicalize(&args.input), std::fs::canonicalize(&args.output)) {
-        if a == b {
-            return Err(InputError::new(format!(
-                "--out = {} is the --in file, expected another file (the trajectory would be overwritten)",
-                args.output.display()
-            ))
-            .into());
-        }
-    }
+    let inputs = [
+        ("--in", Some(&*args.input)),
+        ("--device-file", args.device.device_file.as_deref()),
+    ];
+    haptic_iss_report::io::check_not_input("--out", &args.output, &inputs).map_err(InputError::new)?;
     let trajectory = read_trajectory(&args.input).map_err(InputError::new)?;
     // Both of replay's errors come from the input: the controller's options or the log.
     let r = replay(&ReplayRequest { spec, trajectory }).map_err(InputError::new)?;

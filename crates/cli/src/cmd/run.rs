@@ -14,7 +14,7 @@ use haptic_iss_runtime::{
 };
 use std::io::IsTerminal;
 use std::net::SocketAddr;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// Which device.
@@ -135,6 +135,8 @@ pub fn run(args: &Args) -> Result<()> {
     if let Some(log) = &args.log {
         // A bad flag, refused as one (exit 2) before the device is opened.
         haptic_iss_report::io::check_targets(&[log]).map_err(|e| input(format!("--log: {e:#}")))?;
+        haptic_iss_report::io::check_not_input("--log", log, &[("--scenario", Some(Path::new(&args.scenario)))])
+            .map_err(input)?;
     }
     let rate_hz = 1.0 / scenario.period.seconds();
     let mut cfg = RuntimeConfig::new(rate_hz);
