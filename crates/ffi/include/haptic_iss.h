@@ -458,7 +458,7 @@ typedef struct HissChirp {
   double f1_hz;
   // Force amplitude `A`, N (> 0).
   double amplitude_n;
-  // Duration `D`, s (16 to 10⁹ samples at `rate_hz`).
+  // Duration `D`, s (16 to 10⁷ samples at `rate_hz`).
   double duration_s;
   // Rate of the force loop that plays it, Hz (> 0).
   double rate_hz;

@@ -50,7 +50,7 @@ pub struct HissChirp {
     pub f1_hz: f64,
     /// Force amplitude `A`, N (> 0).
     pub amplitude_n: f64,
-    /// Duration `D`, s (16 to 10⁹ samples at `rate_hz`).
+    /// Duration `D`, s (16 to 10⁷ samples at `rate_hz`).
     pub duration_s: f64,
     /// Rate of the force loop that plays it, Hz (> 0).
     pub rate_hz: f64,

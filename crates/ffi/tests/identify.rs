@@ -116,7 +116,7 @@ fn a_bad_chirp_is_refused_naming_the_value() {
         ),
         (
             HissChirp { duration_s: 0.001, ..c },
-            "duration_s = 0.001 is invalid, expected 16 to 1e9 samples",
+            "duration_s = 0.001 is invalid, expected 16 to 1e7 samples",
         ),
         (
             HissChirp { sweep: 7, ..c },

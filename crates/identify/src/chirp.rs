@@ -13,6 +13,11 @@ pub enum Sweep {
     Log,
 }
 
+/// Most samples a chirp may have: 2.8 h at 1 kHz, 17 min at 10 kHz (the paper's is
+/// 20 s). The profile, a simulated log of it and its CSV are held in memory, on the
+/// order of 100 bytes a sample, so the earlier limit of 10⁹ samples asked for ~100 GB.
+pub const MAX_CHIRP_SAMPLES: usize = 10_000_000;
+
 /// A validated chirp: `F(t) = A·sin φ(t)`, sampled at `t_n = n/rate`, `n = 0 … round(D·rate) − 1`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChirpSpec {
@@ -59,11 +64,11 @@ impl ChirpSpec {
             }
         }
         let samples = (duration_s * rate_hz).round();
-        if !(16.0..=1.0e9).contains(&samples) {
+        if !(16.0..=MAX_CHIRP_SAMPLES as f64).contains(&samples) {
             return Err(IdentifyError::option(
                 "duration_s",
                 duration_s,
-                format!("16 to 1e9 samples at rate_hz = {rate_hz} (got {samples})"),
+                format!("16 to 1e7 samples at rate_hz = {rate_hz} (got {samples})"),
             ));
         }
         Ok(Self {
@@ -108,7 +113,7 @@ impl ChirpSpec {
 
     /// Number of samples `round(D·rate)`.
     pub fn samples(&self) -> usize {
-        // Validated in `new` to lie in 16..=1e9, so the cast is exact.
+        // Validated in `new` to lie in 16..=MAX_CHIRP_SAMPLES, so the cast is exact.
         (self.duration_s * self.rate_hz).round() as usize
     }
 
@@ -221,6 +226,13 @@ mod tests {
         assert_eq!(
             bad(ChirpSpec::new(0.1, 30.0, 1.5, 20.0, f64::INFINITY, Sweep::Linear)),
             "rate_hz"
+        );
+        // At most MAX_CHIRP_SAMPLES: 10⁴ s at 1 kHz is the last duration accepted.
+        let at_most = ChirpSpec::new(0.1, 30.0, 1.5, 1e4, 1e3, Sweep::Linear).unwrap();
+        assert_eq!(at_most.samples(), MAX_CHIRP_SAMPLES);
+        assert_eq!(
+            bad(ChirpSpec::new(0.1, 30.0, 1.5, 1e4 + 0.001, 1e3, Sweep::Linear)),
+            "duration_s"
         );
     }
 }
