@@ -231,12 +231,12 @@ pub struct ControllerArgs {
     /// Compensator for c2, c3-foh and c4-foh (foh | foh-rounded) [default: foh]
     #[arg(long, value_enum)]
     pub compensator: Option<CompensatorChoice>,
-    /// Previous stiffness of the rate limit (c1/c2)
-    #[arg(long, value_enum, default_value_t = ReferenceArg::Measured)]
-    pub reference: ReferenceArg,
-    /// Rate-boundary form (c1/c2)
-    #[arg(long, value_enum, default_value_t = crate::cmd::limits::BoundaryFormArg::Exact)]
-    pub boundary: crate::cmd::limits::BoundaryFormArg,
+    /// Previous stiffness of the rate limit (c1/c2) [default: measured]
+    #[arg(long, value_enum)]
+    pub reference: Option<ReferenceArg>,
+    /// Rate-boundary form (c1/c2) [default: exact]
+    #[arg(long, value_enum)]
+    pub boundary: Option<crate::cmd::limits::BoundaryFormArg>,
     /// Force saturation, N [default: none]
     #[arg(long, allow_negative_numbers = true)]
     pub force_limit_n: Option<f64>,
@@ -312,33 +312,26 @@ impl ControllerArgs {
                 None => crate::input_error!("--compensator none is invalid for {name}, expected foh or foh-rounded"),
             }
         }
-        spec.reference = match self.reference {
+        spec.reference = match self.reference.unwrap_or(ReferenceArg::Measured) {
             ReferenceArg::Measured => RateReference::Measured,
             ReferenceArg::Rendered => RateReference::Rendered,
         };
-        spec.boundary_form = self.boundary.into();
+        spec.boundary_form = self
+            .boundary
+            .unwrap_or(crate::cmd::limits::BoundaryFormArg::Exact)
+            .into();
         if let Some(f) = self.force_limit_n {
             spec.force_limit_n = positive_flag("--force-limit-n", f)?;
         }
         // An option this kind does not read is refused, as Python and C refuse it.
         use haptic_iss_core::registry::ControllerOption as O;
-        for (given, option, flag) in [
-            (
-                self.vc_damping_ns_per_m.is_some(),
-                O::VcDamping,
-                "--vc-damping-ns-per-m",
-            ),
-            (
-                self.vc_stiffness_n_per_m.is_some(),
-                O::VcStiffness,
-                "--vc-stiffness-n-per-m",
-            ),
-            (
-                self.fba_damping_scale.is_some(),
-                O::FbaDampingScale,
-                "--fba-damping-scale",
-            ),
-            (self.tdpa_variant.is_some(), O::TdpaVariant, "--tdpa-variant"),
+        for (given, option) in [
+            (self.vc_damping_ns_per_m.is_some(), O::VcDamping),
+            (self.vc_stiffness_n_per_m.is_some(), O::VcStiffness),
+            (self.fba_damping_scale.is_some(), O::FbaDampingScale),
+            (self.tdpa_variant.is_some(), O::TdpaVariant),
+            (self.reference.is_some(), O::Reference),
+            (self.boundary.is_some(), O::Boundary),
         ] {
             if given && !self.controller.accepts(option) {
                 let readers: Vec<&str> = ControllerKind::ALL
@@ -347,7 +340,8 @@ impl ControllerArgs {
                     .map(|k| k.as_str())
                     .collect();
                 crate::input_error!(
-                    "{flag} is invalid with --controller {}: only {} read it",
+                    "--{} is invalid with --controller {}: only {} read it",
+                    option.as_str(),
                     self.controller.as_str(),
                     readers.join(", ")
                 );

@@ -807,6 +807,21 @@ fn cases() -> Vec<Case> {
             &["--out = traj.csv is the --in file"],
         )
         .with_file("traj.csv", ok_traj.clone()),
+        // Options the controller does not read are refused, not ignored (a review).
+        case(
+            "replay-vc-reference",
+            &replay("--reference rendered").replace("c1", "vc"),
+            2,
+            &["--reference is invalid with --controller vc", "c1, c2"],
+        )
+        .with_file("traj.csv", ok_traj.clone()),
+        case(
+            "replay-vc-boundary",
+            &replay("--boundary linearised").replace("c1", "vc"),
+            2,
+            &["--boundary is invalid with --controller vc"],
+        )
+        .with_file("traj.csv", ok_traj.clone()),
         // An output over any other input file (a review: each used to replace its input).
         case(
             "replay-out-is-device-file",
