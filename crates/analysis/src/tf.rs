@@ -245,9 +245,10 @@ impl DiscreteTf {
         self.eval(C64::from_polar(1.0, w))
     }
 
-    /// DC gain `H(1)`.
+    /// DC gain `H(1)`: `±∞` with a pole at `z = 1` (an integrator), as `num(1)/den(1)`
+    /// in real arithmetic (the complex quotient of [`eval`](Self::eval) is NaN there).
     pub fn dc_gain(&self) -> f64 {
-        self.eval(C64::new(1.0, 0.0)).re
+        self.num.iter().sum::<f64>() / self.den.iter().sum::<f64>()
     }
 
     /// Poles (roots of the denominator).

@@ -178,6 +178,8 @@ fn integrator_and_double_integrator_by_hand() {
     let h = c2d(&g, t, Method::Zoh).unwrap();
     assert_poly(h.num(), &[t], 1e-15);
     assert_poly(h.den(), &[1.0, -1.0], 1e-14);
+    // The pole at z = 1 (e^{0·T}, exact): an infinite DC gain, not NaN.
+    assert_eq!(h.dc_gain(), f64::INFINITY);
     let h = c2d(&g, t, Method::Tustin { prewarp_hz: None }).unwrap();
     assert_poly(h.num(), &[t / 2.0, t / 2.0], 1e-15);
     let h = c2d(&g, t, Method::Foh).unwrap();

@@ -807,6 +807,23 @@ fn cases() -> Vec<Case> {
             &["--out = traj.csv is the --in file"],
         )
         .with_file("traj.csv", ok_traj.clone()),
+        // An encoder coarser than the simulator's 1 m box (was labelled "encoder inf mm").
+        case(
+            "faults-encoder-huge",
+            "faults --encoder-resolution-m 1e308 --out {out}",
+            2,
+            &["--encoder-resolution-m = 1e308 is invalid", "at most 1 m"],
+        ),
+        case(
+            "scenario-encoder-huge",
+            "simulate --scenario s.toml --controller c2 --out {out}",
+            2,
+            &["loop.encoder_resolution_m", "to 1 m"],
+        )
+        .with_file(
+            "s.toml",
+            scenario_with("encoder_resolution_m = ", "encoder_resolution_m = 2.0 #"),
+        ),
         // Options the controller does not read are refused, not ignored (a review).
         case(
             "replay-vc-reference",

@@ -222,6 +222,13 @@ impl FaultSizes {
             ));
         }
         let encoder = positive("encoder_resolution_m", self.encoder_resolution_m, "m")?;
+        if encoder > crate::run::MAX_ENCODER_RESOLUTION_M {
+            return Err(invalid(
+                "encoder_resolution_m",
+                encoder,
+                &format!("at most {} m", crate::run::MAX_ENCODER_RESOLUTION_M),
+            ));
+        }
         let limit = positive("force_limit_n", self.force_limit_n, "N")?;
         let e = self.model_error;
         if !(e.is_finite() && e > 0.0 && e < 1.0) {

@@ -39,6 +39,10 @@ pub const MAX_RUN_SAMPLES: u64 = 10_000_000;
 /// wall, so a larger σ measures nothing.
 pub const MAX_POSITION_NOISE_M: f64 = 1.0;
 
+/// Largest encoder resolution of a loop, m: within the 1 m the simulator keeps, a
+/// coarser quantum reads every position as 0.
+pub const MAX_ENCODER_RESOLUTION_M: f64 = 1.0;
+
 /// Loop timing, sensing and actuation, including the fault-injection knobs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LoopConfig {

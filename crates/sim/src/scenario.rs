@@ -62,18 +62,18 @@ fn non_negative(field: &str, v: f64) -> Result<f64, ScenarioError> {
     }
 }
 
-/// 0 (no quantisation) or a resolution whose inverse is finite: a subnormal quantum
-/// would put every reading at ±∞.
+/// 0 (no quantisation) or a resolution whose inverse is finite (a subnormal quantum
+/// would put every reading at ±∞) and at most [`crate::run::MAX_ENCODER_RESOLUTION_M`].
 fn encoder_resolution(v: f64) -> Result<f64, ScenarioError> {
     let field = "loop.encoder_resolution_m";
     let q = non_negative(field, v)?;
-    if q == 0.0 || q >= f64::MIN_POSITIVE {
+    if q == 0.0 || (f64::MIN_POSITIVE..=crate::run::MAX_ENCODER_RESOLUTION_M).contains(&q) {
         Ok(q)
     } else {
         Err(bad(
             field,
             format!("{v:e}"),
-            "0 (no quantisation) or a resolution >= 2.3e-308 m (with a finite inverse)",
+            "0 (no quantisation) or a resolution from 2.3e-308 m (with a finite inverse) to 1 m",
         ))
     }
 }

@@ -9,9 +9,14 @@ use haptic_iss_analysis::json::Limit;
 use haptic_iss_sim::MonitorReport;
 use std::fmt::Write as _;
 
-/// A number with `digits` decimals, or `–` when absent.
+/// A number with `digits` decimals, `unbounded` when infinite, or `–` when absent.
 pub fn opt(v: Option<f64>, digits: usize) -> String {
-    v.map_or("–".into(), |x| format!("{x:.digits$}"))
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.digits$}"),
+        // An infinite limit (a compensated loop's α and condition II), as `region` says it.
+        Some(_) => "unbounded".into(),
+        None => "–".into(),
+    }
 }
 
 /// A limit with `digits` decimals, or `unbounded`.
