@@ -264,7 +264,8 @@ pub struct BodeSummary {
 
 /// The Bode data of paper Fig 6 (sampler + ZOH, its Padé model and each discretization)
 /// and Fig 8 (`H(s) = ZOH·sampler·C(e^{sT})` and `H(0) + H'(0)s`) at
-/// [`BODE_POINTS`] frequencies from [`BODE_START_HZ`] to 99 % of Nyquist, with the
+/// [`BODE_POINTS`] frequencies from [`BODE_START_HZ`] (or two decades below the end, for
+/// a long period) to 99 % of Nyquist, with the
 /// summary: `C(z)`'s causality and stability, `H(0)`, `H'(0)`, `H''(0)` and Table 2.
 pub fn bode_summary(
     period: haptic_iss_core::SamplingPeriod,
@@ -273,7 +274,9 @@ pub fn bode_summary(
 ) -> Result<(BodeSummary, Vec<Curve>, Vec<Curve>), AnalysisError> {
     let t = period.seconds();
     let nyquist_hz = 0.5 / t;
-    let freqs = logspace_hz(BODE_START_HZ, BODE_STOP_FRACTION_OF_NYQUIST * nyquist_hz, BODE_POINTS)?;
+    let stop_hz = BODE_STOP_FRACTION_OF_NYQUIST * nyquist_hz;
+    // Two decades at least: at T ≥ 0.5 s the Nyquist frequency is at or below the start.
+    let freqs = logspace_hz(BODE_START_HZ.min(0.01 * stop_hz), stop_hz, BODE_POINTS)?;
     let rep = crate::compensator::report(c)?;
     let fig6 = fig6_curves(t, &freqs)?;
     let fig8 = fig8_curves(t, c, &freqs)?;

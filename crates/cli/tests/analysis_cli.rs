@@ -162,6 +162,35 @@ fn bode_writes_fig6_and_fig8() {
     let _ = std::fs::remove_dir_all(&dir2);
 }
 
+/// A long period (Nyquist at or below the usual 1 Hz start) still gets its two decades up
+/// to 99 % of Nyquist (it used to fail with "stop_hz = 0.99 is invalid").
+#[test]
+fn bode_at_a_long_period_spans_two_decades_below_nyquist() {
+    for t in [0.5, 1.99] {
+        let dir = temp_dir(&format!("bode-long-{t}"));
+        let out = run(&["bode", "--period-s", &t.to_string(), "--out", dir.to_str().unwrap()]);
+        assert!(
+            out.status.success(),
+            "T = {t}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let csv = std::fs::read_to_string(dir.join("fig6_bode.csv")).unwrap();
+        let f: Vec<f64> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().parse().unwrap())
+            .collect();
+        let stop = 0.99 * 0.5 / t;
+        assert!(
+            (f[f.len() - 1] - stop).abs() < 1e-12 * stop,
+            "T = {t}: last {}",
+            f[f.len() - 1]
+        );
+        assert!((f[0] - 0.01 * stop).abs() < 1e-12 * stop, "T = {t}: first {}", f[0]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
 #[test]
 fn zwidth_passthrough_json_beside_iss_limits() {
     let v = json(&["zwidth", "--controller", "passthrough", "--json"]);

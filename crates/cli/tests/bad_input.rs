@@ -807,6 +807,19 @@ fn cases() -> Vec<Case> {
             &["--out = traj.csv is the --in file"],
         )
         .with_file("traj.csv", ok_traj.clone()),
+        // A delay the controller cannot take is the flag's fault: exit 2, named (was exit 1).
+        case(
+            "sweep-delay-beyond-c2",
+            "sweep --controller c2 --delay-samples 5 --out {out}",
+            2,
+            &["--delay-samples = 5 is invalid for controller c2", "at most 4"],
+        ),
+        case(
+            "faults-delay-beyond-c2",
+            "faults --controller c2 --delay-samples 16 --out {out}",
+            2,
+            &["--delay-samples = 16 is invalid for controller c2"],
+        ),
         // An encoder coarser than the simulator's 1 m box (was labelled "encoder inf mm").
         case(
             "faults-encoder-huge",

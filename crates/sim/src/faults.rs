@@ -29,7 +29,7 @@
 
 use crate::cache::ControllerCache;
 use crate::metrics::Verdict;
-use crate::study::{controller_spec, invalid, run_monitored, wall_stiffness_in_range, StudyError};
+use crate::study::{controller_error, controller_spec, invalid, run_monitored, wall_stiffness_in_range, StudyError};
 use crate::ValidScenario;
 use haptic_iss_core::controllers::ControllerKind;
 use haptic_iss_core::sampled::MAX_CERTIFIED_DELAY_SAMPLES;
@@ -427,7 +427,7 @@ pub fn run_fault_matrix(request: &FaultMatrixRequest) -> Result<FaultMatrixRepor
                 }
                 let controller = cache
                     .index(&spec)
-                    .map_err(|e| StudyError::Failed(format!("controller {}", what(&e))))?;
+                    .map_err(|e| controller_error(&e, &format!("{} with {}", kind.as_str(), fault.label())))?;
                 jobs.push((kind, *fault, k, s, spec, controller));
             }
         }

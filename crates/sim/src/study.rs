@@ -218,6 +218,17 @@ impl RunRecord {
     }
 }
 
+/// A controller the request's values cannot build: an input error led by the field, so
+/// that a front-end names it by its flag (`delay_samples = 5 …` → `--delay-samples = 5 …`).
+pub(crate) fn controller_error(e: &haptic_iss_core::ParamError, which: &str) -> StudyError {
+    StudyError::Input(format!(
+        "{} = {} is invalid for controller {which}, expected {}",
+        e.field,
+        ShortFloat(e.value),
+        e.expected
+    ))
+}
+
 /// A monitored run of `kind` in `scenario`: its record and (with `record`) its trace.
 pub fn simulate_kind(
     scenario: &ValidScenario,
@@ -225,8 +236,7 @@ pub fn simulate_kind(
     record: bool,
 ) -> Result<(RunRecord, Vec<TraceRow>), StudyError> {
     let spec = controller_spec(scenario, kind)?;
-    let controller = AnyController::from_spec(&spec)
-        .map_err(|e| StudyError::Failed(format!("controller {}: {e}", kind.as_str())))?;
+    let controller = AnyController::from_spec(&spec).map_err(|e| controller_error(&e, kind.as_str()))?;
     let (outcome, certificate) = run_monitored(scenario, kind, &spec, &controller, record, true);
     Ok((
         RunRecord::new(scenario, kind, &outcome.metrics, certificate),

@@ -161,7 +161,7 @@ pub fn run_sweep_with_progress(request: &SweepRequest, tick: &(dyn Fn() + Sync))
                 let spec = controller_spec(&sc, kind)?;
                 let controller = cache
                     .index(&spec)
-                    .map_err(|e| StudyError::Failed(format!("controller {}: {e}", kind.as_str())))?;
+                    .map_err(|e| crate::study::controller_error(&e, kind.as_str()))?;
                 runs.push((kind, v0, k, sc, spec, controller));
             }
         }

@@ -146,10 +146,17 @@ pub fn run(args: &Args) -> Result<()> {
         scenario,
         monitor_every_iss: args.monitor_every_iss,
     };
+    // A delay a controller cannot take came from the flag or, without it, the scenario.
+    let delay = if args.delay_samples.is_some() {
+        "--delay-samples"
+    } else {
+        "loop.compute_delay_samples"
+    };
     let flags = [
         ("wall_damping_ns_per_m", "--wall-damping-ns-per-m"),
         ("stiffness_n_per_m", stiffness_flag),
         ("initial_velocity_m_per_s", "--initial-velocity-m-per-s"),
+        ("delay_samples", delay),
     ];
     let report = run_with_bar(&request, !args.json, &flags)?;
     write_outputs(&args.out, &report)?;
