@@ -66,6 +66,7 @@ fn main() {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::from_arg_matches(&command().get_matches()).unwrap_or_else(|e| e.exit());
+    haptic_iss_report::io::remove_temps_on_interrupt();
     // Every file a command writes is renamed into place only when all of them are written
     // (`io::all_or_none`): a command that fails part-way leaves its old outputs as they were.
     let result = haptic_iss_report::io::all_or_none(|| match cli.command {

@@ -165,3 +165,53 @@ fn faults_rows_carry_names_and_the_c4_margin() {
     let outside = v["faults_outside_c4_model_margin"].as_array().unwrap();
     assert!(outside.iter().any(|f| f == "m_d +30%") && !outside.iter().any(|f| f == "delay 1T"));
 }
+
+/// Ctrl-C while a command writes its outputs: the unfinished temporary files are removed,
+/// the old outputs stay, and the exit status says interrupted (130).
+#[cfg(unix)]
+#[test]
+fn an_interrupted_simulate_leaves_no_temporary_files() {
+    let dir = tmp("interrupted-simulate");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("trace.csv"), "old\n").unwrap();
+    // 400 s of the paper's loop: a trace CSV of tens of MB, written for a good fraction
+    // of a second after the simulation.
+    let paper = include_str!("../../sim/src/builtin/paper.toml");
+    assert!(paper.contains("duration_s = 19.0"));
+    let scenario = dir.join("long.toml");
+    std::fs::write(&scenario, paper.replacen("duration_s = 19.0", "duration_s = 400.0", 1)).unwrap();
+    let child = bin()
+        .args(["simulate", "--controller", "c1", "--scenario"])
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let partial = out.join(format!(".trace.csv.tmp-{}", child.id()));
+    let t0 = std::time::Instant::now();
+    while !partial.exists() {
+        assert!(t0.elapsed().as_secs() < 60, "the trace was never begun");
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    let pid = libc::pid_t::try_from(child.id()).unwrap();
+    // SAFETY: kill(2) with the PID of the child this test spawned.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGINT) }, 0);
+    let done = child.wait_with_output().unwrap();
+    assert_eq!(
+        done.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
+    let left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["trace.csv"], "only the old output is left");
+    assert_eq!(std::fs::read_to_string(out.join("trace.csv")).unwrap(), "old\n");
+    assert!(String::from_utf8_lossy(&done.stderr).contains("interrupted: removed"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -114,6 +114,7 @@ pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Resul
     }
     remove_abandoned_temps(path);
     let tmp = temp_path_for(path);
+    track_temp(&tmp);
     let result = (|| -> Result<()> {
         let file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", path.display()))?;
         let mut w = std::io::BufWriter::new(file);
@@ -129,6 +130,66 @@ pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Resul
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Every temporary file this process has begun (a renamed or removed one is no longer
+/// there, and removing it again does nothing), for [`remove_temps_on_interrupt`].
+static TEMPS: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn track_temp(tmp: &Path) {
+    if let Ok(mut temps) = TEMPS.lock() {
+        if !temps.iter().any(|t| t == tmp) {
+            temps.push(tmp.to_path_buf());
+        }
+    }
+}
+
+/// On SIGINT or SIGTERM, removes this process's unfinished temporary files and exits
+/// with `128 + signal` (130 for Ctrl-C): an interrupted command leaves its old outputs
+/// and nothing else. A command that installs its own handlers afterwards (the real-time
+/// `run`, which must first stop its loop) replaces these. Unix; elsewhere the default
+/// handling stays and [`remove_abandoned_temps`] clears the files at the next run.
+///
+/// The signal handler only writes the signal's number to a pipe (async-signal-safe); a
+/// thread blocked on the pipe removes the files and exits.
+pub fn remove_temps_on_interrupt() {
+    #[cfg(unix)]
+    {
+        use std::sync::atomic::{AtomicI32, Ordering};
+        static PIPE_WRITE: AtomicI32 = AtomicI32::new(-1);
+        extern "C" fn on_signal(signal: libc::c_int) {
+            let byte = signal as u8;
+            // SAFETY: write(2) is async-signal-safe; the fd is the pipe's write end.
+            unsafe {
+                libc::write(PIPE_WRITE.load(Ordering::Relaxed), (&byte as *const u8).cast(), 1);
+            }
+        }
+        let mut fds = [0 as libc::c_int; 2];
+        // SAFETY: `fds` has room for the two descriptors pipe(2) writes.
+        if unsafe { libc::pipe(fds.as_mut_ptr()) } != 0 {
+            return;
+        }
+        let [read_end, write_end] = fds;
+        PIPE_WRITE.store(write_end, Ordering::SeqCst);
+        std::thread::spawn(move || {
+            let mut signal = 0u8;
+            // SAFETY: reads one byte into `signal` from the pipe's read end.
+            if unsafe { libc::read(read_end, (&mut signal as *mut u8).cast(), 1) } == 1 {
+                let temps = TEMPS.lock().map(|t| t.clone()).unwrap_or_default();
+                let removed = temps.iter().filter(|t| std::fs::remove_file(t).is_ok()).count();
+                if removed > 0 {
+                    eprintln!("interrupted: removed {removed} unfinished output file(s); the old outputs are kept");
+                }
+                std::process::exit(128 + i32::from(signal));
+            }
+        });
+        let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+        // SAFETY: the handler only calls write(2) on a descriptor that stays open.
+        unsafe {
+            libc::signal(libc::SIGINT, handler);
+            libc::signal(libc::SIGTERM, handler);
+        }
+    }
 }
 
 /// Removes the temporary siblings of `path` that a killed process left behind

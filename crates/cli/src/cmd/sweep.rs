@@ -146,7 +146,6 @@ pub fn run(args: &Args) -> Result<()> {
         scenario,
         monitor_every_iss: args.monitor_every_iss,
     };
-    // A delay a controller cannot take came from the flag or, without it, the scenario.
     let delay = if args.delay_samples.is_some() {
         "--delay-samples"
     } else {
@@ -156,7 +155,7 @@ pub fn run(args: &Args) -> Result<()> {
         ("wall_damping_ns_per_m", "--wall-damping-ns-per-m"),
         ("stiffness_n_per_m", stiffness_flag),
         ("initial_velocity_m_per_s", "--initial-velocity-m-per-s"),
-        ("delay_samples", delay),
+        ("delay_samples", delay), // a delay a controller refuses: the flag's, or the scenario's
     ];
     let report = run_with_bar(&request, !args.json, &flags)?;
     write_outputs(&args.out, &report)?;
