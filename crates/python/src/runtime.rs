@@ -142,8 +142,8 @@ fn json_to_py<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
 impl Loop {
     #[new]
     #[pyo3(signature = (device = "sim", controller = "c2", rate_hz = None, scenario = "paper", duration_s = None,
-        peer = None, force_limit_n = None, watchdog_periods = 3.0, realtime_priority = 0, stale_periods = 3.0,
-        timeout_s = 0.5, log = true, spin_us = None, **options))]
+        peer = None, force_limit_n = None, watchdog_periods = 3.0, realtime_priority = 0, stale_periods = None,
+        timeout_s = None, log = true, spin_us = None, **options))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         device: &str,
@@ -155,8 +155,8 @@ impl Loop {
         force_limit_n: Option<f64>,
         watchdog_periods: f64,
         realtime_priority: i32,
-        stale_periods: f64,
-        timeout_s: f64,
+        stale_periods: Option<f64>,
+        timeout_s: Option<f64>,
         log: bool,
         spin_us: Option<f64>,
         options: Option<&Bound<'_, PyDict>>,
@@ -192,10 +192,16 @@ impl Loop {
             ..LogConfig::default()
         };
         config.validate().map_err(runtime_error)?;
-        if device != "udp" && peer.is_some() {
-            return Err(PyValueError::new_err(format!(
-                "peer is invalid with device = '{device}': only device = 'udp' reads it"
-            )));
+        for (name, given) in [
+            ("peer", peer.is_some()),
+            ("stale_periods", stale_periods.is_some()),
+            ("timeout_s", timeout_s.is_some()),
+        ] {
+            if device != "udp" && given {
+                return Err(PyValueError::new_err(format!(
+                    "{name} is invalid with device = '{device}': only device = 'udp' reads it"
+                )));
+            }
         }
         let device = match device {
             "sim" => {
@@ -209,8 +215,8 @@ impl Loop {
                     PyValueError::new_err(format!("peer = '{peer}' is invalid, expected 'host:port': {why}"))
                 })?;
                 let mut u = UdpConfig::new(addr);
-                u.stale_periods = stale_periods;
-                u.timeout_s = timeout_s;
+                u.stale_periods = stale_periods.unwrap_or(u.stale_periods);
+                u.timeout_s = timeout_s.unwrap_or(u.timeout_s);
                 DeviceChoice::Udp(UdpDevice::new(u).map_err(PyValueError::new_err)?)
             }
             other => {
