@@ -150,6 +150,15 @@ typedef struct HissMultiAxis3 HissMultiAxis3;
 // `read` gave a NaN or infinite position.
 #define HISS_FAULT_NON_FINITE_READING 5
 
+// No growth, no bounce, no sustained oscillation in the stability window.
+#define HISS_VERDICT_STABLE 0
+
+// A growing or sustained oscillation, or contact lost while pressing.
+#define HISS_VERDICT_UNSTABLE 1
+
+// A non-finite or runaway state (the run stopped there).
+#define HISS_VERDICT_DIVERGED 2
+
 // Result of every fallible call. `HISS_STATUS_OK` (0) is success.
 typedef enum HissStatus {
   // Success.
@@ -618,6 +627,45 @@ typedef struct HissLoopStats {
   uint64_t stepped_samples;
 } HissLoopStats;
 
+// The main metrics of one run ([`hiss_simulate`]; `haptic-iss simulate --json`'s
+// `metrics`, docs/SIMULATOR.md "Metrics").
+typedef struct HissSimulation {
+  // Samples simulated (fewer than `duration_s/period_s` when the run diverged).
+  uint64_t samples;
+  // Sampling period of the scenario, s.
+  double period_s;
+  // Simulated time asked for, s.
+  double duration_s;
+  // `HISS_VERDICT_STABLE`, `_UNSTABLE` or `_DIVERGED`.
+  int32_t verdict;
+  // RMSE of the rendered force against the environment force in contact, N.
+  double force_rmse_n;
+  // Largest |rendered − environment| force in contact, N.
+  double force_max_error_n;
+  // Energy the loop stored, `∫F_r ẋ dt`, J (paper Table 4).
+  double stored_energy_j;
+  // Largest penetration, m.
+  double max_penetration_m;
+  // Largest |force| applied to the device, N.
+  double max_applied_force_n;
+  // Time in contact, s.
+  double time_in_contact_s;
+  // Growth rate of the oscillation envelope in the window, 1/s; `NAN` when there is
+  // no oscillation to measure.
+  double growth_rate_per_s;
+  // Force updates lost (the scenario's `missed_sample_probability`).
+  uint64_t missed_samples;
+  // Samples the amplifier saturated.
+  uint64_t saturated_samples;
+  // True for the ISS controllers, whose runs the sampled-loop certificate's monitor
+  // checks (docs/CERTIFICATE.md section 10); the next two fields are 0 otherwise.
+  bool certificate_monitored;
+  // Contact samples the monitor checked.
+  uint64_t certificate_checked_samples;
+  // Samples whose rendered stiffness broke the sampled-loop certificate.
+  uint64_t certificate_violations;
+} HissSimulation;
+
 // The entry point a device plugin exports as `hiss_device_plugin`: fill `*out` (every
 // callback gets `out->user`) from the NUL-terminated `args` (`--device-args`, may be
 // empty), and return 0, or a non-zero code when the device cannot be used.
@@ -946,6 +994,21 @@ enum HissStatus hiss_loop_stop(struct HissLoop *lp, struct HissLoopStats *out);
 // # Safety
 // As [`hiss_loop_stop`].
 enum HissStatus hiss_loop_wait(struct HissLoop *lp, struct HissLoopStats *out);
+
+// Runs `scenario` (a built-in name, or the path of a scenario TOML file) with the
+// controller of kind `controller` (`hiss_controller_kind_name`), designed for the
+// scenario's device, period, compensator and delay, and writes its metrics to `*out`.
+// The run is deterministic for the scenario's seed: the same numbers as
+// `haptic-iss simulate --scenario S --controller K --json`.
+//
+// A bad scenario (unknown name, malformed file, invalid value) or a controller the
+// scenario cannot build returns `HISS_STATUS_INVALID_ARGUMENT` with the library's
+// message; `*out` is written only on success.
+//
+// # Safety
+// `scenario` and `controller` are NULL or NUL-terminated strings; `out` is NULL or
+// valid for writes; `err` is NULL or valid for `err_len` bytes.
+enum HissStatus hiss_simulate(const char *scenario, const char *controller, struct HissSimulation *out, char *err, size_t err_len);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -46,10 +46,12 @@ mod analysis;
 mod identify;
 mod plugin;
 mod runtime;
+mod simulate;
 pub use analysis::*;
 pub use identify::*;
 pub use plugin::{load_device_plugin, HissDevicePluginFn, PluginDevice, HISS_DEVICE_PLUGIN_SYMBOL};
 pub use runtime::*;
+pub use simulate::*;
 
 /// Result of every fallible call. `HISS_STATUS_OK` (0) is success.
 #[repr(C)]

@@ -165,3 +165,34 @@ fn c_program_identifies_its_device_and_builds_a_controller_for_it() {
     assert_eq!(num(&bad, "status"), 3.0, "HISS_STATUS_INVALID_ARGUMENT");
     assert!(bad["message"].starts_with("force_n[5]: NaN is not finite"), "{bad:?}");
 }
+
+/// `examples/c/compare_controllers.c`: every kind on the paper's scenario through
+/// `hiss_simulate`, printed with 17 digits: each line is the library's record to the bit.
+#[test]
+fn c_program_compares_every_controller_in_simulation() {
+    let stdout = common::run_example("examples/c/compare_controllers.c", "compare_controllers");
+    let sc = haptic_iss_sim::study::load_scenario("paper").unwrap();
+    let runs: Vec<&str> = stdout.lines().filter(|l| l.starts_with("run ")).collect();
+    assert_eq!(runs.len(), ControllerKind::ALL.len(), "{stdout}");
+    for (kind, text) in ControllerKind::ALL.iter().zip(runs) {
+        let f = common::line(text, "run ");
+        assert_eq!(f["kind"], kind.as_str());
+        let (r, _) = haptic_iss_sim::study::simulate_kind(&sc, *kind, false).unwrap();
+        let m = &r.metrics;
+        assert_eq!(f["verdict"], m.verdict.as_str());
+        assert_eq!(num(&f, "samples"), m.samples as f64);
+        // %.17g prints a double exactly enough to read it back to the bit.
+        for (key, want) in [
+            ("rmse_n", m.force_rmse_n),
+            ("max_error_n", m.force_max_error_n),
+            ("energy_j", m.stored_energy_j),
+            ("max_penetration_m", m.max_penetration_m),
+        ] {
+            assert_eq!(num(&f, key).to_bits(), want.to_bits(), "{} {key}", kind.as_str());
+        }
+        assert_eq!(num(&f, "violations"), r.certificate_violations.unwrap_or(0) as f64);
+    }
+    let bad = common::line(&stdout, "simulate_bad_scenario ");
+    assert_eq!(num(&bad, "status"), 3.0, "HISS_STATUS_INVALID_ARGUMENT");
+    assert!(bad["message"].contains("no-such-scenario"), "{bad:?}");
+}
