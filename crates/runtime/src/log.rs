@@ -119,7 +119,11 @@ fn partial_path(target: &Path) -> PathBuf {
 
 /// The writer thread's end of the log.
 pub(crate) struct LogWriter {
+    /// Set by [`LogWriter::finish`]: the file is renamed into place. A writer dropped
+    /// without it (the loop thread never ran) or [`LogWriter::discard`]ed removes its
+    /// temporary file instead, so an earlier log at the target is kept.
     stop: Arc<AtomicBool>,
+    discard: Arc<AtomicBool>,
     thread: JoinHandle<Result<Vec<LogRow>, String>>,
 }
 
@@ -145,13 +149,14 @@ impl LogWriter {
             None => None,
         };
         let stop = Arc::new(AtomicBool::new(false));
-        let stop_seen = Arc::clone(&stop);
+        let discard = Arc::new(AtomicBool::new(false));
+        let (stop_seen, discard_seen) = (Arc::clone(&stop), Arc::clone(&discard));
         let keep = config.in_memory;
         let thread = std::thread::Builder::new()
             .name("haptic-log".into())
-            .spawn(move || drain(consumer, file, keep, &stop_seen))
+            .spawn(move || drain(consumer, file, keep, stop_seen, &discard_seen))
             .map_err(|e| format!("cannot start the log thread: {e}"))?;
-        Ok((producer, LogWriter { stop, thread }))
+        Ok((producer, LogWriter { stop, discard, thread }))
     }
 
     /// Drains what is left, finishes the file and returns the rows kept in memory.
@@ -159,13 +164,22 @@ impl LogWriter {
         self.stop.store(true, Ordering::Release);
         self.thread.join().map_err(|_| "the log thread panicked".to_string())?
     }
+
+    /// Ends the log of a loop that never ran (its device did not open): the temporary
+    /// file is removed and the target keeps what it held.
+    pub(crate) fn discard(self) {
+        self.discard.store(true, Ordering::Release);
+        self.stop.store(true, Ordering::Release);
+        let _ = self.thread.join();
+    }
 }
 
 fn drain(
     mut consumer: Consumer<LogRow>,
     mut file: Option<(BufWriter<File>, PathBuf, PathBuf)>,
     keep: bool,
-    stop: &AtomicBool,
+    stop: Arc<AtomicBool>,
+    discard: &AtomicBool,
 ) -> Result<Vec<LogRow>, String> {
     let mut kept = Vec::new();
     let mut failed: Option<String> = None;
@@ -193,6 +207,26 @@ fn drain(
         std::thread::sleep(Duration::from_millis(5));
     }
     if let Some((mut w, tmp, target)) = file {
+        // Every row is in (the loop's producer is gone or `finish` was called); the file
+        // becomes the target only on `finish`. Discarded, or the writer dropped without
+        // either (the loop thread never started): the target keeps what it held.
+        let commit = loop {
+            if discard.load(Ordering::Acquire) {
+                break false;
+            }
+            if stop.load(Ordering::Acquire) {
+                break true;
+            }
+            if Arc::strong_count(&stop) == 1 {
+                break false;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        };
+        if !commit {
+            drop(w);
+            let _ = std::fs::remove_file(&tmp);
+            return Ok(kept);
+        }
         let done = match failed {
             Some(e) => Err(e),
             None => w

@@ -31,6 +31,7 @@ use crate::timing::{enter_realtime, wait_until, Scheduling};
 use haptic_iss_core::controllers::{AnyController, ControllerSpec};
 use haptic_iss_core::{Controller, Environment, Sample, SamplingPeriod};
 use serde::Serialize;
+use std::panic::AssertUnwindSafe;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{mpsc, Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
@@ -438,14 +439,38 @@ fn run<D: Device>(
         ctx.shared.running.store(false, Ordering::Release);
         drop(ctx.log.take());
         if let Some(w) = writer {
-            let _ = w.finish();
+            w.discard();
         }
         let e = RuntimeError(format!("device {}: cannot open: {e}", ctx.device.name()));
         let _ = ready.send(Err(e.clone()));
         return Err(e);
     }
     let _ = ready.send(Ok(scheduling.clone()));
-    let stop_reason = sample_loop(&mut ctx);
+    let stop_reason = std::panic::catch_unwind(AssertUnwindSafe(|| sample_loop(&mut ctx))).map_err(|payload| {
+        // A panic in a device's or controller's code: every stop still writes a zero
+        // force and closes the device (best effort: the device may be what panicked).
+        let zeroed = std::panic::catch_unwind(AssertUnwindSafe(|| {
+            let zero = ctx.device.write(&Actuation {
+                force_n: 0.0,
+                env_force_n: 0.0,
+                saturated: false,
+                wall: &ctx.wall,
+            });
+            ctx.device.close();
+            zero.is_ok()
+        }));
+        let what = payload
+            .downcast_ref::<&str>()
+            .map(|s| (*s).to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "(no message)".into());
+        let after = match zeroed {
+            Ok(true) => "a zero force was written and the device closed",
+            Ok(false) => "the zero force could not be written; the device was closed",
+            Err(_) => "the zero force and the close panicked too",
+        };
+        RuntimeError(format!("the loop thread panicked: {what}; {after}"))
+    });
     ctx.shared.running.store(false, Ordering::Release);
     drop(ctx.log.take());
     // A log that cannot be written loses the log, not the run's record.
@@ -454,6 +479,7 @@ fn run<D: Device>(
         Some(Err(e)) => (Vec::new(), Some(e)),
         None => (Vec::new(), None),
     };
+    let stop_reason = stop_reason?;
     Ok(Finished {
         stop_reason,
         stats: ctx.shared.stats.snapshot(),
@@ -604,6 +630,14 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
             };
             (v, ctx.wall.environment.force_n(x, v))
         } else {
+            (0.0, 0.0)
+        };
+        // A finite but absurd reading (a jump to 1e300 m) can still give an infinite
+        // penetration, velocity or wall force: a bad reading as a NaN one is.
+        let (v, f_e) = if x.is_finite() && v.is_finite() && f_e.is_finite() {
+            (v, f_e)
+        } else {
+            latch(&mut fault, stats, n, FaultKind::NonFiniteReading, 0);
             (0.0, 0.0)
         };
 

@@ -30,7 +30,8 @@ pub enum FaultKind {
     StaleSample,
     /// A device call failed.
     DeviceError,
-    /// The device read a NaN or infinite position.
+    /// The device read a NaN or infinite position, or one so far out that its
+    /// penetration, velocity or wall force is not finite.
     NonFiniteReading,
 }
 

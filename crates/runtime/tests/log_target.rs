@@ -89,3 +89,50 @@ fn a_log_that_fails_at_the_end_keeps_the_runs_record() {
     assert_eq!(record["log_error"], serde_json::Value::String(why));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A device that cannot open: the loop never runs, and an earlier log at the target is
+/// kept as it was (it used to be replaced by a file holding only the header).
+#[test]
+fn a_device_that_does_not_open_leaves_an_earlier_log_alone() {
+    struct Closed;
+    impl Device for Closed {
+        fn name(&self) -> &'static str {
+            "closed"
+        }
+        fn open(&mut self, _: SamplingPeriod) -> Result<(), DeviceError> {
+            Err(DeviceError::Other("no such device"))
+        }
+        fn read(&mut self) -> Result<Reading, DeviceError> {
+            Ok(Reading::default())
+        }
+        fn write(&mut self, _: &Actuation<'_>) -> Result<(), DeviceError> {
+            Ok(())
+        }
+        fn close(&mut self) {}
+    }
+    let dir = std::env::temp_dir().join(format!("hiss-log-kept-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let target = dir.join("run.csv");
+    std::fs::write(&target, "earlier,log\n1,2\n").unwrap();
+    let mut spec = ControllerSpec::paper(ControllerKind::PassThrough);
+    spec.period = SamplingPeriod::from_rate_hz(1000.0).unwrap();
+    let wall = Wall::new(AnyEnvironment::Linear(LinearWall::new(1000.0, 0.0).unwrap()), 0.0).unwrap();
+    let mut cfg = RuntimeConfig::new(1000.0);
+    cfg.realtime_priority = None;
+    cfg.log = LogConfig {
+        csv: Some(target.clone()),
+        ..LogConfig::default()
+    };
+    let err = match LoopHandle::start(cfg, Closed, &spec, wall) {
+        Ok(_) => panic!("a device that cannot open started"),
+        Err(e) => e.0,
+    };
+    assert!(err.contains("cannot open"), "{err}");
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "earlier,log\n1,2\n");
+    let names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(names, ["run.csv"], "no temporary file is left");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -409,3 +409,118 @@ fn samples_that_overrun_are_counted_as_short_sleeps() {
     );
     assert_eq!(s.watchdog_trips, 0);
 }
+
+/// A panic in the device's (or a controller's) code on the loop thread: the loop still
+/// writes a zero force and closes the device, stops running at once, and `wait` says the
+/// thread panicked (it used to leave the last force on the device and `running` true).
+#[test]
+fn a_panic_on_the_loop_thread_still_zeroes_the_force_and_stops() {
+    struct Panics {
+        reads: u64,
+        written: Arc<Mutex<Vec<f64>>>,
+        closed: Arc<Mutex<bool>>,
+    }
+    impl Device for Panics {
+        fn name(&self) -> &'static str {
+            "panics"
+        }
+        fn open(&mut self, _: SamplingPeriod) -> Result<(), DeviceError> {
+            Ok(())
+        }
+        fn read(&mut self) -> Result<Reading, DeviceError> {
+            self.reads += 1;
+            assert!(self.reads < 50, "the driver's bug at sample 50");
+            Ok(Reading {
+                position_m: X_M,
+                device_time_s: 0.0,
+            })
+        }
+        fn write(&mut self, a: &Actuation<'_>) -> Result<(), DeviceError> {
+            self.written.lock().unwrap().push(a.force_n);
+            Ok(())
+        }
+        fn close(&mut self) {
+            *self.closed.lock().unwrap() = true;
+        }
+    }
+    let (written, closed) = (Arc::new(Mutex::new(Vec::new())), Arc::new(Mutex::new(false)));
+    let device = Panics {
+        reads: 0,
+        written: Arc::clone(&written),
+        closed: Arc::clone(&closed),
+    };
+    let mut cfg = RuntimeConfig::new(RATE_HZ);
+    cfg.watchdog_periods = 1e4;
+    cfg.realtime_priority = None;
+    let handle = LoopHandle::start(cfg, device, &spec(), wall(1000.0)).unwrap();
+    let t0 = std::time::Instant::now();
+    while handle.is_running() {
+        assert!(t0.elapsed() < Duration::from_secs(10), "still running after the panic");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let err = match handle.wait() {
+        Ok(_) => panic!("a panicked loop finished cleanly"),
+        Err(e) => e.0,
+    };
+    assert!(
+        err.contains("panicked") && err.contains("the driver's bug at sample 50"),
+        "{err}"
+    );
+    assert!(err.contains("a zero force was written"), "{err}");
+    let w = written.lock().unwrap();
+    // 49 samples rendered the wall (10 N at 1000 N/m, 10 mm), then the zero.
+    assert_eq!(w.len(), 50, "{w:?}");
+    assert!(w[..49].iter().all(|&f| f > 9.0), "{w:?}");
+    assert_eq!(w[49], 0.0);
+    assert!(*closed.lock().unwrap());
+}
+
+/// A finite but absurd reading (1e306 m: its velocity (x − x_prev)/T overflows) is a
+/// bad reading: the fault latches and the force is zero from that sample on, where the
+/// infinite wall force used to reach the controller and the device.
+#[test]
+fn an_absurd_finite_reading_latches_a_fault() {
+    struct Jumps {
+        reads: u64,
+        written: Arc<Mutex<Vec<(f64, f64)>>>,
+    }
+    impl Device for Jumps {
+        fn name(&self) -> &'static str {
+            "jumps"
+        }
+        fn open(&mut self, _: SamplingPeriod) -> Result<(), DeviceError> {
+            Ok(())
+        }
+        fn read(&mut self) -> Result<Reading, DeviceError> {
+            self.reads += 1;
+            let position_m = if self.reads < 20 { X_M } else { 1e306 };
+            Ok(Reading {
+                position_m,
+                device_time_s: 0.0,
+            })
+        }
+        fn write(&mut self, a: &Actuation<'_>) -> Result<(), DeviceError> {
+            self.written.lock().unwrap().push((a.force_n, a.env_force_n));
+            Ok(())
+        }
+        fn close(&mut self) {}
+    }
+    let written = Arc::new(Mutex::new(Vec::new()));
+    let mut cfg = RuntimeConfig::new(RATE_HZ);
+    cfg.watchdog_periods = 1e4;
+    cfg.realtime_priority = None;
+    cfg.max_samples = Some(40);
+    let device = Jumps {
+        reads: 0,
+        written: Arc::clone(&written),
+    };
+    let done = LoopHandle::start(cfg, device, &spec(), wall(1000.0))
+        .unwrap()
+        .wait()
+        .unwrap();
+    let fault = done.stats.fault.expect("a fault latched");
+    assert_eq!((fault.kind, fault.sample), (FaultKind::NonFiniteReading, 19));
+    let w = written.lock().unwrap();
+    assert!(w[..19].iter().all(|&(f, _)| f > 9.0), "{w:?}");
+    assert!(w[19..].iter().all(|&(f, fe)| f == 0.0 && fe.is_finite()), "{w:?}");
+}
