@@ -8,7 +8,10 @@
 //! edge of its bin, so it is never under-stated, by at most one bin.
 
 use serde::Serialize;
-use std::sync::atomic::{AtomicBool, AtomicU64, AtomicU8, Ordering::Relaxed};
+use std::sync::atomic::{
+    AtomicBool, AtomicU64, AtomicU8,
+    Ordering::{Acquire, Relaxed, Release},
+};
 
 /// Width of a jitter bin, ns.
 pub const BIN_NS: u64 = 500;
@@ -236,7 +239,8 @@ impl SharedStats {
         if let Some(step_ns) = step_ns {
             raise(&self.max_step_ns, step_ns);
             bump(&self.step_ns_sum, step_ns);
-            bump(&self.steps, 1);
+            // Released after the sum: a reader that sees this count sees its steps' sum.
+            self.steps.store(self.steps.load(Relaxed) + 1, Release);
         }
         raise(&self.max_write_ns, write_ns);
         raise(&self.max_sample_ns, sample_ns);
@@ -276,8 +280,10 @@ impl SharedStats {
 
     pub(crate) fn snapshot(&self) -> Stats {
         let samples = self.samples.load(Relaxed);
-        // Read once: the mean and the count of a running loop then agree.
-        let steps = self.steps.load(Relaxed);
+        // Read once, before the sum: `stepped_samples` and the mean's divisor are one
+        // count, and the sum holds those steps; of a running loop it may also hold the
+        // step made since (the sum is not read atomically with the count).
+        let steps = self.steps.load(Acquire);
         let counts: Vec<u64> = self.histogram.iter().map(|b| b.load(Relaxed)).collect();
         let total: u64 = counts.iter().sum();
         let (first, last) = (self.first_wake_ns.load(Relaxed), self.last_wake_ns.load(Relaxed));
