@@ -12,7 +12,7 @@ fn limits(args: &[&str]) -> serde_json::Value {
 }
 
 #[test]
-fn spec_section7_through_the_cli() {
+fn reference_values_through_the_cli() {
     let v = limits(&[]);
     assert!(close(v["alpha_n_per_m"].as_f64().unwrap(), 452.80, 5e-3));
     assert!(close(v["condition2_limit_n_per_m"].as_f64().unwrap(), 454.0, 5e-3));

@@ -481,7 +481,7 @@ mod tests {
     }
 
     #[test]
-    fn spec_section7_reference_values() {
+    fn reference_values_of_the_corrected_model() {
         let m = omega7();
         assert_relative_eq!(m.condition2_limit_n_per_m().unwrap(), 454.0, max_relative = 1e-9);
         assert_relative_eq!(m.alpha_n_per_m().unwrap(), 452.80, max_relative = 5e-3);

@@ -19,8 +19,8 @@
 //!    `h(k) = 2k − 1 − (1 + m_d²)/(b_d − m_d)` (`H'(0) = 0`, Table 1 at k̇ = 0 with b_eff = b_d).
 //!
 //! Step count: `HISS_INVARIANT_STEPS` per controller (default [`CI_STEPS_PER_CONTROLLER`],
-//! sized for CI). `cargo run --release -p haptic-iss-core --example invariants_full`
-//! runs [`FULL_STEPS_PER_CONTROLLER`] and prints the figures.
+//! sized for CI); `HISS_INVARIANT_STEPS=1000000 cargo test --release -p haptic-iss-core
+//! --test invariants` runs the full count, [`FULL_STEPS_PER_CONTROLLER`].
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,

@@ -327,6 +327,12 @@ pub fn identify(log: &Log, options: &Options) -> Result<Identification, Identify
     })
 }
 
+/// The README's example, compiled as a doctest so that it cannot rot (not run: the
+/// output-error fit of a 20 s log is slow in a debug build).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctest;
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
