@@ -314,6 +314,13 @@ impl Device for UdpDevice {
     /// Says hello until the bridge's first position arrives (within `timeout_s`).
     fn open(&mut self, period: SamplingPeriod) -> Result<(), DeviceError> {
         self.period_s = period.seconds();
+        if self.config.stale_periods * self.period_s >= self.config.timeout_s {
+            // The bridge would be taken as gone before a read is stale: a stalled bridge's
+            // last position would be rendered until the timeout, with no fault.
+            return Err(DeviceError::Other(
+                "stale_periods × T must be below timeout_s (a stalled bridge must trip the watchdog before it is taken as gone)",
+            ));
+        }
         self.socket
             .set_nonblocking(true)
             .map_err(|e| DeviceError::Io(e.kind()))?;

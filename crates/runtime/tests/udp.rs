@@ -160,3 +160,29 @@ fn a_silent_peer_trips_the_watchdog_then_the_loop_stops_with_zero_force() {
     assert!(forces[first_zero..].iter().all(|f| *f == 0.0), "latched until the end");
     assert!(forces.iter().all(|f| *f == 0.0 || *f == 10.0));
 }
+
+/// A staleness bound at or beyond the timeout would render a stalled bridge's last
+/// position until the bridge is taken as gone, with no fault: refused when the loop
+/// opens the device (the period is known then), before anything is sent to the peer.
+#[test]
+fn a_staleness_bound_beyond_the_timeout_is_refused_at_open() {
+    let peer = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let mut udp = UdpConfig::new(peer.local_addr().unwrap());
+    udp.bind = "127.0.0.1:0".parse().unwrap();
+    udp.stale_periods = 1000.0; // 2 s at 500 Hz
+    udp.timeout_s = 0.5;
+    let device = UdpDevice::new(udp).unwrap();
+    let mut spec = ControllerSpec::paper(ControllerKind::PassThrough);
+    spec.period = SamplingPeriod::from_rate_hz(500.0).unwrap();
+    let mut cfg = RuntimeConfig::new(500.0);
+    cfg.realtime_priority = None;
+    let wall = Wall::new(AnyEnvironment::Linear(LinearWall::new(1000.0, 0.0).unwrap()), 0.0).unwrap();
+    let err = match LoopHandle::start(cfg, device, &spec, wall) {
+        Ok(_) => panic!("started with a staleness bound beyond the timeout"),
+        Err(e) => e.0,
+    };
+    assert!(err.contains("stale_periods × T must be below timeout_s"), "{err}");
+    peer.set_nonblocking(true).unwrap();
+    let mut buf = [0u8; MAX_DATAGRAM];
+    assert!(peer.recv(&mut buf).is_err(), "nothing was sent to the peer");
+}
