@@ -253,11 +253,11 @@ fn drive<D: Device + 'static>(
     let tty = std::io::stderr().is_terminal() && !args.json;
     let mut polls = 0u64;
     while handle.is_running() {
+        if haptic_iss_runtime::interrupt::interrupted() {
+            handle.params().request_stop(); // before the sleep: a Ctrl-C during `open` stops at once
+        }
         std::thread::sleep(Duration::from_millis(20));
         polls += 1;
-        if haptic_iss_runtime::interrupt::interrupted() {
-            handle.params().request_stop();
-        }
         if tty && polls % 10 == 0 {
             let s = handle.stats();
             let of = total.map_or(String::new(), |t| format!("/{t}"));
