@@ -681,22 +681,23 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
         if write_ns > watchdog_ns {
             latch(&mut fault, stats, n, FaultKind::WriteOverrun, write_ns);
         }
-        match written {
-            Ok(()) => {}
-            Err(DeviceError::Finished) => {
-                n += 1;
-                stats.samples.store(n, Ordering::Relaxed);
-                break StopReason::DeviceFinished;
-            }
+        // A write that ends the run still completes its sample: timed, logged, counted.
+        let ended = match written {
+            Ok(()) => None,
+            Err(DeviceError::Finished) => Some(StopReason::DeviceFinished),
             Err(DeviceError::Disconnected) => {
                 device_gone = true;
-                n += 1;
-                stats.samples.store(n, Ordering::Relaxed);
-                break StopReason::PeerGone;
+                Some(StopReason::PeerGone)
             }
-            Err(DeviceError::Stale) => latch(&mut fault, stats, n, FaultKind::StaleSample, 0),
-            Err(_) => latch(&mut fault, stats, n, FaultKind::DeviceError, 0),
-        }
+            Err(DeviceError::Stale) => {
+                latch(&mut fault, stats, n, FaultKind::StaleSample, 0);
+                None
+            }
+            Err(_) => {
+                latch(&mut fault, stats, n, FaultKind::DeviceError, 0);
+                None
+            }
+        };
         stats.push_times(read_ns, step_ns, write_ns, ns(wake, w1));
 
         if let Some(log) = ctx.log.as_mut() {
@@ -723,6 +724,9 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
 
         n += 1;
         stats.samples.store(n, Ordering::Relaxed);
+        if let Some(reason) = ended {
+            break reason;
+        }
         deadline += period;
         let done = Instant::now();
         if done > deadline {

@@ -524,3 +524,46 @@ fn an_absurd_finite_reading_latches_a_fault() {
     assert!(w[..19].iter().all(|&(f, _)| f > 9.0), "{w:?}");
     assert!(w[19..].iter().all(|&(f, fe)| f == 0.0 && fe.is_finite()), "{w:?}");
 }
+
+/// A write that ends the run (the device's scenario is over) completes its sample: it
+/// is counted, timed and logged like every other (it used to be counted only).
+#[test]
+fn the_sample_whose_write_ends_the_run_is_logged_and_timed() {
+    struct Ends(u64);
+    impl Device for Ends {
+        fn name(&self) -> &'static str {
+            "ends"
+        }
+        fn open(&mut self, _: SamplingPeriod) -> Result<(), DeviceError> {
+            Ok(())
+        }
+        fn read(&mut self) -> Result<Reading, DeviceError> {
+            Ok(Reading {
+                position_m: X_M,
+                device_time_s: 0.0,
+            })
+        }
+        fn write(&mut self, _: &Actuation<'_>) -> Result<(), DeviceError> {
+            self.0 += 1;
+            if self.0 == 10 {
+                Err(DeviceError::Finished)
+            } else {
+                Ok(())
+            }
+        }
+        fn close(&mut self) {}
+    }
+    let mut cfg = RuntimeConfig::new(RATE_HZ);
+    cfg.watchdog_periods = 1e4;
+    cfg.realtime_priority = None;
+    cfg.log.in_memory = true;
+    let done = LoopHandle::start(cfg, Ends(0), &spec(), wall(1000.0))
+        .unwrap()
+        .wait()
+        .unwrap();
+    assert_eq!(done.stop_reason, StopReason::DeviceFinished);
+    assert_eq!(done.stats.samples, 10);
+    assert_eq!(done.stats.stepped_samples, 10);
+    assert_eq!(done.log.len(), 10);
+    assert_eq!(done.log[9].sample, 9);
+}
