@@ -9,7 +9,7 @@
 
 use serde::Serialize;
 use std::sync::atomic::{
-    AtomicBool, AtomicU64, AtomicU8,
+    fence, AtomicBool, AtomicU64, AtomicU8,
     Ordering::{Acquire, Relaxed, Release},
 };
 
@@ -148,6 +148,9 @@ pub(crate) struct SharedStats {
     pub(crate) skipped_deadlines: AtomicU64,
     pub(crate) short_sleeps: AtomicU64,
     pub(crate) watchdog_trips: AtomicU64,
+    /// Sequence of the fault fields (a seqlock): odd while the loop thread writes them,
+    /// so a reader never pairs one fault's kind with another's sample.
+    fault_seq: AtomicU64,
     fault_set: AtomicBool,
     fault_kind: AtomicU8,
     fault_sample: AtomicU64,
@@ -195,6 +198,7 @@ impl SharedStats {
             skipped_deadlines: AtomicU64::new(0),
             short_sleeps: AtomicU64::new(0),
             watchdog_trips: AtomicU64::new(0),
+            fault_seq: AtomicU64::new(0),
             fault_set: AtomicBool::new(false),
             fault_kind: AtomicU8::new(0),
             fault_sample: AtomicU64::new(0),
@@ -247,6 +251,10 @@ impl SharedStats {
     }
 
     pub(crate) fn set_fault(&self, fault: Option<Fault>) {
+        // Only the loop thread writes: mark the fields busy, write them, mark them done.
+        let seq = self.fault_seq.load(Relaxed);
+        self.fault_seq.store(seq.wrapping_add(1), Relaxed);
+        fence(Release);
         match fault {
             Some(f) => {
                 let kind = FaultKind::ALL.iter().position(|k| *k == f.kind).unwrap_or(0);
@@ -256,6 +264,31 @@ impl SharedStats {
                 self.fault_set.store(true, Relaxed);
             }
             None => self.fault_set.store(false, Relaxed),
+        }
+        self.fault_seq.store(seq.wrapping_add(2), Release);
+    }
+
+    /// The latched fault, its fields from one write (retried while the loop thread
+    /// writes them; it does so only when a fault latches or is reset).
+    fn fault(&self) -> Option<Fault> {
+        loop {
+            let before = self.fault_seq.load(Acquire);
+            if before % 2 == 1 {
+                std::thread::yield_now();
+                continue;
+            }
+            let fault = self.fault_set.load(Relaxed).then(|| Fault {
+                kind: FaultKind::ALL
+                    .get(usize::from(self.fault_kind.load(Relaxed)))
+                    .copied()
+                    .unwrap_or(FaultKind::DeviceError),
+                sample: self.fault_sample.load(Relaxed),
+                duration_ns: self.fault_ns.load(Relaxed),
+            });
+            fence(Acquire);
+            if self.fault_seq.load(Relaxed) == before {
+                return fault;
+            }
         }
     }
 
@@ -306,18 +339,7 @@ impl SharedStats {
             skipped_deadlines: self.skipped_deadlines.load(Relaxed),
             short_sleeps: self.short_sleeps.load(Relaxed),
             watchdog_trips: self.watchdog_trips.load(Relaxed),
-            fault: if self.fault_set.load(Relaxed) {
-                Some(Fault {
-                    kind: FaultKind::ALL
-                        .get(usize::from(self.fault_kind.load(Relaxed)))
-                        .copied()
-                        .unwrap_or(FaultKind::DeviceError),
-                    sample: self.fault_sample.load(Relaxed),
-                    duration_ns: self.fault_ns.load(Relaxed),
-                })
-            } else {
-                None
-            },
+            fault: self.fault(),
             max_step_ns: self.max_step_ns.load(Relaxed),
             mean_step_ns: match steps {
                 0 => 0.0,
@@ -339,6 +361,46 @@ impl SharedStats {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The loop thread latches and resets two different faults as fast as it can while
+    /// another thread takes snapshots: every fault a snapshot shows is one that was
+    /// written, its kind, sample and duration from the same write.
+    #[test]
+    fn a_snapshot_never_mixes_two_faults() {
+        let s = std::sync::Arc::new(SharedStats::new(1e-3));
+        let a = Fault {
+            kind: FaultKind::StepOverrun,
+            sample: 11,
+            duration_ns: 111,
+        };
+        let b = Fault {
+            kind: FaultKind::StaleSample,
+            sample: 22,
+            duration_ns: 222,
+        };
+        let writer = {
+            let s = std::sync::Arc::clone(&s);
+            std::thread::spawn(move || {
+                for i in 0..200_000u32 {
+                    s.set_fault(Some(if i % 2 == 0 { a } else { b }));
+                    if i % 7 == 0 {
+                        s.set_fault(None);
+                    }
+                }
+            })
+        };
+        let mut seen = [0u32; 3];
+        while !writer.is_finished() {
+            match s.snapshot().fault {
+                Some(f) if f == a => seen[0] += 1,
+                Some(f) if f == b => seen[1] += 1,
+                Some(f) => panic!("a mixed fault: {f:?}"),
+                None => seen[2] += 1,
+            }
+        }
+        writer.join().unwrap();
+        assert!(seen.iter().sum::<u32>() > 0);
+    }
 
     #[test]
     fn percentiles_are_bin_upper_edges_and_the_max_is_exact() {
