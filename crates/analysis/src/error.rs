@@ -6,8 +6,8 @@ use haptic_iss_core::ParamError;
 /// and what was expected) or a numerical failure.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AnalysisError {
-    /// A scalar input outside its valid range.
-    #[error("{name} = {value} is invalid, expected {expected}")]
+    /// A scalar input outside its valid range (the value in short form: `1e308`).
+    #[error("{name} = {} is invalid, expected {expected}", haptic_iss_core::error::ShortFloat(*value))]
     InvalidValue {
         /// Name of the input, with its unit.
         name: &'static str,

@@ -61,6 +61,10 @@ use crate::tf::{DiscreteTf, StateSpace};
 use haptic_iss_core::{Compensator, DeviceParams, SamplingPeriod};
 use nalgebra::{DMatrix, DVector};
 
+/// Largest wall damping `|B|` of a Z-width, N·s/m: the bound of a device's damping
+/// (beyond it `k + B/T` leaves the range where the boundary search means anything).
+pub const MAX_WALL_DAMPING_NS_PER_M: f64 = 1e6;
+
 /// Largest delay of a Z-width search, samples (the loop's order grows with it).
 pub const MAX_DELAY_SAMPLES: usize = 50;
 
@@ -136,6 +140,7 @@ impl Wall {
     }
 
     /// `W(z) = k + b·V(z)` as `(numerator, denominator)` in descending powers of `z`
+    /// (`|b|` at most [`MAX_WALL_DAMPING_NS_PER_M`])
     /// (module docs); the denominator is `z` (backward difference) or `z − (1 − a)`.
     pub fn transfer_polynomials(
         &self,
@@ -144,6 +149,13 @@ impl Wall {
     ) -> Result<([f64; 2], [f64; 2]), AnalysisError> {
         let k = finite("stiffness_n_per_m", stiffness_n_per_m)?;
         let b = finite("wall_damping_ns_per_m", self.damping_ns_per_m)?;
+        if b.abs() > MAX_WALL_DAMPING_NS_PER_M {
+            return Err(AnalysisError::InvalidValue {
+                name: "wall_damping_ns_per_m",
+                value: b,
+                expected: "a wall damping of at most 1e6 N·s/m in size (as a device's)",
+            });
+        }
         let t = positive("period_s", period_s)?;
         Ok(match self.velocity {
             // W(z)·z = (k + b/T)z − b/T.

@@ -807,6 +807,19 @@ fn cases() -> Vec<Case> {
             &["--out = traj.csv is the --in file"],
         )
         .with_file("traj.csv", ok_traj.clone()),
+        // A wall damping beyond a device's (the Z-width said "numerator is invalid: inf").
+        case(
+            "zwidth-wall-damping-huge",
+            "zwidth --wall-damping-ns-per-m 1e308",
+            2,
+            &["--wall-damping-ns-per-m = 1e308 is invalid", "at most 1e6"],
+        ),
+        case(
+            "sweep-wall-damping-huge",
+            "sweep --controller c2 --points 3 --wall-damping-ns-per-m 1e308 --out {out}",
+            2,
+            &["--wall-damping-ns-per-m = 1e308 is invalid", "at most 1e6"],
+        ),
         // A delay the controller cannot take is the flag's fault: exit 2, named (was exit 1).
         case(
             "sweep-delay-beyond-c2",

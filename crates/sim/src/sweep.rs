@@ -122,8 +122,12 @@ pub fn run_sweep_with_progress(request: &SweepRequest, tick: &(dyn Fn() + Sync))
     let base = &request.scenario;
     let ks = &request.stiffnesses_n_per_m;
     let b = request.wall_damping_ns_per_m;
-    if !(b.is_finite() && b >= 0.0) {
-        return Err(invalid("wall_damping_ns_per_m", b, "a finite damping >= 0 N·s/m"));
+    if !(b.is_finite() && (0.0..=haptic_iss_analysis::zwidth::MAX_WALL_DAMPING_NS_PER_M).contains(&b)) {
+        return Err(invalid(
+            "wall_damping_ns_per_m",
+            b,
+            "a finite damping >= 0 and at most 1e6 N·s/m",
+        ));
     }
     for &k in ks {
         wall_stiffness_in_range("stiffness_n_per_m", k)?;
