@@ -77,8 +77,9 @@ impl Method {
 /// result is therefore evaluated against the discrete model it was converted from
 /// (the state-space model, or the mapped poles and zeros for `matched`) at
 /// `z = e^{jθ}`, `θ ∈ {0, π/256, π/16, π/2, π}`, and refused when the two differ by
-/// more than [`COEFFICIENT_FORM_TOLERANCE`] of the response anywhere: as MATLAB warns
-/// for such a `tf`, the remedy is a larger period or a lower order.
+/// more than [`COEFFICIENT_FORM_TOLERANCE`] of the response anywhere (points next to a
+/// pole are left out): as MATLAB warns for such a `tf`, the remedy is a larger period or
+/// a lower order.
 pub fn c2d(tf: &TransferFunction, period_s: f64, method: Method) -> Result<DiscreteTf, AnalysisError> {
     let t = positive("period_s", period_s)?;
     if tf.order() == 0 {
@@ -102,13 +103,15 @@ pub fn c2d(tf: &TransferFunction, period_s: f64, method: Method) -> Result<Discr
     };
     let (num, den) = discrete.to_tf()?;
     let h = DiscreteTf::from_parts(num, den, t);
-    check_coefficient_form(&h, method, |z| state_space_response(&discrete, z))?;
+    let poles = poly::eigenvalues(&discrete.a)?;
+    check_coefficient_form(&h, method, &poles, |z| state_space_response(&discrete, z))?;
     Ok(h)
 }
 
 /// Largest relative difference [`c2d`] accepts between `H(z)` in coefficients and the
-/// discrete model it came from, at its check points.
-pub const COEFFICIENT_FORM_TOLERANCE: f64 = 1e-6;
+/// discrete model it came from, at its check points: four digits, what every front-end
+/// prints at least (a well-conditioned model agrees to ~10⁻¹²).
+pub const COEFFICIENT_FORM_TOLERANCE: f64 = 1e-4;
 
 /// `C(zI − A)⁻¹B + D`, `None` where `zI − A` is singular to working precision (a pole).
 fn state_space_response(ss: &StateSpace, z: C64) -> Option<C64> {
@@ -128,17 +131,22 @@ fn state_space_response(ss: &StateSpace, z: C64) -> Option<C64> {
 }
 
 /// [`c2d`]'s test of its result `h` against `reference` (the discrete model `h` was
-/// computed from) on the unit circle; points where the reference has a pole, or a zero
-/// (below 10⁻⁶ of its largest value there), are skipped.
+/// computed from, whose poles are `poles`) on the unit circle. Points within 10⁻³ of a
+/// pole, where both forms are large and their difference measures the pole's rounding
+/// rather than the coefficients, are skipped, and so are points near a zero of the
+/// reference (below 10⁻⁶ of its largest value there).
 fn check_coefficient_form(
     h: &DiscreteTf,
     method: Method,
+    poles: &[C64],
     reference: impl Fn(C64) -> Option<C64>,
 ) -> Result<(), AnalysisError> {
     let pi = std::f64::consts::PI;
     let points: Vec<(f64, C64)> = [0.0, pi / 256.0, pi / 16.0, pi / 2.0, pi]
         .iter()
-        .filter_map(|&theta| reference(C64::from_polar(1.0, theta)).map(|r| (theta, r)))
+        .map(|&theta| (theta, C64::from_polar(1.0, theta)))
+        .filter(|(_, z)| poles.iter().all(|p| (z - p).norm() > 1e-3))
+        .filter_map(|(theta, z)| reference(z).map(|r| (theta, r)))
         .collect();
     let largest = points.iter().fold(0.0_f64, |m, (_, r)| m.max(r.norm()));
     for &(theta, want) in &points {
@@ -151,8 +159,9 @@ fn check_coefficient_form(
             return Err(AnalysisError::Numerical(format!(
                 "the coefficients of H(z) ({} at T = {} s, order {}) do not represent the discretized model: \
                  at z = e^(j{theta:.4}) they give {:.6e}{:+.6e}j against {:.6e}{:+.6e}j (relative error {error:.1e}, \
-                 at most {COEFFICIENT_FORM_TOLERANCE:e} accepted); the poles crowd near z = 1 (small |p|·T), where a \
-                 polynomial of this order cannot place them in double precision: use a larger period or a lower-order model",
+                 at most {COEFFICIENT_FORM_TOLERANCE:e} accepted): the polynomial's coefficients cannot place its poles \
+                 in double precision (poles that crowd together, as those of a small |p|·T do near z = 1): use a \
+                 larger period or a lower-order model",
                 method.name(),
                 h.period_s(),
                 h.den().len() - 1,
@@ -322,7 +331,7 @@ fn matched(tf: &TransferFunction, t: f64) -> Result<DiscreteTf, AnalysisError> {
         let y = gain * prod(&num_roots, &|r| z - r) / prod(&den_roots, &|r| z - r);
         (y.re.is_finite() && y.im.is_finite()).then_some(y)
     };
-    check_coefficient_form(&h, Method::Matched, factored)?;
+    check_coefficient_form(&h, Method::Matched, &den_roots, factored)?;
     Ok(h)
 }
 

@@ -267,3 +267,32 @@ fn coefficients_that_cannot_hold_the_model_are_refused() {
     let e = c2d(&g6, 0.01, Method::Zoh).unwrap_err().to_string();
     assert!(e.contains("order 6") && e.contains("2.777778e-3"), "{e}");
 }
+
+/// Models whose coefficients do hold them are kept: an undamped oscillator whose poles
+/// land on a check point of the unit circle (ωT = π/2, π/256; both forms are large
+/// there and the point is left out), a third-order Butterworth through Tustin at 1 ms,
+/// and an integrator with two real poles at 0.1 ms (errors of ~10⁻⁶, well inside).
+#[test]
+fn models_the_coefficients_hold_are_kept() {
+    let t = 0.001;
+    for wt in [std::f64::consts::FRAC_PI_2, std::f64::consts::PI / 256.0] {
+        let w = wt / t;
+        let g = TransferFunction::new(&[1.0], &[1.0, 0.0, w * w]).unwrap();
+        for m in [Method::Zoh, Method::Foh, Method::Impulse] {
+            let h = c2d(&g, t, m).unwrap_or_else(|e| panic!("ωT = {wt}, {}: {e}", m.name()));
+            if m != Method::Impulse {
+                // Step (ZOH) and ramp (FOH) invariance keep G(0) = 1/ω².
+                assert_relative_eq!(h.dc_gain(), 1.0 / (w * w), max_relative = 1e-6);
+            }
+        }
+    }
+    let butter = TransferFunction::new(&[1.0], &[1.0, 2.0, 2.0, 1.0]).unwrap();
+    let h = c2d(&butter, 0.001, Method::Tustin { prewarp_hz: None }).unwrap();
+    assert_relative_eq!(h.dc_gain(), 1.0, max_relative = 1e-4);
+    let g = TransferFunction::new(
+        &[1.0, 1.0],
+        &poly::mul(&[1.0, 0.0], &poly::mul(&[1.0, 10.0], &[1.0, 100.0])),
+    )
+    .unwrap();
+    assert!(c2d(&g, 1e-4, Method::Zoh).is_ok());
+}

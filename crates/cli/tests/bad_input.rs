@@ -447,7 +447,7 @@ fn cases() -> Vec<Case> {
             "identify-highpass-with-equation-error",
             "identify --in log.csv --highpass-hz 5",
             2,
-            &["--highpass-hz is invalid with --method equation-error"],
+            &["--highpass-hz = ", "only the output-error fit reads it"],
         ),
         case(
             "run-udp-timeout-with-sim",

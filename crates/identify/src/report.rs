@@ -168,6 +168,14 @@ pub fn check_options(o: &Options) -> Result<(), IdentifyError> {
     }
     if let Some(h) = o.output_error_highpass_hz {
         crate::error::non_negative("output_error_highpass_hz", h)?;
+        // A valid cut-off the chosen fit would ignore (0 is "no high-pass" for either).
+        if h > 0.0 && o.method == crate::Method::EquationError {
+            return Err(IdentifyError::option(
+                "output_error_highpass_hz",
+                h,
+                "no high-pass with the equation-error fit (only the output-error fit reads it)",
+            ));
+        }
     }
     Ok(())
 }

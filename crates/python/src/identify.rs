@@ -78,11 +78,6 @@ fn identify<'py>(
             )))
         }
     };
-    if highpass_hz.is_some_and(|h| h.is_finite() && h > 0.0) && method == Method::EquationError {
-        return Err(PyValueError::new_err(
-            "highpass_hz is invalid with method = 'equation-error': only 'output-error' reads it",
-        ));
-    }
     let data = Log {
         time_s: time_s.to_vec(),
         force_n: force_n.to_vec(),

@@ -350,7 +350,6 @@ const SPEC_OPTIONS: &str = "mass_kg, damping_ns_per_m, coulomb_n, period_s, comp
      rate_start, fba_damping_scale, tdpa_variant, delay_samples, encoder_resolution_m, model_tolerance, \
      cap_margin, environment, environment_params";
 
-/// A controller spec from a kind name and keyword options (defaults: the paper's).
 /// Option `key`'s `value` as a `T`; a value of the wrong type or shape is an error that
 /// names the option (pyo3's own message does not).
 fn extract<'py, T: FromPyObject<'py>>(key: &str, value: &Bound<'py, PyAny>) -> PyResult<T> {
@@ -370,6 +369,7 @@ fn env_params_error(e: ParamError) -> PyErr {
     PyValueError::new_err(format!("environment_params: {e}"))
 }
 
+/// A controller spec from a kind name and keyword options (defaults: the paper's).
 fn spec_from(kind: &str, options: Option<&Bound<'_, PyDict>>) -> PyResult<ControllerSpec> {
     let k = parse_kind(kind)?;
     let mut spec = ControllerSpec::paper(k);

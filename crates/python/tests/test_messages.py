@@ -77,7 +77,7 @@ def test_set_environment_names_its_keywords():
 
 def test_options_of_another_method_or_device_are_refused():
     log = hi.chirp_log(duration_s=2.0)
-    with pytest.raises(ValueError, match="highpass_hz is invalid with method = 'equation-error'"):
+    with pytest.raises(ValueError, match="^highpass_hz = 0.5 is invalid, expected no high-pass with the equation-error fit"):
         hi.identify(log["time_s"], log["force_n"], log["position_m"], highpass_hz=0.5)
     for option in ("stale_periods", "timeout_s"):
         with pytest.raises(ValueError, match=f"{option} is invalid with device = 'sim'"):

@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 use std::cell::RefCell;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, PoisonError};
 
 thread_local! {
     /// The `(temporary, target)` pairs written inside [`all_or_none`] on this thread and
@@ -34,7 +35,7 @@ pub fn all_or_none<T>(write: impl FnOnce() -> Result<T>) -> Result<T> {
         if result.is_err() {
             let dropped = STAGED.with(|s| s.borrow_mut().as_mut().map(|l| l.split_off(mark.min(l.len()))));
             for (tmp, _) in dropped.unwrap_or_default() {
-                let _ = std::fs::remove_file(tmp);
+                remove_temp(&tmp);
             }
         }
         return result;
@@ -44,7 +45,7 @@ pub fn all_or_none<T>(write: impl FnOnce() -> Result<T>) -> Result<T> {
     impl Drop for Discard {
         fn drop(&mut self) {
             for (tmp, _) in STAGED.with(|s| s.borrow_mut().take()).unwrap_or_default() {
-                let _ = std::fs::remove_file(tmp);
+                remove_temp(&tmp);
             }
         }
     }
@@ -53,12 +54,18 @@ pub fn all_or_none<T>(write: impl FnOnce() -> Result<T>) -> Result<T> {
     let value = write()?;
     let staged = STAGED.with(|s| s.borrow_mut().take()).unwrap_or_default();
     drop(discard);
+    // The renames hold the list of temporary files: an interrupt waits until the set is
+    // all renamed (or all removed), so it never leaves half a new set.
+    let mut temps = TEMPS.lock().unwrap_or_else(PoisonError::into_inner);
     let mut pending = staged.into_iter();
     while let Some((tmp, path)) = pending.next() {
-        if let Err(e) = std::fs::rename(&tmp, &path) {
+        let renamed = std::fs::rename(&tmp, &path);
+        temps.retain(|t| *t != tmp);
+        if let Err(e) = renamed {
             let _ = std::fs::remove_file(&tmp);
             for (tmp, _) in pending {
-                let _ = std::fs::remove_file(tmp);
+                let _ = std::fs::remove_file(&tmp);
+                temps.retain(|t| *t != tmp);
             }
             return Err(e).with_context(|| format!("cannot write {}", path.display()));
         }
@@ -91,7 +98,12 @@ fn commit(tmp: &Path, path: &Path) -> std::io::Result<()> {
     });
     match staged {
         Some(()) => Ok(()),
-        None => std::fs::rename(tmp, path),
+        None => {
+            let mut temps = TEMPS.lock().unwrap_or_else(PoisonError::into_inner);
+            let renamed = std::fs::rename(tmp, path);
+            temps.retain(|t| t != tmp);
+            renamed
+        }
     }
 }
 
@@ -127,21 +139,27 @@ pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Resul
         commit(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
     })();
     if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+        remove_temp(&tmp);
     }
     result
 }
 
-/// Every temporary file this process has begun (a renamed or removed one is no longer
-/// there, and removing it again does nothing), for [`remove_temps_on_interrupt`].
-static TEMPS: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+/// The temporary files this process has begun and not yet renamed or removed, for
+/// [`remove_temps_on_interrupt`].
+static TEMPS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
 fn track_temp(tmp: &Path) {
-    if let Ok(mut temps) = TEMPS.lock() {
-        if !temps.iter().any(|t| t == tmp) {
-            temps.push(tmp.to_path_buf());
-        }
+    let mut temps = TEMPS.lock().unwrap_or_else(PoisonError::into_inner);
+    if !temps.iter().any(|t| t == tmp) {
+        temps.push(tmp.to_path_buf());
     }
+}
+
+/// Removes a temporary file this module began, and forgets it.
+fn remove_temp(tmp: &Path) {
+    let mut temps = TEMPS.lock().unwrap_or_else(PoisonError::into_inner);
+    let _ = std::fs::remove_file(tmp);
+    temps.retain(|t| t != tmp);
 }
 
 /// On SIGINT or SIGTERM, removes this process's unfinished temporary files and exits
@@ -159,15 +177,28 @@ pub fn remove_temps_on_interrupt() {
         static PIPE_WRITE: AtomicI32 = AtomicI32::new(-1);
         extern "C" fn on_signal(signal: libc::c_int) {
             let byte = signal as u8;
-            // SAFETY: write(2) is async-signal-safe; the fd is the pipe's write end.
+            // SAFETY: write(2) is async-signal-safe; the fd is the pipe's write end. The
+            // interrupted code's errno is kept (write may change it).
             unsafe {
+                #[cfg(target_os = "linux")]
+                let errno = *libc::__errno_location();
                 libc::write(PIPE_WRITE.load(Ordering::Relaxed), (&byte as *const u8).cast(), 1);
+                #[cfg(target_os = "linux")]
+                {
+                    *libc::__errno_location() = errno;
+                }
             }
         }
         let mut fds = [0 as libc::c_int; 2];
-        // SAFETY: `fds` has room for the two descriptors pipe(2) writes.
-        if unsafe { libc::pipe(fds.as_mut_ptr()) } != 0 {
-            return;
+        // SAFETY: `fds` has room for the two descriptors pipe(2) writes; fcntl on them.
+        unsafe {
+            if libc::pipe(fds.as_mut_ptr()) != 0 {
+                return;
+            }
+            // Not inherited by a program this one starts.
+            for fd in fds {
+                libc::fcntl(fd, libc::F_SETFD, libc::FD_CLOEXEC);
+            }
         }
         let [read_end, write_end] = fds;
         PIPE_WRITE.store(write_end, Ordering::SeqCst);
@@ -175,7 +206,8 @@ pub fn remove_temps_on_interrupt() {
             let mut signal = 0u8;
             // SAFETY: reads one byte into `signal` from the pipe's read end.
             if unsafe { libc::read(read_end, (&mut signal as *mut u8).cast(), 1) } == 1 {
-                let temps = TEMPS.lock().map(|t| t.clone()).unwrap_or_default();
+                // Held to the exit: a set being renamed finishes first, no new one begins.
+                let temps = TEMPS.lock().unwrap_or_else(PoisonError::into_inner);
                 let removed = temps.iter().filter(|t| std::fs::remove_file(t).is_ok()).count();
                 if removed > 0 {
                     eprintln!("interrupted: removed {removed} unfinished output file(s); the old outputs are kept");

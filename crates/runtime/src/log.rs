@@ -211,11 +211,9 @@ fn drain(
         // becomes the target only on `finish`. Discarded, or the writer dropped without
         // either (the loop thread never started): the target keeps what it held.
         let commit = loop {
-            if discard.load(Ordering::Acquire) {
-                break false;
-            }
+            // `discard` is stored before `stop`: once `stop` is seen, so is a discard.
             if stop.load(Ordering::Acquire) {
-                break true;
+                break !discard.load(Ordering::Acquire);
             }
             if Arc::strong_count(&stop) == 1 {
                 break false;

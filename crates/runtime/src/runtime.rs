@@ -335,6 +335,7 @@ impl<D: Device + 'static> LoopHandle<D> {
             wall_out: w_out,
             shared: Arc::clone(&shared),
             log: producer,
+            closing: false,
         };
         let thread = std::thread::Builder::new()
             .name("haptic-loop".into())
@@ -421,6 +422,8 @@ struct LoopContext<D> {
     wall_out: triple_buffer::Output<WallUpdate>,
     shared: Arc<Shared>,
     log: Option<rtrb::Producer<LogRow>>,
+    /// Set just before the clean stop's `close`: a panic after it needs no second one.
+    closing: bool,
 }
 
 /// Nanoseconds from `from` to `to` (0 if `to` is earlier).
@@ -448,26 +451,33 @@ fn run<D: Device>(
     let _ = ready.send(Ok(scheduling.clone()));
     let stop_reason = std::panic::catch_unwind(AssertUnwindSafe(|| sample_loop(&mut ctx))).map_err(|payload| {
         // A panic in a device's or controller's code: every stop still writes a zero
-        // force and closes the device (best effort: the device may be what panicked).
-        let zeroed = std::panic::catch_unwind(AssertUnwindSafe(|| {
-            let zero = ctx.device.write(&Actuation {
-                force_n: 0.0,
-                env_force_n: 0.0,
-                saturated: false,
-                wall: &ctx.wall,
-            });
-            ctx.device.close();
-            zero.is_ok()
-        }));
+        // force and closes the device, each tried on its own (the device may be what
+        // panicked); a panic in the clean stop's own close leaves nothing to do.
         let what = payload
             .downcast_ref::<&str>()
             .map(|s| (*s).to_string())
             .or_else(|| payload.downcast_ref::<String>().cloned())
             .unwrap_or_else(|| "(no message)".into());
-        let after = match zeroed {
-            Ok(true) => "a zero force was written and the device closed",
-            Ok(false) => "the zero force could not be written; the device was closed",
-            Err(_) => "the zero force and the close panicked too",
+        let after = if ctx.closing {
+            "in the device's close, after the zero force"
+        } else {
+            let zero = std::panic::catch_unwind(AssertUnwindSafe(|| {
+                ctx.device
+                    .write(&Actuation {
+                        force_n: 0.0,
+                        env_force_n: 0.0,
+                        saturated: false,
+                        wall: &ctx.wall,
+                    })
+                    .is_ok()
+            }));
+            let closed = std::panic::catch_unwind(AssertUnwindSafe(|| ctx.device.close())).is_ok();
+            match (zero, closed) {
+                (Ok(true), true) => "a zero force was written and the device closed",
+                (Ok(true), false) => "a zero force was written; the device's close panicked",
+                (_, true) => "the zero force could not be written; the device was closed",
+                (_, false) => "the zero force could not be written and the device's close panicked",
+            }
         };
         RuntimeError(format!("the loop thread panicked: {what}; {after}"))
     });
@@ -750,6 +760,7 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
             wall: &ctx.wall,
         });
     }
+    ctx.closing = true;
     ctx.device.close();
     reason
 }

@@ -389,17 +389,18 @@ mod tests {
                 }
             })
         };
-        let mut seen = [0u32; 3];
-        while !writer.is_finished() {
+        loop {
+            let finished = writer.is_finished();
             match s.snapshot().fault {
-                Some(f) if f == a => seen[0] += 1,
-                Some(f) if f == b => seen[1] += 1,
+                Some(f) if f == a || f == b => {}
                 Some(f) => panic!("a mixed fault: {f:?}"),
-                None => seen[2] += 1,
+                None => {}
+            }
+            if finished {
+                break;
             }
         }
         writer.join().unwrap();
-        assert!(seen.iter().sum::<u32>() > 0);
     }
 
     #[test]

@@ -121,10 +121,6 @@ pub fn compute(args: &Args) -> Result<(IdentifyReport, Identification)> {
         force: args.force_column.clone(),
         position: args.position_column.clone(),
     };
-    // A valid cut-off the chosen fit would ignore (an invalid one is named by its check).
-    if args.highpass_hz.is_some_and(|h| h.is_finite() && h > 0.0) && args.method == MethodArg::EquationError {
-        crate::input_error!("--highpass-hz is invalid with --method equation-error: only output-error reads it");
-    }
     let request = IdentifyRequest {
         log_name: path.display().to_string(),
         options: Options {
