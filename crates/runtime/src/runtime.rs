@@ -516,6 +516,32 @@ fn latch(fault: &mut Option<Fault>, stats: &SharedStats, n: u64, kind: FaultKind
     }
 }
 
+/// What a device call's error means: the end of the run (`Finished`; `Disconnected`,
+/// when nothing more can be written to the device) or a fault latched in sample `n`.
+fn device_error(
+    e: DeviceError,
+    fault: &mut Option<Fault>,
+    stats: &SharedStats,
+    n: u64,
+    device_gone: &mut bool,
+) -> Option<StopReason> {
+    match e {
+        DeviceError::Finished => Some(StopReason::DeviceFinished),
+        DeviceError::Disconnected => {
+            *device_gone = true;
+            Some(StopReason::PeerGone)
+        }
+        DeviceError::Stale => {
+            latch(fault, stats, n, FaultKind::StaleSample, 0);
+            None
+        }
+        _ => {
+            latch(fault, stats, n, FaultKind::DeviceError, 0);
+            None
+        }
+    }
+}
+
 /// The samples, until a stop (see the module docs); then the zero force and `close`.
 fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
     let t = ctx.period.seconds();
@@ -604,19 +630,10 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
         }
         let reading = match reading {
             Ok(r) => Some(r),
-            Err(DeviceError::Finished) => break StopReason::DeviceFinished,
-            Err(DeviceError::Disconnected) => {
-                device_gone = true;
-                break StopReason::PeerGone;
-            }
-            Err(DeviceError::Stale) => {
-                latch(&mut fault, stats, n, FaultKind::StaleSample, 0);
-                None
-            }
-            Err(_) => {
-                latch(&mut fault, stats, n, FaultKind::DeviceError, 0);
-                None
-            }
+            Err(e) => match device_error(e, &mut fault, stats, n, &mut device_gone) {
+                Some(end) => break end,
+                None => None,
+            },
         };
         // The log shows no position where none was read (a failed, stale or NaN reading).
         let read_ok = reading.as_ref().is_some_and(|r| r.position_m.is_finite());
@@ -692,22 +709,9 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
             latch(&mut fault, stats, n, FaultKind::WriteOverrun, write_ns);
         }
         // A write that ends the run still completes its sample: timed, logged, counted.
-        let ended = match written {
-            Ok(()) => None,
-            Err(DeviceError::Finished) => Some(StopReason::DeviceFinished),
-            Err(DeviceError::Disconnected) => {
-                device_gone = true;
-                Some(StopReason::PeerGone)
-            }
-            Err(DeviceError::Stale) => {
-                latch(&mut fault, stats, n, FaultKind::StaleSample, 0);
-                None
-            }
-            Err(_) => {
-                latch(&mut fault, stats, n, FaultKind::DeviceError, 0);
-                None
-            }
-        };
+        let ended = written
+            .err()
+            .and_then(|e| device_error(e, &mut fault, stats, n, &mut device_gone));
         stats.push_times(read_ns, step_ns, write_ns, ns(wake, w1));
 
         if let Some(log) = ctx.log.as_mut() {
