@@ -164,20 +164,21 @@ fn sweep<'py>(
 
 /// The fault-injection matrix (`haptic-iss faults --json`, same defaults): every
 /// controller (or `controllers`) × the single faults of these sizes × the walls
-/// `stiffness` (default 0.4, 1 and 4 × the scenario's k_e), with the certificate's
-/// violations per ISS run and the faults outside C4's model margin.
+/// `stiffness_n_per_m` (default 0.4, 1 and 4 × the scenario's k_e; the keyword of
+/// `sweep()` and `faults --stiffness-n-per-m`, `stiffness` its older name), with the
+/// certificate's violations per ISS run and the faults outside C4's model margin.
 #[pyfunction]
-#[pyo3(signature = (controllers = None, *, scenario = "paper", scenario_toml = None, stiffness = None,
+#[pyo3(signature = (controllers = None, *, scenario = "paper", scenario_toml = None, stiffness_n_per_m = None,
     jitter_fraction = 0.1, missed_probability = 0.05, delay_samples = 1, noise_m = 5e-6,
     encoder_resolution_m = 1e-4, force_limit_n = 8.0, model_error = 0.3, c4_model_tolerance = 0.05,
-    duration_s = None, seed = None, monitor_every_iss = false))]
+    duration_s = None, seed = None, monitor_every_iss = false, stiffness = None))]
 #[allow(clippy::too_many_arguments)]
 fn faults<'py>(
     py: Python<'py>,
     controllers: Option<Vec<String>>,
     scenario: &str,
     scenario_toml: Option<&str>,
-    stiffness: Option<Vec<f64>>,
+    stiffness_n_per_m: Option<Vec<f64>>,
     jitter_fraction: f64,
     missed_probability: f64,
     delay_samples: i128,
@@ -189,7 +190,16 @@ fn faults<'py>(
     duration_s: Option<f64>,
     seed: Option<crate::Seed>,
     monitor_every_iss: bool,
+    stiffness: Option<Vec<f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let stiffness = match (stiffness_n_per_m, stiffness) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err(
+                "stiffness_n_per_m and stiffness are one setting (stiffness is its older name): give one",
+            ))
+        }
+        (given, older) => given.or(older),
+    };
     let delay_samples = crate::count("delay_samples", delay_samples)?;
     let mut sc = self::scenario(scenario, scenario_toml, None, seed)?;
     if let Some(d) = duration_s {

@@ -82,3 +82,14 @@ def test_options_of_another_method_or_device_are_refused():
     for option in ("stale_periods", "timeout_s"):
         with pytest.raises(ValueError, match=f"{option} is invalid with device = 'sim'"):
             hi.Loop(device="sim", **{option: 3.0})
+
+
+def test_faults_takes_the_walls_as_sweep_does():
+    # stiffness_n_per_m, as in sweep() and `faults --stiffness-n-per-m`; stiffness is the
+    # older name of the same setting.
+    new = hi.faults(["c1"], stiffness_n_per_m=[5000.0], duration_s=1.0)
+    old = hi.faults(["c1"], stiffness=[5000.0], duration_s=1.0)
+    assert new["stiffnesses"] == old["stiffnesses"] == [5000.0]
+    assert new["rows"] == old["rows"]
+    with pytest.raises(ValueError, match="one setting"):
+        hi.faults(["c1"], stiffness_n_per_m=[5000.0], stiffness=[5000.0], duration_s=1.0)

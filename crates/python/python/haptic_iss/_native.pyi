@@ -421,7 +421,7 @@ def faults(
     *,
     scenario: str = "paper",
     scenario_toml: Optional[str] = None,
-    stiffness: Optional[Sequence[float]] = None,
+    stiffness_n_per_m: Optional[Sequence[float]] = None,
     jitter_fraction: float = 0.1,
     missed_probability: float = 0.05,
     delay_samples: int = 1,
@@ -433,10 +433,12 @@ def faults(
     duration_s: Optional[float] = None,
     seed: Optional[int] = None,
     monitor_every_iss: bool = False,
+    stiffness: Optional[Sequence[float]] = None,
 ) -> Dict[str, Any]:
     """Fault-injection matrix: the record of `haptic-iss faults --json` with the same
     defaults (rows: controller x fault x wall with verdict, error ratios,
-    within_c4_model_margin and certificate_violations; faults_outside_c4_model_margin)."""
+    within_c4_model_margin and certificate_violations; faults_outside_c4_model_margin).
+    stiffness_n_per_m: the walls, as in sweep(); stiffness is its older name."""
 
 # --- studies (crates/study) -----------------------------------------------------
 
