@@ -902,6 +902,16 @@ fn cases() -> Vec<Case> {
             2,
             &["--duration-s = -1 is invalid", "expected"],
         ),
+        // Shorter than half a period: no sample would run (it used to run one).
+        case(
+            "run-duration-below-a-sample",
+            "run --duration-s 1e-9",
+            2,
+            &[
+                "--duration-s = 1e-9 is invalid",
+                "at least half a period (0.001 s at 500 Hz)",
+            ],
+        ),
         case(
             "sweep-stiffness-negative",
             "sweep --stiffness-n-per-m -5 --out {out}",

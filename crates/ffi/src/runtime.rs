@@ -388,7 +388,8 @@ pub unsafe extern "C" fn hiss_loop_start(
                 )));
             }
             if c.duration_s > 0.0 {
-                cfg.max_samples = Some(((c.duration_s * c.rate_hz).round() as u64).max(1));
+                cfg.set_duration_s(c.duration_s)
+                    .map_err(|e| Failure::invalid(format!("config.{}", e.0)))?;
             }
             let core = core_spec(s)?;
             let handle = LoopHandle::start(cfg, CDevice(*d), &core, wall_of(w)?)

@@ -180,12 +180,7 @@ impl Loop {
         let limit = sc.setup.loop_config.force_limit_n;
         config.force_limit_n = force_limit_n.unwrap_or(if limit.is_finite() { limit } else { 20.0 });
         if let Some(d) = duration_s {
-            if !(d.is_finite() && d > 0.0) {
-                return Err(PyValueError::new_err(format!(
-                    "duration_s = {d} is invalid, expected a finite time > 0 s"
-                )));
-            }
-            config.max_samples = Some(((d * rate).round() as u64).max(1));
+            config.set_duration_s(d).map_err(|e| PyValueError::new_err(e.0))?;
         }
         config.log = LogConfig {
             in_memory: log,

@@ -117,6 +117,33 @@ impl RuntimeConfig {
         }
     }
 
+    /// Runs for `duration_s` (finite, > 0): `round(duration_s · rate_hz)` samples, the
+    /// CLI's `--duration-s`, Python's and C's `duration_s`. A duration shorter than half a
+    /// period, which would run no sample, is refused; so is a bad value, naming
+    /// `duration_s` (`duration_s = -1 is invalid, expected …`). Set `rate_hz` first.
+    pub fn set_duration_s(&mut self, duration_s: f64) -> Result<(), RuntimeError> {
+        let invalid = |expected: String| {
+            RuntimeError(format!(
+                "duration_s = {} is invalid, expected {expected}",
+                haptic_iss_core::error::ShortFloat(duration_s)
+            ))
+        };
+        if !(duration_s.is_finite() && duration_s > 0.0) {
+            return Err(invalid("a finite time > 0 s".into()));
+        }
+        let samples = (duration_s * self.rate_hz).round();
+        if !(samples >= 1.0) {
+            return Err(invalid(format!(
+                "at least half a period ({} s at {} Hz), for one sample",
+                haptic_iss_core::error::ShortFloat(0.5 / self.rate_hz),
+                self.rate_hz
+            )));
+        }
+        // Saturates at u64::MAX for an astronomically long run (an f64 cast does).
+        self.max_samples = Some(samples as u64);
+        Ok(())
+    }
+
     /// The period, validated with every other field.
     pub fn validate(&self) -> Result<SamplingPeriod, RuntimeError> {
         if !(MIN_RATE_HZ..=MAX_RATE_HZ).contains(&self.rate_hz) {

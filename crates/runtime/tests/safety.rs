@@ -567,3 +567,26 @@ fn the_sample_whose_write_ends_the_run_is_logged_and_timed() {
     assert_eq!(done.log.len(), 10);
     assert_eq!(done.log[9].sample, 9);
 }
+
+/// `set_duration_s`: `round(d · rate)` samples; half a period is the shortest run (one
+/// sample), anything shorter or not a finite positive time is refused by name, and an
+/// astronomically long one saturates.
+#[test]
+fn a_duration_is_a_whole_number_of_samples_and_at_least_one() {
+    let mut cfg = RuntimeConfig::new(500.0);
+    cfg.set_duration_s(1.0).unwrap();
+    assert_eq!(cfg.max_samples, Some(500));
+    cfg.set_duration_s(0.001).unwrap(); // half of T = 2 ms rounds up to one sample
+    assert_eq!(cfg.max_samples, Some(1));
+    cfg.set_duration_s(1e308).unwrap();
+    assert_eq!(cfg.max_samples, Some(u64::MAX));
+    for bad in [0.0009, 0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = cfg.set_duration_s(bad).unwrap_err().0;
+        assert!(e.starts_with("duration_s = "), "{bad}: {e}");
+    }
+    assert!(cfg
+        .set_duration_s(0.0009)
+        .unwrap_err()
+        .0
+        .contains("at least half a period (0.001 s at 500 Hz)"));
+}

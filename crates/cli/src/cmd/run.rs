@@ -151,12 +151,8 @@ pub fn run(args: &Args) -> Result<()> {
         20.0
     });
     if let Some(d) = args.duration_s {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(input(format!(
-                "--duration-s = {d} is invalid, expected a finite time > 0 s"
-            )));
-        }
-        cfg.max_samples = Some(((d * rate_hz).round() as u64).max(1));
+        cfg.set_duration_s(d)
+            .map_err(|e| input(e.0.replacen("duration_s", "--duration-s", 1)))?;
     }
     if let Some(path) = &args.log {
         cfg.log = LogConfig {
