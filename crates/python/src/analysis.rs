@@ -385,33 +385,13 @@ fn chirp_log<'py>(
     } else {
         "force_noise_n"
     };
-    let force_std_n = match (force_noise_n, force_std_n) {
-        (Some(_), Some(_)) => {
-            return Err(PyValueError::new_err(
-                "force_noise_n and force_std_n are one setting (force_std_n is its older name): give one",
-            ))
-        }
-        (given, older) => given.or(older).unwrap_or(LogNoise::TYPICAL.force_std_n),
-    };
+    let force_std_n = crate::keyword_or_older("force_noise_n", force_noise_n, "force_std_n", force_std_n)?
+        .unwrap_or(LogNoise::TYPICAL.force_std_n);
     // None: the typical log's seed (an `int` default would show as `...` in Python).
     let seed = seed.map_or(LogNoise::TYPICAL.seed, |s| s.0);
     let dev = device(mass_kg, damping_ns_per_m, coulomb_n)?;
     let sweep = crate::identify::sweep_law(sweep)?;
-    let err = |e: haptic_iss_identify::IdentifyError| match e {
-        haptic_iss_identify::IdentifyError::Option {
-            field: "force_std_n",
-            value,
-            expected,
-        } => PyValueError::new_err(
-            haptic_iss_identify::IdentifyError::Option {
-                field: noise_keyword,
-                value,
-                expected,
-            }
-            .to_string(),
-        ),
-        e => PyValueError::new_err(e.to_string()),
-    };
+    let err = |e| crate::identify::renamed_error(e, "force_std_n", noise_keyword);
     let chirp = ChirpSpec::new(f0_hz, f1_hz, amplitude_n, duration_s, rate_hz, sweep).map_err(err)?;
     let noise = LogNoise {
         force_std_n,

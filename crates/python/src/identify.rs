@@ -32,16 +32,16 @@ fn id_error(e: IdentifyError) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-/// [`id_error`] with the options named by this module's keywords (the library's
-/// `output_error_highpass_hz` is `identify(highpass_hz=)`).
-fn identify_error(e: IdentifyError) -> PyErr {
+/// [`id_error`] with the library's option `field` named by the keyword the caller used
+/// (`output_error_highpass_hz` is `identify(highpass_hz=)`).
+pub(crate) fn renamed_error(e: IdentifyError, field: &str, keyword: &'static str) -> PyErr {
     match e {
         IdentifyError::Option {
-            field: "output_error_highpass_hz",
+            field: f,
             value,
             expected,
-        } => id_error(IdentifyError::Option {
-            field: "highpass_hz",
+        } if f == field => id_error(IdentifyError::Option {
+            field: keyword,
             value,
             expected,
         }),
@@ -93,7 +93,8 @@ fn identify<'py>(
             output_error_highpass_hz: highpass_hz,
         },
     };
-    let (report, id) = identify_report(&data, &request).map_err(|e| identify_error(e.for_arrays()))?;
+    let (report, id) = identify_report(&data, &request)
+        .map_err(|e| renamed_error(e.for_arrays(), "output_error_highpass_hz", "highpass_hz"))?;
     if let Some(path) = save_device {
         let file = identified_device_file(&id, log).map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
         write_device_file(Path::new(path), &file).map_err(os_error)?;

@@ -50,6 +50,22 @@ pub(crate) fn value_error(e: ParamError) -> PyErr {
     ))
 }
 
+/// The value of a keyword given under its name or its older one (`None`: neither); both
+/// at once is a `ValueError` naming the two.
+pub(crate) fn keyword_or_older<T>(
+    name: &str,
+    value: Option<T>,
+    older: &str,
+    old_value: Option<T>,
+) -> PyResult<Option<T>> {
+    match (value, old_value) {
+        (Some(_), Some(_)) => Err(PyValueError::new_err(format!(
+            "{name} and {older} are one setting ({older} is its older name): give one"
+        ))),
+        (given, old) => Ok(given.or(old)),
+    }
+}
+
 /// A count from Python (`int`, ≥ 0): a negative or huge one is a `ValueError` naming it,
 /// where the conversion to an unsigned type would raise an `OverflowError` that names
 /// nothing (counts are taken as `i128`, so only beyond ±2¹²⁷ does that remain).

@@ -192,14 +192,7 @@ fn faults<'py>(
     monitor_every_iss: bool,
     stiffness: Option<Vec<f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let stiffness = match (stiffness_n_per_m, stiffness) {
-        (Some(_), Some(_)) => {
-            return Err(PyValueError::new_err(
-                "stiffness_n_per_m and stiffness are one setting (stiffness is its older name): give one",
-            ))
-        }
-        (given, older) => given.or(older),
-    };
+    let stiffness = crate::keyword_or_older("stiffness_n_per_m", stiffness_n_per_m, "stiffness", stiffness)?;
     let delay_samples = crate::count("delay_samples", delay_samples)?;
     let mut sc = self::scenario(scenario, scenario_toml, None, seed)?;
     if let Some(d) = duration_s {
