@@ -201,6 +201,29 @@ mod tests {
     }
 
     #[test]
+    fn a_compensator_whose_response_overflows_is_refused() {
+        let period = haptic_iss_core::SamplingPeriod::PAPER;
+        let t = period.seconds();
+        // Finite coefficients, but C(e^{jωT}) and H(0) = C(1) overflow (1e308·2/2 is fine,
+        // 1e308·e^{jωT} + 1 over e^{jωT} + 1 near Nyquist is not).
+        for (num, den) in [([1e308, 1.0], [1.0, 1.0]), ([1e308, 1e308], [1e-10, 1.0])] {
+            let c = DiscreteTf::new(&num, &den, t).unwrap();
+            match bode_summary(period, "user", &c) {
+                Err(AnalysisError::InvalidModel { name, reason }) => {
+                    assert_eq!(name, "compensator");
+                    assert!(reason.contains("overflows"), "{reason}");
+                }
+                other => panic!("{num:?}/{den:?}: {:?}", other.map(|r| r.0.dc_gain)),
+            }
+        }
+        // A large but representable gain passes, with every value finite.
+        let c = DiscreteTf::new(&[1e300, 1.0], &[1.0, 1.0], t).unwrap();
+        let (summary, _, fig8) = bode_summary(period, "user", &c).unwrap();
+        assert!(summary.dc_gain.is_finite() && summary.dc_gain > 1e299);
+        assert!(fig8.iter().all(|c| c.bode.magnitude_db.iter().all(|m| m.is_finite())));
+    }
+
+    #[test]
     fn logspace_ends_and_errors() {
         let f = logspace_hz(0.1, 250.0, 5).unwrap();
         assert_relative_eq!(f[0], 0.1, max_relative = 1e-14);
@@ -281,6 +304,38 @@ pub fn bode_summary(
     let fig6 = fig6_curves(t, &freqs)?;
     let fig8 = fig8_curves(t, c, &freqs)?;
     let taylor = hold_taylor(Some(c), t)?;
+    // Coefficients far apart in size (1e308 beside 1) overflow C(e^{jωT}) or its
+    // Taylor series in floating point: refused rather than written as inf or NaN.
+    let overflow = |what: String| AnalysisError::InvalidModel {
+        name: "compensator",
+        reason: format!(
+            "{what} overflows (is not finite in floating point); expected coefficients of C(z) of comparable size"
+        ),
+    };
+    for (what, v) in [
+        ("its H(0)", taylor.dc_gain),
+        ("its H'(0)", taylor.hprime_s),
+        ("its H''(0)", taylor.hsecond_s2),
+    ] {
+        if !v.is_finite() {
+            return Err(overflow(what.into()));
+        }
+    }
+    for curve in &fig8 {
+        let b = &curve.bode;
+        let bad = b
+            .magnitude_db
+            .iter()
+            .zip(&b.phase_deg)
+            .position(|(m, p)| !(m.is_finite() && p.is_finite()));
+        if let Some(i) = bad {
+            return Err(overflow(format!(
+                "its response {} at {} Hz",
+                curve.name,
+                haptic_iss_core::error::ShortFloat(b.frequency_hz[i])
+            )));
+        }
+    }
     let pade = TransferFunction::pade_sampler_hold(t)?;
     let table2 = Method::ALL
         .iter()

@@ -120,3 +120,15 @@ fn zwidth_refuses_what_the_controller_does_not_take() {
     fails_with_input_error(&["zwidth", "--damping-points", "1"], "--damping-points = 1");
     fails_with_input_error(&["budget", "--wall-damping-ns-per-m", "nan"], "--wall-damping-ns-per-m");
 }
+
+#[test]
+fn bode_refuses_a_compensator_whose_response_overflows_and_writes_nothing() {
+    let dir = tmp("bad-bode");
+    let out = dir.join("b");
+    // |C(e^{jωT})| ≈ 1e308 · |1 + e^{−jωT}·1e-308| / |1 + e^{−jωT}| overflows to inf.
+    let err = usage_error(&["bode", "--c-num", "1e308,1", "--c-den", "1,1", "--out", s(&out)]);
+    for n in ["compensator", "overflows", "comparable size"] {
+        assert!(err.contains(n), "expected '{n}' in: {err}");
+    }
+    assert!(!out.exists(), "a refused bode created {}", out.display());
+}

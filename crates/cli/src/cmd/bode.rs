@@ -47,6 +47,7 @@ pub fn write_bode_outputs(dir: &Path, period: SamplingPeriod, compensator: Compe
 
 /// [`write_bode_outputs`] for any `C(z)` (e.g. user coefficients), named `label` in titles and JSON.
 pub fn write_bode_outputs_with(dir: &Path, period: SamplingPeriod, label: &str, c: &DiscreteTf) -> Result<BodeSummary> {
+    let (mut summary, fig6, fig8) = bode_summary(period, label, c).map_err(|e| analysis_error("bode", e))?;
     ensure_dir(dir)?;
     let mut targets: Vec<PathBuf> = ["fig6_bode", "fig8_bode"]
         .iter()
@@ -54,7 +55,6 @@ pub fn write_bode_outputs_with(dir: &Path, period: SamplingPeriod, label: &str, 
         .collect();
     targets.push(dir.join("bode_summary.json"));
     check_targets(&targets)?;
-    let (mut summary, fig6, fig8) = bode_summary(period, label, c).map_err(|e| analysis_error("bode", e))?;
     let ms = period.seconds() * 1e3;
     let title6 = format!("Fig 6: ZOH(z)·sampler(z) of 1/(T/2·s+1), T = {ms} ms");
     summary
@@ -80,9 +80,15 @@ pub fn run(args: &Args) -> Result<()> {
             .map_err(|e| analysis_error("--c-num/--c-den", e))?;
         write_bode_outputs_with(&args.out, period, "user", &c)?
     };
+    // Six decimals for a gain near 1, exponent form for one that would print hundreds of digits.
+    let h0 = if s.dc_gain == 0.0 || (1e-4..1e6).contains(&s.dc_gain.abs()) {
+        format!("{:.6}", s.dc_gain)
+    } else {
+        format!("{:.6e}", s.dc_gain)
+    };
     println!(
-        "T = {} s, compensator {}: H(0) = {:.6}, H'(0) = {:.6e} s ({:.4e}·T), H''(0) = {:.6e} s²",
-        s.period_s, s.compensator, s.dc_gain, s.hprime_s, s.hprime_over_t, s.hsecond_s2
+        "T = {} s, compensator {}: H(0) = {h0}, H'(0) = {:.6e} s ({:.4e}·T), H''(0) = {:.6e} s²",
+        s.period_s, s.compensator, s.hprime_s, s.hprime_over_t, s.hsecond_s2
     );
     for f in &s.files {
         println!("wrote {}", f.display());
