@@ -6,6 +6,8 @@ use crate::metrics::VerdictConfig;
 use crate::operator::{Hand, Intent, Operator, Profile};
 use crate::plant::State;
 use crate::run::{Integrator, LoopConfig, Setup, MAX_DELAY_SAMPLES, MAX_POSITION_NOISE_M};
+use crate::study::MAX_WALL_STIFFNESS_N_PER_M;
+use haptic_iss_analysis::zwidth::MAX_WALL_DAMPING_NS_PER_M;
 use haptic_iss_core::controllers::{ControllerKind, ControllerSpec, RateReference, RateStart, TdpaVariant};
 use haptic_iss_core::error::ShortFloat;
 use haptic_iss_core::SamplingPeriod;
@@ -471,6 +473,37 @@ impl Scenario {
                     .map_err(|e| bad(&format!("environment.{}", e.field), e.value, e.expected))?,
             ),
         };
+        // The studies' bounds: beyond them a wall's force overflows the metrics' sums
+        // (1e308 N/m printed an RMSE of inf) and no device renders it anyway.
+        let (k_name, k, k_unit, b_name, b) = match self.environment {
+            EnvironmentToml::Linear {
+                stiffness_n_per_m,
+                damping_ns_per_m,
+            } => (
+                "stiffness_n_per_m",
+                stiffness_n_per_m,
+                "N/m",
+                "damping_ns_per_m",
+                damping_ns_per_m,
+            ),
+            EnvironmentToml::HuntCrossley { stiffness, damping, .. } => {
+                ("stiffness", stiffness, "N/m^n", "damping", damping)
+            }
+        };
+        if k > MAX_WALL_STIFFNESS_N_PER_M {
+            return Err(bad(
+                &format!("environment.{k_name}"),
+                ShortFloat(k),
+                &format!("a stiffness of at most {MAX_WALL_STIFFNESS_N_PER_M:e} {k_unit}"),
+            ));
+        }
+        if b.abs() > MAX_WALL_DAMPING_NS_PER_M {
+            return Err(bad(
+                &format!("environment.{b_name}"),
+                ShortFloat(b),
+                &format!("a damping of at most {MAX_WALL_DAMPING_NS_PER_M:e} in size"),
+            ));
+        }
         let l = &self.loop_;
         // (`SamplingPeriod` rejects a subnormal T too: 1/T would overflow and every velocity
         // estimate would be NaN.)
