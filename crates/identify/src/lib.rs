@@ -290,6 +290,15 @@ pub fn identify(log: &Log, options: &Options) -> Result<Identification, Identify
         }
     };
     let p = reported.params;
+    // Within the log's bounds the normal equations stay finite; a degenerate log can
+    // still leave an estimate without a value, which no report or device file may carry.
+    for (name, v) in [("m_d", p.mass_kg), ("b_d", p.damping_ns_per_m), ("f_c", p.coulomb_n)] {
+        if !v.is_finite() {
+            return Err(IdentifyError::Fit(format!(
+                "the estimate of {name} is {v}, expected a finite number (is the log excited and in SI units?)"
+            )));
+        }
+    }
     let mut series = Series::default();
     let (mut num, mut den) = (0.0, 0.0);
     let n = d.time_s.len();

@@ -5,6 +5,8 @@
 //! assumes a constant period); each problem is reported with its line and column.
 
 use crate::error::IdentifyError;
+use haptic_iss_core::error::ShortFloat;
+use haptic_iss_core::DeviceParams;
 use std::io::Read;
 
 /// A log: the force `force_n[n]` is the value commanded (and held) from `time_s[n]` on,
@@ -45,6 +47,15 @@ pub const MIN_SAMPLES: usize = 200;
 
 /// Largest accepted deviation of one sampling interval from the mean interval (fraction).
 pub const MAX_INTERVAL_DEVIATION: f64 = 0.25;
+
+/// Largest force of a log, N, in size: the largest Coulomb force a device may have
+/// (`DeviceParams::MAX_PARAMETER`). A log far beyond it is in other units or corrupt,
+/// and its fit overflows (forces of 1e300 N gave estimates of 1e299 and errors of inf).
+pub const MAX_LOG_FORCE_N: f64 = DeviceParams::MAX_PARAMETER;
+
+/// Largest position of a log, m, in size: a thousand times any haptic workspace, so that
+/// a log in millimetres still passes, while its derivatives and sums stay finite.
+pub const MAX_LOG_POSITION_M: f64 = 1e3;
 
 /// Timing statistics of a log.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -180,6 +191,21 @@ impl Log {
                     line_of(i),
                     name,
                     format!("{v} is not finite, expected a finite number"),
+                ));
+            }
+        }
+        for (name, col, max, unit) in [
+            (&columns.force, &self.force_n, MAX_LOG_FORCE_N, "N"),
+            (&columns.position, &self.position_m, MAX_LOG_POSITION_M, "m"),
+        ] {
+            if let Some((i, v)) = col.iter().enumerate().find(|(_, v)| v.abs() > max) {
+                return Err(log_error(
+                    line_of(i),
+                    name,
+                    format!(
+                        "{} {unit} is too large, expected at most {max:e} {unit} in size (SI units)",
+                        ShortFloat(*v)
+                    ),
                 ));
             }
         }
@@ -335,6 +361,27 @@ mod tests {
             "{e}"
         );
         assert!(e.to_string().contains("near-uniform"), "{e}");
+        // Values beyond the log's bounds (other units, or corrupt) name their line.
+        let huge = text(300, |i| if i == 10 { "0.01,-2e6,0".into() } else { good_row(i) });
+        let e = err(&huge, &cols);
+        assert!(
+            matches!(&e, IdentifyError::Log { line: 12, column, message } if column == "force_n" && message.contains("-2000000 N is too large") && message.contains("1e6 N")),
+            "{e}"
+        );
+        let far = text(300, |i| if i == 20 { "0.02,0,1e300".into() } else { good_row(i) });
+        let e = err(&far, &cols);
+        assert!(
+            matches!(&e, IdentifyError::Log { line: 22, column, message } if column == "position_m" && message.contains("1e300 m")),
+            "{e}"
+        );
+        let at_bounds = text(300, |i| {
+            if i == 20 {
+                format!("0.02,{MAX_LOG_FORCE_N},-{MAX_LOG_POSITION_M}")
+            } else {
+                good_row(i)
+            }
+        });
+        assert!(Log::from_csv_reader(at_bounds.as_bytes(), &cols).is_ok());
         // An empty file is said to be empty, not to lack a column.
         for empty in ["", "\n", "  \n"] {
             let e = err(empty, &cols);
