@@ -61,9 +61,10 @@ use crate::tf::{DiscreteTf, StateSpace};
 use haptic_iss_core::{Compensator, DeviceParams, SamplingPeriod};
 use nalgebra::{DMatrix, DVector};
 
-/// Largest wall damping `|B|` of a Z-width, N·s/m: the bound of a device's damping
-/// (beyond it `k + B/T` leaves the range where the boundary search means anything).
-pub const MAX_WALL_DAMPING_NS_PER_M: f64 = 1e6;
+/// Largest wall damping `|B|` of a Z-width, N·s/m: every wall's, the bound of a
+/// device's damping (beyond it `k + B/T` leaves the range where the boundary search
+/// means anything).
+pub use haptic_iss_core::environment::MAX_WALL_DAMPING_NS_PER_M;
 
 /// Largest delay of a Z-width search, samples (the loop's order grows with it).
 pub const MAX_DELAY_SAMPLES: usize = 50;

@@ -51,6 +51,16 @@ impl DeviceParams {
     /// `f64` that the analyses' products (`b_d²`, `k·b_d/T`, …) stay finite.
     pub const MAX_PARAMETER: f64 = 1e6;
 
+    /// Largest force of a recorded log (identification, replay), N, in size: the
+    /// largest friction [`Self::new`] takes. Beyond it a log is in other units or
+    /// corrupt, and sums over it overflow.
+    pub const MAX_RECORDED_FORCE_N: f64 = Self::MAX_PARAMETER;
+
+    /// Largest position of a recorded log, m, in size: a thousand times any haptic
+    /// workspace (a log in millimetres still passes), small enough that differences and
+    /// sums over it stay finite.
+    pub const MAX_RECORDED_POSITION_M: f64 = 1e3;
+
     /// The Omega.7 preset ([`Self::OMEGA7`]).
     pub const fn omega7() -> Self {
         Self::OMEGA7

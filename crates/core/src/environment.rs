@@ -3,6 +3,24 @@
 use crate::error::{non_negative, positive, ParamError};
 use crate::math::{powf, sqrt};
 
+/// Largest wall stiffness, N/m (N/mⁿ for [`HuntCrossley`]): ten times the Z-width
+/// search's cap, far above what any device renders; beyond it a wall's forces overflow
+/// the sums that judge a run (a 1e308 N/m wall gave an RMSE of inf).
+pub const MAX_WALL_STIFFNESS_N_PER_M: f64 = 1e9;
+
+/// Largest wall damping, N·s/m (N·s/mⁿ⁺¹ for [`HuntCrossley`]): the bound of a device's
+/// damping (`DeviceParams::MAX_PARAMETER`).
+pub const MAX_WALL_DAMPING_NS_PER_M: f64 = 1e6;
+
+/// `value` when it is at most `max`, else the error of `field` with `expected`.
+fn at_most(field: &'static str, value: f64, max: f64, expected: &'static str) -> Result<f64, ParamError> {
+    if value <= max {
+        Ok(value)
+    } else {
+        Err(ParamError::new(field, value, expected))
+    }
+}
+
 /// A virtual environment: the force (N, positive pushing out of the wall) at a
 /// penetration (m) and penetration rate (m/s). Out of contact (`penetration ≤ 0`)
 /// the force is zero; a wall never pulls, so the force is never negative.
@@ -94,11 +112,22 @@ pub struct LinearWall {
 }
 
 impl LinearWall {
-    /// Stiffness finite > 0, damping finite ≥ 0.
+    /// Stiffness finite > 0 and at most [`MAX_WALL_STIFFNESS_N_PER_M`], damping finite
+    /// ≥ 0 and at most [`MAX_WALL_DAMPING_NS_PER_M`].
     pub fn new(stiffness_n_per_m: f64, damping_ns_per_m: f64) -> Result<Self, ParamError> {
         Ok(Self {
-            stiffness_n_per_m: positive("stiffness_n_per_m", stiffness_n_per_m)?,
-            damping_ns_per_m: non_negative("damping_ns_per_m", damping_ns_per_m)?,
+            stiffness_n_per_m: at_most(
+                "stiffness_n_per_m",
+                positive("stiffness_n_per_m", stiffness_n_per_m)?,
+                MAX_WALL_STIFFNESS_N_PER_M,
+                "a stiffness of at most 1e9 N/m",
+            )?,
+            damping_ns_per_m: at_most(
+                "damping_ns_per_m",
+                non_negative("damping_ns_per_m", damping_ns_per_m)?,
+                MAX_WALL_DAMPING_NS_PER_M,
+                "a damping of at most 1e6 N·s/m",
+            )?,
         })
     }
 
@@ -151,11 +180,22 @@ impl HuntCrossley {
         exponent: 1.5,
     };
 
-    /// `k_e` finite > 0 (N/mⁿ), `b_e` finite ≥ 0 (N·s/mⁿ⁺¹), `n` finite > 0.
+    /// `k_e` finite > 0 (N/mⁿ) and at most [`MAX_WALL_STIFFNESS_N_PER_M`], `b_e` finite
+    /// ≥ 0 (N·s/mⁿ⁺¹) and at most [`MAX_WALL_DAMPING_NS_PER_M`], `n` finite > 0.
     pub fn new(stiffness: f64, damping: f64, exponent: f64) -> Result<Self, ParamError> {
         Ok(Self {
-            stiffness: positive("hunt_crossley.stiffness", stiffness)?,
-            damping: non_negative("hunt_crossley.damping", damping)?,
+            stiffness: at_most(
+                "hunt_crossley.stiffness",
+                positive("hunt_crossley.stiffness", stiffness)?,
+                MAX_WALL_STIFFNESS_N_PER_M,
+                "a stiffness of at most 1e9 N/m^n",
+            )?,
+            damping: at_most(
+                "hunt_crossley.damping",
+                non_negative("hunt_crossley.damping", damping)?,
+                MAX_WALL_DAMPING_NS_PER_M,
+                "a damping of at most 1e6 N·s/m^(n+1)",
+            )?,
             exponent: positive("hunt_crossley.exponent", exponent)?,
         })
     }
@@ -287,6 +327,21 @@ mod tests {
     use approx::assert_relative_eq;
     extern crate std;
     use std::format;
+
+    #[test]
+    fn walls_beyond_the_bounds_are_refused_naming_the_field() {
+        assert!(LinearWall::new(MAX_WALL_STIFFNESS_N_PER_M, MAX_WALL_DAMPING_NS_PER_M).is_ok());
+        assert!(HuntCrossley::new(MAX_WALL_STIFFNESS_N_PER_M, MAX_WALL_DAMPING_NS_PER_M, 1.5).is_ok());
+        let e = LinearWall::new(1e308, 0.0).unwrap_err();
+        assert_eq!((e.field, e.value), ("stiffness_n_per_m", 1e308));
+        assert!(e.expected.contains("at most 1e9 N/m"), "{e}");
+        let e = LinearWall::new(1e3, 2e6).unwrap_err();
+        assert_eq!(e.field, "damping_ns_per_m");
+        let e = HuntCrossley::new(2e9, 0.0, 1.5).unwrap_err();
+        assert_eq!(e.field, "hunt_crossley.stiffness");
+        let e = HuntCrossley::new(1e3, 1e300, 1.5).unwrap_err();
+        assert_eq!(e.field, "hunt_crossley.damping");
+    }
 
     #[test]
     fn hunt_crossley_by_hand() {

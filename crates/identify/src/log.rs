@@ -48,14 +48,12 @@ pub const MIN_SAMPLES: usize = 200;
 /// Largest accepted deviation of one sampling interval from the mean interval (fraction).
 pub const MAX_INTERVAL_DEVIATION: f64 = 0.25;
 
-/// Largest force of a log, N, in size: the largest Coulomb force a device may have
-/// (`DeviceParams::MAX_PARAMETER`). A log far beyond it is in other units or corrupt,
-/// and its fit overflows (forces of 1e300 N gave estimates of 1e299 and errors of inf).
-pub const MAX_LOG_FORCE_N: f64 = DeviceParams::MAX_PARAMETER;
+/// Largest force of a log, N, in size (`DeviceParams::MAX_RECORDED_FORCE_N`): forces of
+/// 1e300 N gave estimates of 1e299 and standard errors of inf.
+pub const MAX_LOG_FORCE_N: f64 = DeviceParams::MAX_RECORDED_FORCE_N;
 
-/// Largest position of a log, m, in size: a thousand times any haptic workspace, so that
-/// a log in millimetres still passes, while its derivatives and sums stay finite.
-pub const MAX_LOG_POSITION_M: f64 = 1e3;
+/// Largest position of a log, m, in size (`DeviceParams::MAX_RECORDED_POSITION_M`).
+pub const MAX_LOG_POSITION_M: f64 = DeviceParams::MAX_RECORDED_POSITION_M;
 
 /// Timing statistics of a log.
 #[derive(Debug, Clone, Copy, PartialEq)]

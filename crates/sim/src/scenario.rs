@@ -6,8 +6,6 @@ use crate::metrics::VerdictConfig;
 use crate::operator::{Hand, Intent, Operator, Profile};
 use crate::plant::State;
 use crate::run::{Integrator, LoopConfig, Setup, MAX_DELAY_SAMPLES, MAX_POSITION_NOISE_M};
-use crate::study::MAX_WALL_STIFFNESS_N_PER_M;
-use haptic_iss_analysis::zwidth::MAX_WALL_DAMPING_NS_PER_M;
 use haptic_iss_core::controllers::{ControllerKind, ControllerSpec, RateReference, RateStart, TdpaVariant};
 use haptic_iss_core::error::ShortFloat;
 use haptic_iss_core::SamplingPeriod;
@@ -449,7 +447,7 @@ impl Scenario {
         let duration_s = positive("duration_s", self.duration_s)?;
         let device = match self.device {
             Some(d) => DeviceParams::new(d.mass_kg, d.damping_ns_per_m, d.coulomb_n)
-                .map_err(|e| bad(&format!("device.{}", e.field), e.value, e.expected))?,
+                .map_err(|e| bad(&format!("device.{}", e.field), ShortFloat(e.value), e.expected))?,
             None => DeviceParams::OMEGA7,
         };
         let initial = State {
@@ -462,48 +460,18 @@ impl Scenario {
                 damping_ns_per_m,
             } => AnyEnvironment::Linear(
                 LinearWall::new(stiffness_n_per_m, damping_ns_per_m)
-                    .map_err(|e| bad(&format!("environment.{}", e.field), e.value, e.expected))?,
+                    .map_err(|e| bad(&format!("environment.{}", e.field), ShortFloat(e.value), e.expected))?,
             ),
             EnvironmentToml::HuntCrossley {
                 stiffness,
                 damping,
                 exponent,
-            } => AnyEnvironment::HuntCrossley(
-                HuntCrossley::new(stiffness, damping, exponent)
-                    .map_err(|e| bad(&format!("environment.{}", e.field), e.value, e.expected))?,
-            ),
+            } => AnyEnvironment::HuntCrossley(HuntCrossley::new(stiffness, damping, exponent).map_err(|e| {
+                // The core names the fields `hunt_crossley.*`; the file's are `environment.*`.
+                let key = e.field.trim_start_matches("hunt_crossley.");
+                bad(&format!("environment.{key}"), ShortFloat(e.value), e.expected)
+            })?),
         };
-        // The studies' bounds: beyond them a wall's force overflows the metrics' sums
-        // (1e308 N/m printed an RMSE of inf) and no device renders it anyway.
-        let (k_name, k, k_unit, b_name, b) = match self.environment {
-            EnvironmentToml::Linear {
-                stiffness_n_per_m,
-                damping_ns_per_m,
-            } => (
-                "stiffness_n_per_m",
-                stiffness_n_per_m,
-                "N/m",
-                "damping_ns_per_m",
-                damping_ns_per_m,
-            ),
-            EnvironmentToml::HuntCrossley { stiffness, damping, .. } => {
-                ("stiffness", stiffness, "N/m^n", "damping", damping)
-            }
-        };
-        if k > MAX_WALL_STIFFNESS_N_PER_M {
-            return Err(bad(
-                &format!("environment.{k_name}"),
-                ShortFloat(k),
-                &format!("a stiffness of at most {MAX_WALL_STIFFNESS_N_PER_M:e} {k_unit}"),
-            ));
-        }
-        if b.abs() > MAX_WALL_DAMPING_NS_PER_M {
-            return Err(bad(
-                &format!("environment.{b_name}"),
-                ShortFloat(b),
-                &format!("a damping of at most {MAX_WALL_DAMPING_NS_PER_M:e} in size"),
-            ));
-        }
         let l = &self.loop_;
         // (`SamplingPeriod` rejects a subnormal T too: 1/T would overflow and every velocity
         // estimate would be NaN.)

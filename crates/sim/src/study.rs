@@ -15,9 +15,9 @@ use serde::Serialize;
 use std::fmt;
 
 /// Largest wall stiffness of a sweep or a fault matrix, N/m (N/m^n for Hunt–Crossley):
-/// ten times the Z-width search's cap, far above any device's; beyond it the plots'
-/// axes and file names stop being numbers one can read.
-pub const MAX_WALL_STIFFNESS_N_PER_M: f64 = 1e9;
+/// every wall's (`haptic_iss_core::environment`), beyond which the plots' axes and file
+/// names stop being numbers one can read.
+pub use haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M;
 
 /// `k` when it is a wall stiffness a study takes (finite, > 0, at most
 /// [`MAX_WALL_STIFFNESS_N_PER_M`]), else an input error naming `field`.

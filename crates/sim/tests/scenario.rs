@@ -52,7 +52,7 @@ fn bad_fields_are_named() {
     // Walls beyond the studies' bounds (their forces overflow the metrics).
     let e = err(&PAPER_TOML.replace("stiffness = 5000.0", "stiffness = 1e308"));
     assert!(
-        e.contains("environment.stiffness = 1e308") && e.contains("at most 1e9 N/m^n"),
+        e.contains("environment.stiffness = 1e308 is invalid") && e.contains("at most 1e9 N/m^n"),
         "{e}"
     );
     let e = err(&PAPER_TOML.replace("damping = 100.0", "damping = 1e300"));
@@ -60,7 +60,7 @@ fn bad_fields_are_named() {
     let zwidth = BUILTIN.iter().find(|(n, _)| *n == "zwidth").unwrap().1;
     let e = err(&zwidth.replace("stiffness_n_per_m = 1000.0", "stiffness_n_per_m = 2e9"));
     assert!(
-        e.contains("environment.stiffness_n_per_m = 2000000000") && e.contains("1e9 N/m"),
+        e.contains("environment.stiffness_n_per_m = 2000000000 is invalid") && e.contains("1e9 N/m"),
         "{e}"
     );
     assert!(ValidScenario::from_toml(

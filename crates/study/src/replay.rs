@@ -7,7 +7,8 @@
 
 use haptic_iss_analysis::json::Limit;
 use haptic_iss_core::controllers::{AnyController, ControllerSpec};
-use haptic_iss_core::{Controller, Diagnostics, Sample, SCHEMA_VERSION};
+use haptic_iss_core::error::ShortFloat;
+use haptic_iss_core::{Controller, DeviceParams, Diagnostics, Sample, SCHEMA_VERSION};
 use serde::Serialize;
 
 /// One recorded sample. `position_m` is the penetration (positive inside the wall),
@@ -157,7 +158,13 @@ pub fn replay_with(controller: &mut AnyController, trajectory: &[TrajectoryRow])
     r
 }
 
-/// Checks a trajectory: at least one sample, finite values, strictly increasing time.
+/// Largest velocity of a recorded trajectory, m/s, in size: a thousand times a device's
+/// largest position a millisecond apart.
+pub const MAX_RECORDED_VELOCITY_M_PER_S: f64 = 1e6;
+
+/// Checks a trajectory: at least one sample, finite values within a log's bounds
+/// (`DeviceParams::MAX_RECORDED_POSITION_M`, `MAX_RECORDED_FORCE_N`,
+/// [`MAX_RECORDED_VELOCITY_M_PER_S`]), strictly increasing time.
 /// The error names the 0-based sample and the column.
 pub fn check_trajectory(trajectory: &[TrajectoryRow]) -> Result<(), String> {
     if trajectory.is_empty() {
@@ -172,6 +179,25 @@ pub fn check_trajectory(trajectory: &[TrajectoryRow]) -> Result<(), String> {
         ] {
             if let Some(v) = v.filter(|v| !v.is_finite()) {
                 return Err(format!("sample {i}, {name}: {v} is invalid, expected a finite number"));
+            }
+        }
+        // A log's bounds (identification's too): beyond them the velocity estimate and
+        // the stiffness k_dis = F_e/x overflow or print hundreds of digits.
+        for (name, v, max, unit) in [
+            ("position_m", row.position_m, DeviceParams::MAX_RECORDED_POSITION_M, "m"),
+            ("env_force_n", row.env_force_n, DeviceParams::MAX_RECORDED_FORCE_N, "N"),
+            (
+                "velocity_m_per_s",
+                row.velocity_m_per_s.unwrap_or(0.0),
+                MAX_RECORDED_VELOCITY_M_PER_S,
+                "m/s",
+            ),
+        ] {
+            if v.abs() > max {
+                return Err(format!(
+                    "sample {i}, {name}: {} is invalid, expected at most {max:e} {unit} in size (SI units)",
+                    ShortFloat(v)
+                ));
             }
         }
         if let Some(prev) = i.checked_sub(1).and_then(|j| trajectory.get(j)) {
@@ -209,5 +235,34 @@ mod tests {
             assert!((f - 0.5 * i as f64).abs() < 1e-12, "{f}");
         }
         assert_eq!(r.velocity_m_per_s, vec![0.0; 5]);
+    }
+
+    #[test]
+    fn values_beyond_a_logs_bounds_are_refused_naming_sample_and_column() {
+        let row = |i: u32, x: f64, f: f64, v: Option<f64>| TrajectoryRow {
+            time_s: 0.002 * f64::from(i),
+            position_m: x,
+            env_force_n: f,
+            velocity_m_per_s: v,
+        };
+        let at_bounds = [row(0, 1e3, 1e6, Some(1e6)), row(1, -1e3, -1e6, Some(-1e6))];
+        check_trajectory(&at_bounds).unwrap();
+        for (bad, needle) in [
+            (
+                row(1, -1e308, 1.0, None),
+                "sample 1, position_m: -1e308 is invalid, expected at most 1e3 m",
+            ),
+            (
+                row(1, 0.0, 2e6, None),
+                "sample 1, env_force_n: 2000000 is invalid, expected at most 1e6 N",
+            ),
+            (
+                row(1, 0.0, 1.0, Some(1e7)),
+                "sample 1, velocity_m_per_s: 10000000 is invalid",
+            ),
+        ] {
+            let e = check_trajectory(&[row(0, 0.0, 0.0, None), bad]).unwrap_err();
+            assert!(e.contains(needle), "{e}");
+        }
     }
 }
