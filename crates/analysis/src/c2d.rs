@@ -50,6 +50,34 @@ impl Method {
         Method::Matched,
     ];
 
+    /// The method called `name` (`zoh`, `foh`, `tustin`, `impulse`, `matched`), with
+    /// Tustin's prewarp frequency; a prewarp with another method is refused (it would be
+    /// ignored). The parsing Python's `c2d` and C's `hiss_c2d` share.
+    pub fn from_name(name: &str, prewarp_hz: Option<f64>) -> Result<Self, AnalysisError> {
+        let method = match name {
+            "tustin" => return Ok(Method::Tustin { prewarp_hz }),
+            "zoh" => Method::Zoh,
+            "foh" => Method::Foh,
+            "impulse" => Method::Impulse,
+            "matched" => Method::Matched,
+            other => {
+                return Err(AnalysisError::Input {
+                    name: "method",
+                    value: format!("'{other}'"),
+                    expected: "'zoh', 'foh', 'tustin', 'impulse' or 'matched'".into(),
+                })
+            }
+        };
+        match prewarp_hz {
+            None => Ok(method),
+            Some(p) => Err(AnalysisError::Input {
+                name: "prewarp_hz",
+                value: haptic_iss_core::error::ShortFloat(p).to_string(),
+                expected: format!("no prewarp with method = '{name}' (only 'tustin' prewarps)"),
+            }),
+        }
+    }
+
     /// The method's name as used on the command line.
     pub fn name(&self) -> &'static str {
         match self {

@@ -79,6 +79,35 @@ pub fn bode(frequencies_hz: &[f64], response: impl Fn(f64) -> C64) -> Bode {
     out
 }
 
+/// Bode data of the transfer function `num/den` (descending powers) at `frequencies_hz`:
+/// in `s` when `period_s` is `None`, in `z = e^{j2πfT}` when it is `Some(T)` (then
+/// `num/den` may be improper, as a compensator's inverse can be). Frequencies must be
+/// finite and ≥ 0 Hz. The call behind Python's `bode` and C's `hiss_bode`.
+pub fn bode_of_coefficients(
+    num: &[f64],
+    den: &[f64],
+    period_s: Option<f64>,
+    frequencies_hz: &[f64],
+) -> Result<Bode, AnalysisError> {
+    if let Some(bad) = frequencies_hz.iter().find(|f| !(f.is_finite() && **f >= 0.0)) {
+        return Err(AnalysisError::Input {
+            name: "frequency_hz",
+            value: haptic_iss_core::error::ShortFloat(*bad).to_string(),
+            expected: "finite frequencies >= 0 Hz".into(),
+        });
+    }
+    Ok(match period_s {
+        None => {
+            let tf = TransferFunction::new(num, den)?;
+            bode(frequencies_hz, |hz| tf.freq_response(hz))
+        }
+        Some(t) => {
+            let tf = DiscreteTf::new_allow_improper(num, den, t)?;
+            bode(frequencies_hz, |hz| tf.freq_response(hz))
+        }
+    })
+}
+
 /// `s = j2πf`.
 pub fn jw(frequency_hz: f64) -> C64 {
     C64::new(0.0, 2.0 * PI * frequency_hz)
@@ -221,6 +250,39 @@ mod tests {
         let (summary, _, fig8) = bode_summary(period, "user", &c).unwrap();
         assert!(summary.dc_gain.is_finite() && summary.dc_gain > 1e299);
         assert!(fig8.iter().all(|c| c.bode.magnitude_db.iter().all(|m| m.is_finite())));
+    }
+
+    #[test]
+    fn bode_of_coefficients_is_continuous_without_a_period_and_refuses_bad_frequencies() {
+        // 1/(s + 1) at ω = 1 rad/s: −3.0103 dB, −45°; z⁻¹ at T: 0 dB, −360·f·T°.
+        let w1 = 1.0 / (2.0 * PI);
+        let b = bode_of_coefficients(&[1.0], &[1.0, 1.0], None, &[w1]).unwrap();
+        assert_relative_eq!(b.magnitude_db[0], -10.0 * 2f64.log10(), max_relative = 1e-12);
+        assert_relative_eq!(b.phase_deg[0], -45.0, max_relative = 1e-12);
+        let b = bode_of_coefficients(&[1.0], &[1.0, 0.0], Some(0.002), &[50.0]).unwrap();
+        assert!(b.magnitude_db[0].abs() < 1e-12);
+        assert_relative_eq!(b.phase_deg[0], -36.0, max_relative = 1e-12);
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            let e = bode_of_coefficients(&[1.0], &[1.0, 1.0], None, &[1.0, bad]).unwrap_err();
+            assert!(e.to_string().starts_with("frequency_hz = "), "{e}");
+        }
+        assert!(bode_of_coefficients(&[1.0], &[1.0, 1.0], Some(0.0), &[1.0]).is_err());
+    }
+
+    #[test]
+    fn methods_by_name_take_a_prewarp_with_tustin_only() {
+        assert_eq!(Method::from_name("zoh", None).unwrap(), Method::Zoh);
+        assert_eq!(
+            Method::from_name("tustin", Some(10.0)).unwrap(),
+            Method::Tustin { prewarp_hz: Some(10.0) }
+        );
+        for m in Method::ALL {
+            assert_eq!(Method::from_name(m.name(), None).unwrap().name(), m.name());
+        }
+        let e = Method::from_name("foh", Some(10.0)).unwrap_err().to_string();
+        assert!(e.contains("prewarp_hz = 10") && e.contains("'foh'"), "{e}");
+        let e = Method::from_name("bogus", None).unwrap_err().to_string();
+        assert!(e.contains("method = 'bogus'") && e.contains("'matched'"), "{e}");
     }
 
     #[test]

@@ -84,6 +84,21 @@ typedef struct HissMultiAxis3 HissMultiAxis3;
 // Sampled-loop certificate normalisation `β = 0`: the loop's energy at `k`.
 #define HISS_NORMALIZATION_ENERGY 1
 
+// Zero-order hold (step invariance).
+#define HISS_C2D_ZOH 0
+
+// First-order (triangle) hold: ramp invariance.
+#define HISS_C2D_FOH 1
+
+// Bilinear (Tustin) transform, optionally prewarped.
+#define HISS_C2D_TUSTIN 2
+
+// Impulse invariance scaled by `T`.
+#define HISS_C2D_IMPULSE 3
+
+// Zero-pole matching with the DC gain matched.
+#define HISS_C2D_MATCHED 4
+
 // The equation-error fit: the force regressed on zero-phase filtered derivatives of the
 // position (the paper's method; the default).
 #define HISS_IDENTIFY_EQUATION_ERROR 0
@@ -457,6 +472,108 @@ typedef struct HissSampledCertificate {
   // The decrease `μ` per sample of the transition test.
   double decrease;
 } HissSampledCertificate;
+
+// A transfer function by its coefficients, in descending powers of `s` (or `z`).
+typedef struct HissTransferFunction {
+  // Numerator coefficients (`num_len` of them).
+  const double *num;
+  // Number of numerator coefficients (≥ 1).
+  size_t num_len;
+  // Denominator coefficients (`den_len` of them).
+  const double *den;
+  // Number of denominator coefficients (≥ 1).
+  size_t den_len;
+} HissTransferFunction;
+
+// What [`hiss_c2d`] writes beside the coefficients (`haptic-iss c2d --json`).
+typedef struct HissC2d {
+  // Coefficients of the numerator of `H(z)`, descending powers of `z`.
+  size_t num_len;
+  // Coefficients of the denominator (leading 1).
+  size_t den_len;
+  // `H(1)`, the DC gain.
+  double dc_gain;
+  // True when `1/H(z)` is causal.
+  bool inverse_causal;
+  // 1 when `1/H(z)` is stable (the zeros of `H` inside the unit circle), 0 when not,
+  // −1 when `H` has no inverse.
+  int32_t inverse_stable;
+  // `H(0)` of `ZOH·sampler·C(e^{sT})` with `C = 1/H(z)` (eq 33); `NAN` when `C` has a
+  // pole at `z = 1`.
+  double inverse_hold_dc_gain;
+  // Its `H'(0)`, s (`NAN` as above).
+  double inverse_hprime_s;
+  // Its `H''(0)`, s² (`NAN` as above).
+  double inverse_hsecond_s2;
+} HissC2d;
+
+// `H(0)`, `H'(0)` and `H''(0)` of `H(s) = ZOH(s)·sampler(s)·C(e^{sT})` (eq 33).
+typedef struct HissHoldTaylor {
+  // `H(0) = C(1)`, the DC gain.
+  double dc_gain;
+  // `H'(0)`, s (`−T/2` without a compensator, 0 for the exact FOH inverse).
+  double hprime_s;
+  // `H''(0)`, s².
+  double hsecond_s2;
+} HissHoldTaylor;
+
+// What [`hiss_region_map`] evaluates. Start from [`hiss_region_request_default`] (the
+// CLI's defaults: the Omega.7 at 2 ms, no compensator, Fig 12's axes, 300 × 300 cells).
+typedef struct HissRegionRequest {
+  // The device.
+  struct HissDevice device;
+  // Sampling period `T`, s (0 < T < 2).
+  double period_s;
+  // The compensator in the force path (`HISS_COMPENSATOR_NONE` for C1's loop).
+  struct HissCompensator compensator;
+  // Samples of computation delay (0 to 4), in `H'(0)`.
+  uint32_t delay_samples;
+  // Smallest stiffness of the axis, N/m (≥ 0); `NAN`: the paper's figure (Fig 12
+  // without a compensator, Fig 13 with one), as for the three below.
+  double k_min_n_per_m;
+  // Largest stiffness, N/m (`NAN`: the figure's).
+  double k_max_n_per_m;
+  // Smallest stiffness rate, N/(m·s) (`NAN`: the figure's).
+  double rate_min_n_per_m_s;
+  // Largest stiffness rate, N/(m·s) (`NAN`: the figure's).
+  double rate_max_n_per_m_s;
+  // Cells along each axis, 2 to 4000.
+  uint32_t resolution;
+} HissRegionRequest;
+
+// The paper's four conditions at one cell (eqs 11, 14, 20, 21): each holds where its
+// value is > 0.
+typedef struct HissConditions {
+  // Condition I: `k + b_eff`.
+  double i;
+  // Condition II: `A = b_eff − m_d`.
+  double ii;
+  // Condition III: `C − ½ − (1 + D²)/(2A)`.
+  double iii;
+  // Condition IV: `(1 + D²)/(2A) + ½`.
+  double iv;
+  // All four hold: the cell is in the ISS region.
+  bool iss;
+} HissConditions;
+
+// The grid [`hiss_region_map`] evaluated: cell `(i, j)` is at the centre
+// `k = k_min + (i + ½)(k_max − k_min)/nk`, `k̇ = rate_min + (j + ½)(rate_max − rate_min)/nr`.
+typedef struct HissRegionGrid {
+  // Smallest stiffness of the axis, N/m.
+  double k_min_n_per_m;
+  // Largest stiffness, N/m.
+  double k_max_n_per_m;
+  // Smallest rate, N/(m·s).
+  double rate_min_n_per_m_s;
+  // Largest rate, N/(m·s).
+  double rate_max_n_per_m_s;
+  // Cells along `k`.
+  size_t nk;
+  // Cells along `k̇`.
+  size_t nr;
+  // Fraction of the cells in the ISS region.
+  double iss_fraction;
+} HissRegionGrid;
 
 // The excitation `F(t_n) = A·sin φ(t_n)`, `t_n = n/rate`, `n = 0 … round(D·rate) − 1`,
 // held between samples. Start from [`hiss_chirp_default`].
@@ -881,6 +998,62 @@ const char *hiss_criterion_kind_name(int32_t kind);
 // `device`, `compensator` and `out` are NULL or valid; `stiffness_n_per_m` and `rates`
 // are NULL or valid for `count` elements; `err` is NULL or valid for `err_len` bytes.
 enum HissStatus hiss_sampled_certificate(const struct HissDevice *device, double period_s, const struct HissCompensator *compensator, uint32_t delay_samples, int32_t normalization, const double *stiffness_n_per_m, struct HissSampledRate *rates, size_t count, struct HissSampledCertificate *out, char *err, size_t err_len);
+
+// Discretizes `model` (NULL: the sampler/hold's Padé model `1/(T/2·s + 1)`, eq 31) with
+// period `period_s` and `method` (`HISS_C2D_*`; paper Table 2). `prewarp_hz` is Tustin's
+// prewarp frequency, below Nyquist (0: none; any other method refuses one). The numerator and
+// denominator of `H(z)` go to `num_out` and `den_out` (descending powers of `z`, the
+// denominator's leading coefficient 1), their lengths and the record to `*out`.
+//
+// With `num_out` or `den_out` NULL or `capacity` below a length, only `*out` is written
+// and `HISS_STATUS_BUFFER_TOO_SMALL` is returned (the model's order plus one is always
+// enough). A bad model, period or method returns `HISS_STATUS_INVALID_ARGUMENT`; a result
+// the coefficient form cannot hold, `HISS_STATUS_INVALID_ARGUMENT` with the library's
+// reason.
+//
+// # Safety
+// `model` is NULL or valid (its arrays valid for their lengths); `num_out` and `den_out`
+// are NULL or valid for `capacity` writes; `out` is NULL or valid; `err` is NULL or valid
+// for `err_len` bytes.
+enum HissStatus hiss_c2d(const struct HissTransferFunction *model, double period_s, int32_t method, double prewarp_hz, double *num_out, double *den_out, size_t capacity, struct HissC2d *out, char *err, size_t err_len);
+
+// Bode data of `tf` at `count` frequencies `frequency_hz` (finite, ≥ 0 Hz): in `s` when
+// `period_s` is 0, in `z = e^{j2πfT}` when it is a period `T` (then `tf` may be improper,
+// as a compensator's inverse can be). Writes `magnitude_db[i] = 20·log₁₀|G|` and
+// `phase_deg[i]`, unwrapped along the array (Python's `bode`).
+//
+// # Safety
+// `tf` is NULL or valid (its arrays valid for their lengths); `frequency_hz` is NULL or
+// valid for `count` reads, `magnitude_db` and `phase_deg` for `count` writes; `err` is
+// NULL or valid for `err_len` bytes.
+enum HissStatus hiss_bode(const struct HissTransferFunction *tf, double period_s, const double *frequency_hz, size_t count, double *magnitude_db, double *phase_deg, char *err, size_t err_len);
+
+// The Taylor coefficients of the compensated hold at `s = 0` (eq 33) for `compensator`
+// (`HISS_COMPENSATOR_NONE`: the plain sampler and hold, `H'(0) = −T/2`) at `period_s`,
+// computed exactly (Python's `hold_taylor`, `haptic-iss bode`'s summary).
+//
+// # Safety
+// `compensator` and `out` are NULL or valid; `err` is NULL or valid for `err_len` bytes.
+enum HissStatus hiss_hold_taylor(double period_s, const struct HissCompensator *compensator, struct HissHoldTaylor *out, char *err, size_t err_len);
+
+// Writes the defaults of [`HissRegionRequest`] into `*out`.
+//
+// # Safety
+// `out` is NULL or valid.
+enum HissStatus hiss_region_request_default(struct HissRegionRequest *out);
+
+// Conditions I–IV on the grid of `request` (`haptic_iss_analysis::region::region`, the
+// CLI's `region` CSV): `cells[j·nk + i]` at `(k(i), k̇(j))`, row by row in `k̇`. The grid
+// goes to `*grid` and `nk·nr` to `*cells_len`.
+//
+// With `cells` NULL or `capacity` below `nk·nr`, only `*grid` and `*cells_len` are
+// written and `HISS_STATUS_BUFFER_TOO_SMALL` is returned: call once with `cells` NULL to
+// learn the size.
+//
+// # Safety
+// `request`, `grid` and `cells_len` are NULL or valid; `cells` is NULL or valid for
+// `capacity` writes; `err` is NULL or valid for `err_len` bytes.
+enum HissStatus hiss_region_map(const struct HissRegionRequest *request, struct HissConditions *cells, size_t capacity, struct HissRegionGrid *grid, size_t *cells_len, char *err, size_t err_len);
 
 // Fills `out` with the paper's excitation at 1 kHz (section V): 0.1 → 30 Hz, 1.5 N,
 // 20 s, linear sweep (the CLI's `chirp` defaults).

@@ -28,7 +28,7 @@ use haptic_iss_core::SamplingPeriod;
 
 /// The status and message of a library error (its message names the value and what
 /// was expected).
-fn analysis_failure(e: AnalysisError) -> Failure {
+pub(super) fn analysis_failure(e: AnalysisError) -> Failure {
     match e {
         AnalysisError::Param(p) => Failure::from(p),
         AnalysisError::Numerical(_) => Failure(HissStatus::Numerical, e.to_string()),

@@ -43,11 +43,13 @@ use haptic_iss_core::{
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 mod analysis;
+mod frequency;
 mod identify;
 mod plugin;
 mod runtime;
 mod simulate;
 pub use analysis::*;
+pub use frequency::*;
 pub use identify::*;
 pub use plugin::{load_device_plugin, HissDevicePluginFn, PluginDevice, HISS_DEVICE_PLUGIN_SYMBOL};
 pub use runtime::*;

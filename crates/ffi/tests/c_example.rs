@@ -196,3 +196,45 @@ fn c_program_compares_every_controller_in_simulation() {
     assert_eq!(num(&bad, "status"), 3.0, "HISS_STATUS_INVALID_ARGUMENT");
     assert!(bad["message"].contains("no-such-scenario"), "{bad:?}");
 }
+
+/// `examples/c/discretize.c`: c2d, Bode, the hold's Taylor coefficients and the region
+/// map from C, against closed forms: the ZOH of `1/(T/2·s + 1)` is
+/// `(1 − e^{−2})/(z − e^{−2})`, its response at `θ = ωT` is that ratio at `z = e^{jθ}`,
+/// eq 4's `H'(0) = −T/2` and `H''(0) = T²/3`, and the region's edge at the rate nearest
+/// zero lies below the condition-II limit `2(b_d − m_d)/T` (eqs 14, 22).
+#[test]
+fn c_program_discretizes_plots_and_maps_the_region() {
+    let stdout = common::run_example("examples/c/discretize.c", "discretize");
+    let t = 0.002;
+    let e = (-2.0f64).exp();
+    let c = common::line(&stdout, "c2d ");
+    assert!((num(&c, "num_last") - (1.0 - e)).abs() < 1e-14, "{c:?}");
+    assert_eq!(num(&c, "den0"), 1.0);
+    assert!((num(&c, "den1") + e).abs() < 1e-14, "{c:?}");
+    assert!((num(&c, "dc_gain") - 1.0).abs() < 1e-13, "{c:?}");
+    let b = common::line(&stdout, "bode ");
+    let theta = 2.0 * std::f64::consts::PI * num(&b, "f_hz") * t;
+    let (re, im) = (theta.cos() - e, theta.sin());
+    let mag_db = 20.0 * ((1.0 - e) / re.hypot(im)).log10();
+    let phase_deg = -im.atan2(re).to_degrees();
+    assert!((num(&b, "magnitude_db") - mag_db).abs() < 1e-10, "{b:?} vs {mag_db}");
+    assert!((num(&b, "phase_deg") - phase_deg).abs() < 1e-9, "{b:?} vs {phase_deg}");
+    assert!(num(&common::line(&stdout, "bode_dc "), "magnitude_db").abs() < 1e-12);
+    let h = common::line(&stdout, "hold ");
+    assert!((num(&h, "none_hprime_s") + t / 2.0).abs() < 1e-18, "{h:?}");
+    assert!((num(&h, "none_hsecond_s2") - t * t / 3.0).abs() < 1e-18, "{h:?}");
+    assert!(num(&h, "foh_hprime_s").abs() < 1e-15, "{h:?}");
+    let r = common::line(&stdout, "region ");
+    assert_eq!((num(&r, "cells"), num(&r, "nk"), num(&r, "nr")), (3600.0, 60.0, 60.0));
+    let fraction = num(&r, "iss_fraction");
+    assert!(fraction > 0.0 && fraction < 1.0, "{r:?}");
+    // Condition II (eq 14, A = b_d + H'(0)k − m_d > 0 with H'(0) = −T/2) ends the region
+    // at k = 2(b_d − m_d)/T whatever the rate; the map's last cell inside lies below it.
+    let d = DeviceParams::OMEGA7;
+    let condition2 = 2.0 * (d.damping_ns_per_m() - d.mass_kg()) / t;
+    let k = num(&r, "k_max_inside_n_per_m");
+    assert!(k > 0.0 && k < condition2, "{k} vs {condition2}");
+    let bad = common::line(&stdout, "refused ");
+    assert_eq!(num(&bad, "status"), 3.0, "HISS_STATUS_INVALID_ARGUMENT");
+    assert!(bad["message"].contains("prewarp_hz = 50"), "{bad:?}");
+}

@@ -23,19 +23,7 @@ fn analysis_error(e: AnalysisError) -> PyErr {
 }
 
 fn method(name: &str, prewarp_hz: Option<f64>) -> PyResult<Method> {
-    match (name, prewarp_hz) {
-        ("zoh", None) => Ok(Method::Zoh),
-        ("foh", None) => Ok(Method::Foh),
-        ("tustin", p) => Ok(Method::Tustin { prewarp_hz: p }),
-        ("impulse", None) => Ok(Method::Impulse),
-        ("matched", None) => Ok(Method::Matched),
-        (other, Some(_)) if ["zoh", "foh", "impulse", "matched"].contains(&other) => Err(PyValueError::new_err(
-            format!("prewarp_hz is only used with method = 'tustin', got method = '{other}'"),
-        )),
-        (other, _) => Err(PyValueError::new_err(format!(
-            "method = '{other}' is invalid, expected 'zoh', 'foh', 'tustin', 'impulse' or 'matched'"
-        ))),
-    }
+    Method::from_name(name, prewarp_hz).map_err(analysis_error)
 }
 
 /// Continuous-to-discrete conversion (paper Table 2): the record of `haptic-iss c2d
@@ -78,21 +66,7 @@ fn bode<'py>(
     period_s: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let f: Vec<f64> = frequency_hz.as_array().iter().copied().collect();
-    if let Some(bad) = f.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
-        return Err(PyValueError::new_err(format!(
-            "frequency_hz contains {bad}, expected finite frequencies >= 0 Hz"
-        )));
-    }
-    let b = match period_s {
-        None => {
-            let tf = TransferFunction::new(&num, &den).map_err(analysis_error)?;
-            haptic_iss_analysis::bode(&f, |hz| tf.freq_response(hz))
-        }
-        Some(t) => {
-            let tf = DiscreteTf::new_allow_improper(&num, &den, t).map_err(analysis_error)?;
-            haptic_iss_analysis::bode(&f, |hz| tf.freq_response(hz))
-        }
-    };
+    let b = haptic_iss_analysis::freq::bode_of_coefficients(&num, &den, period_s, &f).map_err(analysis_error)?;
     let out = PyDict::new(py);
     out.set_item("frequency_hz", b.frequency_hz.into_pyarray(py))?;
     out.set_item("magnitude_db", b.magnitude_db.into_pyarray(py))?;
