@@ -58,7 +58,7 @@ impl DeviceArgs {
 /// The sampling period.
 #[derive(Debug, Clone, clap::Args)]
 pub struct PeriodArgs {
-    /// Sampling period T of the force loop, s (0 < T < 2)
+    /// Sampling period T of the force loop, s (1e-6 <= T < 2)
     #[arg(long, default_value_t = 0.002, allow_negative_numbers = true)]
     pub period_s: f64,
 }
@@ -382,7 +382,7 @@ fn typed_flag_error(e: haptic_iss_core::ParamError) -> String {
             "a damping in N·s/m greater than 0 and at most 1e6",
         ),
         "coulomb_n" => ("--coulomb-n", "a friction force in N of 0 or more and at most 1e6"),
-        "period_s" => ("--period-s", "a sampling period in seconds with 0 < T < 2 s"),
+        "period_s" => ("--period-s", "a sampling period in seconds with 1e-6 <= T < 2 s"),
         other => (other, e.expected),
     };
     flag_value_error(flag, e.value, expected)

@@ -141,7 +141,15 @@ fn cases() -> Vec<Case> {
             "period-zero",
             "limits --period-s 0",
             2,
-            &["--period-s", "= 0", "expected", "0 < T < 2 s"],
+            &["--period-s", "= 0", "expected", "1e-6 <= T < 2 s"],
+        ),
+        // A period below a microsecond: refused in short form, not analysed (α printed
+        // 300 digits at 1e-300 s and zwidth failed on an infinite coefficient).
+        case(
+            "period-tiny",
+            "zwidth --period-s 1e-300",
+            2,
+            &["--period-s = 1e-300 is invalid", "1e-6 <= T < 2 s"],
         ),
         case(
             "period-nan",

@@ -91,7 +91,7 @@ fn replay() {
     let with = |extra: &[&'static str]| -> Vec<&str> { base.iter().copied().chain(extra.iter().copied()).collect() };
     check(
         &with(&["--period-s", "0"]),
-        &["--period-s = 0", "0 < T < 2 s"],
+        &["--period-s = 0", "1e-6 <= T < 2 s"],
         &INTERNALS,
     );
     check(

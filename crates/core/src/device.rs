@@ -101,16 +101,21 @@ impl SamplingPeriod {
     /// The paper's period, 2 ms (500 Hz).
     pub const PAPER: SamplingPeriod = SamplingPeriod(0.002);
 
-    /// Validated period: finite, `0 < T < 2 s`, and normal (a subnormal `T` has `1/T = ∞`,
-    /// which every velocity estimate and every analysis divides by).
+    /// Shortest period, s: a 1 MHz loop, a hundred times the fastest haptic loops. Below
+    /// it the analyses' coefficients (`2/T`, `b_d/T`, `e^{−aT}` against 1) leave the
+    /// range where they mean anything: at `T = 1e-300 s` α printed 300 digits and the
+    /// Z-width failed on an infinite coefficient.
+    pub const MIN_SECONDS: f64 = 1e-6;
+
+    /// Validated period: finite, [`Self::MIN_SECONDS`] `≤ T < 2 s`.
     pub fn new(period_s: f64) -> Result<Self, ParamError> {
-        if (f64::MIN_POSITIVE..2.0).contains(&period_s) {
+        if (Self::MIN_SECONDS..2.0).contains(&period_s) {
             Ok(Self(period_s))
         } else {
             Err(ParamError::new(
                 "period_s",
                 period_s,
-                "a finite period with 0 < T < 2 s whose inverse is finite (T >= 2.3e-308 s)",
+                "a finite period with 1e-6 <= T < 2 s (a loop from 1 MHz to 0.5 Hz)",
             ))
         }
     }
@@ -156,13 +161,10 @@ mod tests {
 
     #[test]
     fn period_range() {
-        for bad in [0.0, -0.001, 2.0, 3.0, f64::NAN, f64::INFINITY, 5e-324, 1e-310] {
+        for bad in [0.0, -0.001, 2.0, 3.0, f64::NAN, f64::INFINITY, 5e-324, 1e-300, 9.99e-7] {
             assert_eq!(SamplingPeriod::new(bad).unwrap_err().field, "period_s", "{bad}");
         }
-        assert_eq!(
-            SamplingPeriod::new(f64::MIN_POSITIVE).unwrap().seconds(),
-            f64::MIN_POSITIVE
-        );
+        assert_eq!(SamplingPeriod::new(1e-6).unwrap().seconds(), 1e-6);
         assert_eq!(SamplingPeriod::from_rate_hz(500.0).unwrap().seconds(), 0.002);
         assert!(SamplingPeriod::from_rate_hz(0.0).is_err());
     }

@@ -255,7 +255,7 @@ typedef struct HissControllerSpec {
   const char *kind;
   // The device the controller is designed for.
   struct HissDevice device;
-  // Sampling period `T`, s (0 < T < 2).
+  // Sampling period `T`, s (1e-6 ≤ T < 2).
   double period_s;
   // Compensator of C2 (`HISS_COMPENSATOR_NONE` is rejected for C2).
   struct HissCompensator compensator;
@@ -341,7 +341,7 @@ typedef struct HissZwidthRequest {
   const char *controller;
   // The device (its Coulomb friction is ignored: the loop is linear).
   struct HissDevice device;
-  // Sampling period `T`, s (0 < T < 2).
+  // Sampling period `T`, s (1e-6 ≤ T < 2).
   double period_s;
   // `HISS_COMPENSATOR_NONE` for the uncompensated controllers; `EXACT_FOH` (the CLI's
   // default) or `PAPER_ROUNDED` for `c2`, `c3-foh`, `c4-foh`. `CUSTOM` is refused,
@@ -396,7 +396,7 @@ typedef struct HissZwidth {
 typedef struct HissBudgetRequest {
   // The device (`m_d`, `b_d`, `f_c`; the friction enters Abbott & Okamura's bound).
   struct HissDevice device;
-  // Sampling period `T`, s (0 < T < 2).
+  // Sampling period `T`, s (1e-6 ≤ T < 2).
   double period_s;
   // C2's compensator `C(z)` in the force path, or `HISS_COMPENSATOR_NONE` (default).
   struct HissCompensator compensator;
@@ -522,7 +522,7 @@ typedef struct HissHoldTaylor {
 typedef struct HissRegionRequest {
   // The device.
   struct HissDevice device;
-  // Sampling period `T`, s (0 < T < 2).
+  // Sampling period `T`, s (1e-6 ≤ T < 2).
   double period_s;
   // The compensator in the force path (`HISS_COMPENSATOR_NONE` for C1's loop).
   struct HissCompensator compensator;

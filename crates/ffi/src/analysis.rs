@@ -85,7 +85,7 @@ pub struct HissZwidthRequest {
     pub controller: *const c_char,
     /// The device (its Coulomb friction is ignored: the loop is linear).
     pub device: HissDevice,
-    /// Sampling period `T`, s (0 < T < 2).
+    /// Sampling period `T`, s (1e-6 ≤ T < 2).
     pub period_s: f64,
     /// `HISS_COMPENSATOR_NONE` for the uncompensated controllers; `EXACT_FOH` (the CLI's
     /// default) or `PAPER_ROUNDED` for `c2`, `c3-foh`, `c4-foh`. `CUSTOM` is refused,
@@ -289,7 +289,7 @@ pub const HISS_NAME_LEN: usize = 32;
 pub struct HissBudgetRequest {
     /// The device (`m_d`, `b_d`, `f_c`; the friction enters Abbott & Okamura's bound).
     pub device: HissDevice,
-    /// Sampling period `T`, s (0 < T < 2).
+    /// Sampling period `T`, s (1e-6 ≤ T < 2).
     pub period_s: f64,
     /// C2's compensator `C(z)` in the force path, or `HISS_COMPENSATOR_NONE` (default).
     pub compensator: HissCompensator,

@@ -283,7 +283,7 @@ pub unsafe extern "C" fn hiss_hold_taylor(
 pub struct HissRegionRequest {
     /// The device.
     pub device: HissDevice,
-    /// Sampling period `T`, s (0 < T < 2).
+    /// Sampling period `T`, s (1e-6 ≤ T < 2).
     pub period_s: f64,
     /// The compensator in the force path (`HISS_COMPENSATOR_NONE` for C1's loop).
     pub compensator: HissCompensator,

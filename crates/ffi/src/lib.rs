@@ -167,7 +167,7 @@ pub struct HissControllerSpec {
     pub kind: *const c_char,
     /// The device the controller is designed for.
     pub device: HissDevice,
-    /// Sampling period `T`, s (0 < T < 2).
+    /// Sampling period `T`, s (1e-6 ≤ T < 2).
     pub period_s: f64,
     /// Compensator of C2 (`HISS_COMPENSATOR_NONE` is rejected for C2).
     pub compensator: HissCompensator,

@@ -166,7 +166,7 @@ fn bad_parameters_name_the_value() {
         (
             |s| s.period_s = 2.5,
             HissStatus::InvalidArgument,
-            &["period_s", "2.5", "0 < T < 2"],
+            &["period_s", "2.5", "1e-6 <= T < 2"],
         ),
         (
             |s| s.compensator.kind = 9,

@@ -473,8 +473,8 @@ impl Scenario {
             })?),
         };
         let l = &self.loop_;
-        // (`SamplingPeriod` rejects a subnormal T too: 1/T would overflow and every velocity
-        // estimate would be NaN.)
+        // (`SamplingPeriod` keeps T ≥ 1 µs: a subnormal T would make 1/T overflow and every
+        // velocity estimate NaN.)
         let period =
             SamplingPeriod::new(l.period_s).map_err(|e| bad("loop.period_s", ShortFloat(e.value), e.expected))?;
         let jitter = non_negative("loop.jitter_fraction", l.jitter_fraction)?;

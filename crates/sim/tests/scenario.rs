@@ -36,7 +36,7 @@ fn bad_fields_are_named() {
     );
     let e = err(&PAPER_TOML.replace("period_s = 0.002", "period_s = 5e-324"));
     assert!(
-        e.contains("loop.period_s = 5e-324") && e.contains("inverse is finite"),
+        e.contains("loop.period_s = 5e-324") && e.contains("1e-6 <= T < 2 s"),
         "{e}"
     );
     let e = err(&PAPER_TOML.replace("[loop]", "[loop]\nbogus = 1"));
