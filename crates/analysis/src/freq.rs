@@ -59,6 +59,8 @@ pub fn logspace_hz(start_hz: f64, stop_hz: f64, points: usize) -> Result<Vec<f64
 }
 
 /// Bode data of `response(f)` (a complex gain at frequency `f` in Hz) at `frequencies_hz`.
+/// The phase is unwrapped against the last finite one, so that a point where the gain is
+/// not finite (a pole on the axis) leaves the points after it as they are.
 pub fn bode(frequencies_hz: &[f64], response: impl Fn(f64) -> C64) -> Bode {
     let mut out = Bode {
         frequency_hz: frequencies_hz.to_vec(),
@@ -73,7 +75,9 @@ pub fn bode(frequencies_hz: &[f64], response: impl Fn(f64) -> C64) -> Bode {
         if let Some(p) = previous {
             phase += 360.0 * ((p - phase) / 360.0).round();
         }
-        previous = Some(phase);
+        if phase.is_finite() {
+            previous = Some(phase);
+        }
         out.phase_deg.push(phase);
     }
     out
@@ -96,16 +100,28 @@ pub fn bode_of_coefficients(
             expected: "finite frequencies >= 0 Hz".into(),
         });
     }
-    Ok(match period_s {
+    let response: Box<dyn Fn(f64) -> C64> = match period_s {
         None => {
             let tf = TransferFunction::new(num, den)?;
-            bode(frequencies_hz, |hz| tf.freq_response(hz))
+            Box::new(move |hz| tf.freq_response(hz))
         }
         Some(t) => {
             let tf = DiscreteTf::new_allow_improper(num, den, t)?;
-            bode(frequencies_hz, |hz| tf.freq_response(hz))
+            Box::new(move |hz| tf.freq_response(hz))
         }
-    })
+    };
+    // A pole on the axis (an integrator at 0 Hz) has no magnitude or phase there.
+    if let Some(&f) = frequencies_hz.iter().find(|&&f| {
+        let g = response(f);
+        !(g.re.is_finite() && g.im.is_finite())
+    }) {
+        return Err(AnalysisError::Input {
+            name: "frequency_hz",
+            value: haptic_iss_core::error::ShortFloat(f).to_string(),
+            expected: "frequencies where the transfer function is finite (it has a pole there)".into(),
+        });
+    }
+    Ok(bode(frequencies_hz, response))
 }
 
 /// `s = j2πf`.
@@ -267,6 +283,34 @@ mod tests {
             assert!(e.to_string().starts_with("frequency_hz = "), "{e}");
         }
         assert!(bode_of_coefficients(&[1.0], &[1.0, 1.0], Some(0.0), &[1.0]).is_err());
+        // An integrator has a pole at 0 Hz: that frequency is named, not written as NaN.
+        let e = bode_of_coefficients(&[1.0], &[1.0, 0.0], None, &[0.0, 1.0]).unwrap_err();
+        assert!(
+            e.to_string().contains("frequency_hz = 0 is invalid") && e.to_string().contains("pole"),
+            "{e}"
+        );
+        let e = bode_of_coefficients(&[1.0], &[1.0, -1.0], Some(0.002), &[0.0, 10.0]).unwrap_err();
+        assert!(e.to_string().contains("frequency_hz = 0"), "{e}");
+    }
+
+    #[test]
+    fn a_point_without_a_phase_leaves_the_unwrapping_of_the_rest_alone() {
+        // 1/s from 0 Hz: the first point is not finite; the others are −90° each.
+        let b = bode(&[0.0, 1.0, 10.0], |f| C64::new(1.0, 0.0) / jw(f));
+        assert!(!b.phase_deg[0].is_finite());
+        for p in &b.phase_deg[1..] {
+            assert_relative_eq!(*p, -90.0, max_relative = 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_compensated_hold_that_vanishes_is_not_an_overflow() {
+        // C(z) = (z − 1)²/z²: H(0) = H'(0) = 0, so the first-order curve is exactly 0 (−∞ dB).
+        let period = haptic_iss_core::SamplingPeriod::PAPER;
+        let c = DiscreteTf::new(&[1.0, -2.0, 1.0], &[1.0, 0.0, 0.0], period.seconds()).unwrap();
+        let (summary, _, fig8) = bode_summary(period, "user", &c).unwrap();
+        assert_eq!((summary.dc_gain, summary.hprime_s), (0.0, 0.0));
+        assert!(fig8[2].bode.magnitude_db.iter().all(|m| *m == f64::NEG_INFINITY));
     }
 
     #[test]
@@ -385,11 +429,12 @@ pub fn bode_summary(
     }
     for curve in &fig8 {
         let b = &curve.bode;
+        // −∞ dB is an exact zero (C(z) = (z − 1)²/z² makes H(0) + H'(0)s vanish), not an overflow.
         let bad = b
             .magnitude_db
             .iter()
             .zip(&b.phase_deg)
-            .position(|(m, p)| !(m.is_finite() && p.is_finite()));
+            .position(|(m, p)| !((m.is_finite() || *m == f64::NEG_INFINITY) && p.is_finite()));
         if let Some(i) = bad {
             return Err(overflow(format!(
                 "its response {} at {} Hz",

@@ -186,7 +186,8 @@ typedef enum HissStatus {
   HISS_STATUS_INVALID_ARGUMENT = 3,
   // The controller kind name is not known (the message lists the known ones).
   HISS_STATUS_UNKNOWN_KIND = 4,
-  // A buffer is too small (the result was truncated).
+  // A buffer is too small: a name was truncated to it, or (for arrays) nothing but the
+  // size needed was written (each function says which).
   HISS_STATUS_BUFFER_TOO_SMALL = 5,
   // An internal panic was caught (a bug: please report it).
   HISS_STATUS_PANIC = 6,
@@ -1007,9 +1008,10 @@ enum HissStatus hiss_sampled_certificate(const struct HissDevice *device, double
 //
 // With `num_out` or `den_out` NULL or `capacity` below a length, only `*out` is written
 // and `HISS_STATUS_BUFFER_TOO_SMALL` is returned (the model's order plus one is always
-// enough). A bad model, period or method returns `HISS_STATUS_INVALID_ARGUMENT`; a result
-// the coefficient form cannot hold, `HISS_STATUS_INVALID_ARGUMENT` with the library's
-// reason.
+// enough). A bad model, period or method returns `HISS_STATUS_INVALID_ARGUMENT`
+// (`HISS_STATUS_NULL_POINTER` for a NULL coefficient array or `out`); a result the
+// coefficient form cannot hold (`1/(s⁶ + 1)` at 2 ms) or a matrix exponential that
+// overflows, `HISS_STATUS_NUMERICAL` with the library's reason.
 //
 // # Safety
 // `model` is NULL or valid (its arrays valid for their lengths); `num_out` and `den_out`
@@ -1020,7 +1022,8 @@ enum HissStatus hiss_c2d(const struct HissTransferFunction *model, double period
 // Bode data of `tf` at `count` frequencies `frequency_hz` (finite, ≥ 0 Hz): in `s` when
 // `period_s` is 0, in `z = e^{j2πfT}` when it is a period `T` (then `tf` may be improper,
 // as a compensator's inverse can be). Writes `magnitude_db[i] = 20·log₁₀|G|` and
-// `phase_deg[i]`, unwrapped along the array (Python's `bode`).
+// `phase_deg[i]`, unwrapped along the array (Python's `bode`). A frequency at a pole
+// (an integrator at 0 Hz) is refused, naming it.
 //
 // # Safety
 // `tf` is NULL or valid (its arrays valid for their lengths); `frequency_hz` is NULL or

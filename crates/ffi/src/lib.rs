@@ -69,7 +69,8 @@ pub enum HissStatus {
     InvalidArgument = 3,
     /// The controller kind name is not known (the message lists the known ones).
     UnknownKind = 4,
-    /// A buffer is too small (the result was truncated).
+    /// A buffer is too small: a name was truncated to it, or (for arrays) nothing but the
+    /// size needed was written (each function says which).
     BufferTooSmall = 5,
     /// An internal panic was caught (a bug: please report it).
     Panic = 6,
@@ -437,13 +438,24 @@ fn compensator(c: &HissCompensator) -> Result<Option<Compensator>, Failure> {
 }
 
 fn environment(e: &HissEnvironment) -> Result<AnyEnvironment, Failure> {
+    // The core's field names (`hunt_crossley.stiffness`, `stiffness_n_per_m`) as this
+    // struct's (`environment.stiffness`).
+    let named = |p: haptic_iss_core::ParamError| {
+        let field = match p.field {
+            f if f.contains("stiffness") => "environment.stiffness",
+            f if f.contains("damping") => "environment.damping",
+            f if f.contains("exponent") => "environment.exponent",
+            f => f,
+        };
+        Failure::from(haptic_iss_core::ParamError { field, ..p })
+    };
     match e.kind {
-        HISS_ENVIRONMENT_HUNT_CROSSLEY => Ok(AnyEnvironment::HuntCrossley(HuntCrossley::new(
-            e.stiffness,
-            e.damping,
-            e.exponent,
-        )?)),
-        HISS_ENVIRONMENT_LINEAR => Ok(AnyEnvironment::Linear(LinearWall::new(e.stiffness, e.damping)?)),
+        HISS_ENVIRONMENT_HUNT_CROSSLEY => Ok(AnyEnvironment::HuntCrossley(
+            HuntCrossley::new(e.stiffness, e.damping, e.exponent).map_err(named)?,
+        )),
+        HISS_ENVIRONMENT_LINEAR => Ok(AnyEnvironment::Linear(
+            LinearWall::new(e.stiffness, e.damping).map_err(named)?,
+        )),
         other => Err(Failure::invalid(format!(
             "environment.kind = {other} is invalid, expected HISS_ENVIRONMENT_HUNT_CROSSLEY (0) or LINEAR (1)"
         ))),

@@ -152,7 +152,7 @@ fn c1_by_hand_and_block_equals_steps() {
 #[test]
 fn bad_parameters_name_the_value() {
     type Case = (fn(&mut HissControllerSpec), HissStatus, &'static [&'static str]);
-    let cases: [Case; 7] = [
+    let cases: [Case; 9] = [
         (
             |s| s.device.mass_kg = 0.0,
             HissStatus::InvalidArgument,
@@ -182,6 +182,20 @@ fn bad_parameters_name_the_value() {
             |s| s.force_limit_n = -1.0,
             HissStatus::InvalidArgument,
             &["force_limit_n", "-1"],
+        ),
+        // The wall by this struct's field names, not the core's.
+        (
+            |s| s.environment.stiffness = 1e308,
+            HissStatus::InvalidArgument,
+            &["environment.stiffness = 1e308 is invalid", "at most 1e9"],
+        ),
+        (
+            |s| {
+                s.environment.kind = HISS_ENVIRONMENT_LINEAR;
+                s.environment.damping = -1.0;
+            },
+            HissStatus::InvalidArgument,
+            &["environment.damping = -1 is invalid"],
         ),
         (
             |s| s.kind = c"tdpa-but-misspelt".as_ptr(),

@@ -112,7 +112,7 @@ fn c2d_reports_the_sizes_when_the_buffers_are_short_and_refuses_bad_input() {
     });
     assert_eq!(status, HissStatus::BufferTooSmall, "{msg}");
     let out = unsafe { out.assume_init() };
-    assert!(out.num_len >= 1 && out.den_len == 2, "{out:?}");
+    assert_eq!((out.num_len, out.den_len), (2, 2), "{out:?}");
     assert!(msg.contains("num_out and den_out"), "{msg}");
     for (method, t, prewarp, needles) in [
         (9, 0.002, 0.0, &["method = 9", "HISS_C2D_ZOH"][..]),
@@ -126,6 +126,11 @@ fn c2d_reports_the_sizes_when_the_buffers_are_short_and_refuses_bad_input() {
             assert!(msg.contains(n), "expected '{n}' in: {msg}");
         }
     }
+    // 1/(s⁶ + 1) at 2 ms: its coefficients cannot hold the discretized model.
+    let sixth = tf(&[1.0], &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+    let (status, msg) = c2d(Some(&sixth), 0.002, HISS_C2D_ZOH, 0.0).unwrap_err();
+    assert_eq!(status, HissStatus::Numerical, "{msg}");
+    assert!(msg.contains("coefficients"), "{msg}");
     let empty = tf(&[], &[1.0]);
     let (status, msg) = c2d(Some(&empty), 0.002, HISS_C2D_ZOH, 0.0).unwrap_err();
     assert_eq!(status, HissStatus::InvalidArgument);

@@ -131,10 +131,7 @@ pub fn replay_with(controller: &mut AnyController, trajectory: &[TrajectoryRow])
     };
     let mut previous: Option<&TrajectoryRow> = None;
     for row in trajectory {
-        let v = row.velocity_m_per_s.unwrap_or_else(|| match previous {
-            Some(p) => (row.position_m - p.position_m) / (row.time_s - p.time_s),
-            None => 0.0,
-        });
+        let v = velocity_of(row, previous);
         let f = controller.step(&Sample::new(row.position_m, row.env_force_n).with_velocity(v));
         let d: Diagnostics = controller.diagnostics();
         r.time_s.push(row.time_s);
@@ -158,9 +155,18 @@ pub fn replay_with(controller: &mut AnyController, trajectory: &[TrajectoryRow])
     r
 }
 
-/// Largest velocity of a recorded trajectory, m/s, in size: a thousand times a device's
-/// largest position a millisecond apart.
+/// Largest velocity of a recorded trajectory, m/s, in size: a log's largest position
+/// (`DeviceParams::MAX_RECORDED_POSITION_M`) covered in a millisecond.
 pub const MAX_RECORDED_VELOCITY_M_PER_S: f64 = 1e6;
+
+/// The velocity a sample feeds the controller: the recorded one, else the backward
+/// difference of the position (0 at the first sample), as a device estimates it.
+fn velocity_of(row: &TrajectoryRow, previous: Option<&TrajectoryRow>) -> f64 {
+    row.velocity_m_per_s.unwrap_or_else(|| match previous {
+        Some(p) => (row.position_m - p.position_m) / (row.time_s - p.time_s),
+        None => 0.0,
+    })
+}
 
 /// Checks a trajectory: at least one sample, finite values within a log's bounds
 /// (`DeviceParams::MAX_RECORDED_POSITION_M`, `MAX_RECORDED_FORCE_N`,
@@ -182,29 +188,37 @@ pub fn check_trajectory(trajectory: &[TrajectoryRow]) -> Result<(), String> {
             }
         }
         // A log's bounds (identification's too): beyond them the velocity estimate and
-        // the stiffness k_dis = F_e/x overflow or print hundreds of digits.
-        for (name, v, max, unit) in [
-            ("position_m", row.position_m, DeviceParams::MAX_RECORDED_POSITION_M, "m"),
-            ("env_force_n", row.env_force_n, DeviceParams::MAX_RECORDED_FORCE_N, "N"),
-            (
-                "velocity_m_per_s",
-                row.velocity_m_per_s.unwrap_or(0.0),
-                MAX_RECORDED_VELOCITY_M_PER_S,
-                "m/s",
-            ),
-        ] {
-            if v.abs() > max {
-                return Err(format!(
-                    "sample {i}, {name}: {} is invalid, expected at most {max:e} {unit} in size (SI units)",
-                    ShortFloat(v)
-                ));
-            }
-        }
-        if let Some(prev) = i.checked_sub(1).and_then(|j| trajectory.get(j)) {
+        // the stiffness k_dis = F_e/x overflow or print hundreds of digits. A derived
+        // velocity is bounded too: one tiny time step (the spacing check reads the median
+        // only) would feed an infinite backward difference.
+        let velocity_name = if row.velocity_m_per_s.is_some() {
+            "velocity_m_per_s"
+        } else {
+            "velocity_m_per_s (backward difference of position_m)"
+        };
+        let previous = i.checked_sub(1).and_then(|j| trajectory.get(j));
+        if let Some(prev) = previous {
             if row.time_s.partial_cmp(&prev.time_s) != Some(std::cmp::Ordering::Greater) {
                 return Err(format!(
                     "sample {i}, time_s: {} is invalid, expected a time greater than the previous {}",
                     row.time_s, prev.time_s
+                ));
+            }
+        }
+        for (name, v, max, unit) in [
+            ("position_m", row.position_m, DeviceParams::MAX_RECORDED_POSITION_M, "m"),
+            ("env_force_n", row.env_force_n, DeviceParams::MAX_RECORDED_FORCE_N, "N"),
+            (
+                velocity_name,
+                velocity_of(row, previous),
+                MAX_RECORDED_VELOCITY_M_PER_S,
+                "m/s",
+            ),
+        ] {
+            if v.is_nan() || v.abs() > max {
+                return Err(format!(
+                    "sample {i}, {name}: {} is invalid, expected at most {max:e} {unit} in size (SI units)",
+                    ShortFloat(v)
                 ));
             }
         }
@@ -259,6 +273,14 @@ mod tests {
             (
                 row(1, 0.0, 1.0, Some(1e7)),
                 "sample 1, velocity_m_per_s: 10000000 is invalid",
+            ),
+            // 1 km in a subnormal time step: an infinite backward difference.
+            (
+                TrajectoryRow {
+                    time_s: 5e-324,
+                    ..row(1, 1e3, 1.0, None)
+                },
+                "sample 1, velocity_m_per_s (backward difference of position_m): inf is invalid",
             ),
         ] {
             let e = check_trajectory(&[row(0, 0.0, 0.0, None), bad]).unwrap_err();

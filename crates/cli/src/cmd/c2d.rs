@@ -78,7 +78,10 @@ pub fn compute(
             let name = method
                 .to_possible_value()
                 .map_or_else(String::new, |v| v.get_name().to_string());
-            crate::input_error!("--prewarp-hz = {f} is invalid with --method {name}, expected --method tustin");
+            crate::input_error!(
+                "--prewarp-hz = {} is invalid with --method {name}, expected --method tustin",
+                haptic_iss_core::error::ShortFloat(f)
+            );
         }
     }
     let tf = match model {
