@@ -274,6 +274,15 @@ fn region_map_is_the_libraries_conditions_at_the_cell_centres() {
                 "cell ({i}, {j})"
             );
             inside += usize::from(got.iss);
+            // Conditions I and II in closed form (eqs 11, 14): b_eff = b_d + H'(0)·k with
+            // H'(0) = −T/2, I = k + b_eff, II = b_eff − m_d.
+            let b_eff = 0.739 - 0.001 * k;
+            assert!(
+                (got.i - (k + b_eff)).abs() < 1e-9 * k.max(1.0),
+                "cell ({i}, {j}): {}",
+                got.i
+            );
+            assert!((got.ii - (b_eff - 0.285)).abs() < 1e-12, "cell ({i}, {j}): {}", got.ii);
         }
     }
     assert!((grid.iss_fraction - inside as f64 / len as f64).abs() < 1e-15);
