@@ -287,7 +287,8 @@ impl Log {
         let mut w = csv::Writer::from_writer(writer);
         w.write_record(["time_s", "force_n", "position_m"])?;
         for ((t, f), x) in self.time_s.iter().zip(&self.force_n).zip(&self.position_m) {
-            w.write_record([t.to_string(), f.to_string(), x.to_string()])?;
+            // Shortest round-trip text, in exponent form for the tiny and the huge.
+            w.write_record([t, f, x].map(|v| ShortFloat(*v).to_string()))?;
         }
         w.flush()?;
         Ok(())

@@ -456,7 +456,7 @@ impl ChirpData {
                 let mut csv = csv::Writer::from_writer(writer);
                 csv.write_record(["time_s", "force_n"])?;
                 for (t, f) in time_s.iter().zip(force_n) {
-                    csv.write_record([t.to_string(), f.to_string()])?;
+                    csv.write_record([t, f].map(|v| haptic_iss_core::error::ShortFloat(*v).to_string()))?;
                 }
                 csv.flush()?;
                 Ok(())

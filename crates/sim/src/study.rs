@@ -271,10 +271,11 @@ pub fn set_duration(scenario: &mut ValidScenario, duration_s: f64) -> Result<(),
     Ok(())
 }
 
-/// A number as a CSV field: shortest round-trip text, `nan`/`inf`/`-inf` otherwise.
+/// A number as a CSV field: shortest round-trip text, in exponent form outside
+/// `[1e-4, 1e16)` (`{}` writes 2.4e-19 with 18 zeros), `nan`/`inf`/`-inf` otherwise.
 pub fn csv_number(v: f64) -> String {
     if v.is_finite() {
-        format!("{v}")
+        ShortFloat(v).to_string()
     } else if v.is_nan() {
         "nan".into()
     } else if v > 0.0 {
@@ -323,4 +324,28 @@ pub fn set_delay(scenario: &mut ValidScenario, delay_samples: usize) -> Result<(
     }
     scenario.setup.loop_config.compute_delay_samples = delay_samples;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_numbers_are_short_and_read_back_to_the_bit() {
+        for (v, text) in [
+            (0.5, "0.5"),
+            (0.0, "0"),
+            (-1234.25, "-1234.25"),
+            (2.4492935982947063e-19, "2.4492935982947063e-19"),
+            (1e300, "1e300"),
+            (f64::MIN_POSITIVE, "2.2250738585072014e-308"),
+        ] {
+            assert_eq!(csv_number(v), text);
+            assert_eq!(text.parse::<f64>().unwrap().to_bits(), v.to_bits());
+        }
+        assert_eq!(
+            [f64::NAN, f64::INFINITY, f64::NEG_INFINITY].map(csv_number),
+            ["nan", "inf", "-inf"]
+        );
+    }
 }
