@@ -376,11 +376,8 @@ impl ControllerArgs {
 /// its float limits). Files and other sources keep [`flag_error`]'s key names.
 fn typed_flag_error(e: haptic_iss_core::ParamError) -> String {
     let (flag, expected) = match e.field {
-        "mass_kg" => ("--mass-kg", "a mass in kg greater than 0 and at most 1e6"),
-        "damping_ns_per_m" => (
-            "--damping-ns-per-m",
-            "a damping in N·s/m greater than 0 and at most 1e6",
-        ),
+        "mass_kg" => ("--mass-kg", "a mass in kg from 1e-6 to 1e6"),
+        "damping_ns_per_m" => ("--damping-ns-per-m", "a damping in N·s/m from 1e-6 to 1e6"),
         "coulomb_n" => ("--coulomb-n", "a friction force in N of 0 or more and at most 1e6"),
         "period_s" => ("--period-s", "a sampling period in seconds with 1e-6 <= T < 2 s"),
         other => (other, e.expected),

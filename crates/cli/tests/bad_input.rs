@@ -798,7 +798,13 @@ fn cases() -> Vec<Case> {
             "limits-damping-huge",
             "limits --mass-kg 0.285 --damping-ns-per-m 1e308",
             2,
-            &["--damping-ns-per-m", "1e308", "at most 1e6"],
+            &["--damping-ns-per-m", "1e308", "from 1e-6 to 1e6"],
+        ),
+        case(
+            "limits-damping-subnormal",
+            "limits --mass-kg 0.285 --damping-ns-per-m 5e-324",
+            2,
+            &["--damping-ns-per-m = 5e-324 is invalid", "from 1e-6 to 1e6"],
         ),
         // replay: a log of another period, and an output over the input (CLI audit).
         case(

@@ -21,26 +21,33 @@ impl DeviceParams {
         coulomb_n: 0.243,
     };
 
-    /// Validated parameters: mass and damping > 0, Coulomb friction ≥ 0, each at most
-    /// [`Self::MAX_PARAMETER`].
+    /// Validated parameters: mass and damping from [`Self::MIN_PARAMETER`] to
+    /// [`Self::MAX_PARAMETER`], Coulomb friction from 0 to [`Self::MAX_PARAMETER`].
     pub fn new(mass_kg: f64, damping_ns_per_m: f64, coulomb_n: f64) -> Result<Self, ParamError> {
-        let at_most = |field, v: f64, expected| {
-            if v <= Self::MAX_PARAMETER {
+        let within = |field, v: f64, min: f64, expected| {
+            if (min..=Self::MAX_PARAMETER).contains(&v) {
                 Ok(v)
             } else {
                 Err(ParamError::new(field, v, expected))
             }
         };
         Ok(Self {
-            mass_kg: at_most("mass_kg", positive("mass_kg", mass_kg)?, "a mass of at most 1e6 kg")?,
-            damping_ns_per_m: at_most(
+            mass_kg: within(
+                "mass_kg",
+                positive("mass_kg", mass_kg)?,
+                Self::MIN_PARAMETER,
+                "a mass from 1e-6 to 1e6 kg",
+            )?,
+            damping_ns_per_m: within(
                 "damping_ns_per_m",
                 positive("damping_ns_per_m", damping_ns_per_m)?,
-                "a damping of at most 1e6 N·s/m",
+                Self::MIN_PARAMETER,
+                "a damping from 1e-6 to 1e6 N·s/m",
             )?,
-            coulomb_n: at_most(
+            coulomb_n: within(
                 "coulomb_n",
                 non_negative("coulomb_n", coulomb_n)?,
+                0.0,
                 "a friction of at most 1e6 N",
             )?,
         })
@@ -50,6 +57,12 @@ impl DeviceParams {
     /// orders of magnitude above any haptic device, and far enough below the range of
     /// `f64` that the analyses' products (`b_d²`, `k·b_d/T`, …) stay finite.
     pub const MAX_PARAMETER: f64 = 1e6;
+
+    /// Smallest mass (kg) and damping (N·s/m) [`Self::new`] takes: six orders of
+    /// magnitude below any haptic device. Below it the analyses' scales (`b_d/T`, `b_d/m_d`)
+    /// leave the range where they mean anything: a subnormal damping made C4's ladder
+    /// search run without end.
+    pub const MIN_PARAMETER: f64 = 1e-6;
 
     /// Largest force of a recorded log (identification, replay), N, in size: the
     /// largest friction [`Self::new`] takes. Beyond it a log is in other units or
@@ -157,6 +170,16 @@ mod tests {
             "damping_ns_per_m"
         );
         assert_eq!(DeviceParams::new(1.0, 1.0, above).unwrap_err().field, "coulomb_n");
+        // Below 1e-6 the scales vanish (a subnormal damping made C4's ladder run without end).
+        let small = DeviceParams::MIN_PARAMETER;
+        assert!(DeviceParams::new(small, small, 0.0).is_ok());
+        let below = f64::from_bits(small.to_bits() - 1);
+        assert_eq!(DeviceParams::new(below, 1.0, 0.0).unwrap_err().field, "mass_kg");
+        let e = DeviceParams::new(1.0, 5e-324, 0.0).unwrap_err();
+        assert_eq!(
+            (e.field, e.expected),
+            ("damping_ns_per_m", "a damping from 1e-6 to 1e6 N·s/m")
+        );
     }
 
     #[test]
