@@ -30,6 +30,11 @@ pub enum Integrator {
 /// Largest compute delay, samples.
 pub const MAX_DELAY_SAMPLES: usize = 16;
 
+/// Most RK4 sub-steps per sample: 16 times the default of 64 (the exact propagator's
+/// reference agrees with 64 to the last digits a run reports); 10⁹ made a 19 s run
+/// take hours.
+pub const MAX_RK4_SUBSTEPS: u32 = 1024;
+
 /// Most samples one run may have (`duration_s / period_s`): 5.6 h at 2 ms. A trace of
 /// that many rows is about 1 GB; a longer request is refused rather than left to
 /// exhaust memory or run for days.

@@ -5,7 +5,7 @@
 use crate::metrics::VerdictConfig;
 use crate::operator::{Hand, Intent, Operator, Profile};
 use crate::plant::State;
-use crate::run::{Integrator, LoopConfig, Setup, MAX_DELAY_SAMPLES, MAX_POSITION_NOISE_M};
+use crate::run::{Integrator, LoopConfig, Setup, MAX_DELAY_SAMPLES, MAX_POSITION_NOISE_M, MAX_RK4_SUBSTEPS};
 use haptic_iss_core::controllers::{ControllerKind, ControllerSpec, RateReference, RateStart, TdpaVariant};
 use haptic_iss_core::error::ShortFloat;
 use haptic_iss_core::SamplingPeriod;
@@ -497,8 +497,12 @@ impl Scenario {
         let integrator = match l.integrator {
             IntegratorToml::Exact => Integrator::Exact,
             IntegratorToml::Rk4 => {
-                if l.rk4_substeps == 0 {
-                    return Err(bad("loop.rk4_substeps", 0, "at least 1 sub-step per sample"));
+                if !(1..=MAX_RK4_SUBSTEPS).contains(&l.rk4_substeps) {
+                    return Err(bad(
+                        "loop.rk4_substeps",
+                        l.rk4_substeps,
+                        &format!("1 to {MAX_RK4_SUBSTEPS} sub-steps per sample"),
+                    ));
                 }
                 Integrator::Rk4 {
                     substeps: l.rk4_substeps,

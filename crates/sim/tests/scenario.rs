@@ -68,6 +68,18 @@ fn bad_fields_are_named() {
         "z"
     )
     .is_ok());
+    // The file's key, not the core's field name.
+    let e = err(&PAPER_TOML.replace("stiffness = 5000.0", "stiffness = -5"));
+    assert!(e.contains("environment.stiffness = -5 is invalid"), "{e}");
+    let rk4 = PAPER_TOML.replace(
+        "integrator = \"exact\"",
+        "integrator = \"rk4\"\nrk4_substeps = 1000000000",
+    );
+    let e = err(&rk4);
+    assert!(
+        e.contains("loop.rk4_substeps = 1000000000 is invalid") && e.contains("1 to 1024"),
+        "{e}"
+    );
 }
 
 /// TOML syntax and type errors name the line and show it (some parser messages, such
