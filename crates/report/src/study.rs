@@ -62,7 +62,8 @@ pub fn write_sweep_files(dir: &Path, report: &SweepReport) -> Result<Vec<PathBuf
 /// stiffness, `faults_k<K>.png`; returns their paths.
 pub fn write_fault_files(dir: &Path, r: &FaultMatrixReport) -> Result<Vec<PathBuf>> {
     ensure_dir(dir)?;
-    let heat_map_path = |k: f64| dir.join(format!("faults_k{k}.png"));
+    // Short form in the name: `{}` writes a stiffness of 1e-300 with 300 digits, too long a file name.
+    let heat_map_path = |k: f64| dir.join(format!("faults_k{}.png", haptic_iss_core::error::ShortFloat(k)));
     let mut targets: Vec<PathBuf> = ["faults.md", "faults.csv", "faults.json"].map(|n| dir.join(n)).into();
     targets.extend(r.stiffnesses.iter().map(|&k| heat_map_path(k)));
     check_targets(&targets)?;
@@ -92,8 +93,9 @@ pub fn write_fault_files(dir: &Path, r: &FaultMatrixReport) -> Result<Vec<PathBu
             })
             .collect();
         let title = format!(
-            "{} scenario, k_e = {k}: log10(RMSE / fault-free), blank = not stable",
-            r.scenario
+            "{} scenario, k_e = {}: log10(RMSE / fault-free), blank = not stable",
+            r.scenario,
+            haptic_iss_core::error::ShortFloat(k)
         );
         let png = heat_map_path(k);
         heat_map(

@@ -158,10 +158,14 @@ pub struct UdpConfig {
     pub bind: SocketAddr,
     /// Periods without a new position before a read is stale (finite, ≥ 1).
     pub stale_periods: f64,
-    /// Silence after which the bridge is taken as gone, s (finite, > 0); also the wait
-    /// for its first position.
+    /// Silence after which the bridge is taken as gone, s (> 0, at most
+    /// [`MAX_TIMEOUT_S`]); also the wait for its first position.
     pub timeout_s: f64,
 }
+
+/// Longest [`UdpConfig::timeout_s`], s: a day. (A longer wait is no watchdog, and
+/// `1e300` overflowed the wait's `Duration`, a panic of the loop thread.)
+pub const MAX_TIMEOUT_S: f64 = 86_400.0;
 
 impl UdpConfig {
     /// Defaults for a bridge at `peer`: bound on the unspecified address of its family,
@@ -223,10 +227,10 @@ impl UdpDevice {
                 config.stale_periods
             ));
         }
-        if !(config.timeout_s.is_finite() && config.timeout_s > 0.0) {
+        if !(config.timeout_s > 0.0 && config.timeout_s <= MAX_TIMEOUT_S) {
             return Err(format!(
-                "invalid timeout_s: got {}, expected a finite time > 0 s",
-                config.timeout_s
+                "invalid timeout_s: got {}, expected a time > 0 s and at most {MAX_TIMEOUT_S} s (a day)",
+                haptic_iss_core::error::ShortFloat(config.timeout_s)
             ));
         }
         let socket = UdpSocket::bind(config.bind).map_err(|e| format!("udp: cannot bind {}: {e}", config.bind))?;

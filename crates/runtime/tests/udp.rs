@@ -186,3 +186,25 @@ fn a_staleness_bound_beyond_the_timeout_is_refused_at_open() {
     let mut buf = [0u8; MAX_DATAGRAM];
     assert!(peer.recv(&mut buf).is_err(), "nothing was sent to the peer");
 }
+
+/// A timeout beyond a day is refused when the device is made, naming it in short form
+/// (`1e300` overflowed the wait's `Duration` and panicked the loop thread).
+#[test]
+fn a_timeout_beyond_a_day_is_refused() {
+    let peer = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let mut udp = UdpConfig::new(peer.local_addr().unwrap());
+    udp.bind = "127.0.0.1:0".parse().unwrap();
+    for bad in [1e300, 86_400.5, f64::INFINITY, f64::NAN, 0.0] {
+        udp.timeout_s = bad;
+        let Err(err) = UdpDevice::new(udp) else {
+            panic!("{bad}: accepted");
+        };
+        assert!(
+            err.contains("invalid timeout_s") && err.contains("at most 86400 s"),
+            "{bad}: {err}"
+        );
+        assert!(err.len() < 120, "{err}");
+    }
+    udp.timeout_s = 86_400.0;
+    assert!(UdpDevice::new(udp).is_ok());
+}

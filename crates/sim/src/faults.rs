@@ -32,6 +32,7 @@ use crate::metrics::Verdict;
 use crate::study::{controller_error, controller_spec, invalid, run_monitored, wall_stiffness_in_range, StudyError};
 use crate::ValidScenario;
 use haptic_iss_core::controllers::ControllerKind;
+use haptic_iss_core::error::ShortFloat;
 use haptic_iss_core::sampled::MAX_CERTIFIED_DELAY_SAMPLES;
 use haptic_iss_core::{AnyEnvironment, HuntCrossley, LinearWall, SCHEMA_VERSION};
 use rayon::prelude::*;
@@ -69,9 +70,10 @@ impl Fault {
             Fault::Jitter { fraction } => format!("jitter ±{}%", fmt_pct(fraction)),
             Fault::Missed { probability } => format!("missed {}%", fmt_pct(probability)),
             Fault::Delay { samples } => format!("delay {samples}T"),
-            Fault::Noise { sigma_m } => format!("noise {} µm", sigma_m * 1e6),
-            Fault::Quantisation { resolution_m } => format!("encoder {} mm", resolution_m * 1e3),
-            Fault::Saturation { limit_n } => format!("saturation {limit_n} N"),
+            // Short form: a label of 1e-300 µm is otherwise 300 digits.
+            Fault::Noise { sigma_m } => format!("noise {} µm", ShortFloat(sigma_m * 1e6)),
+            Fault::Quantisation { resolution_m } => format!("encoder {} mm", ShortFloat(resolution_m * 1e3)),
+            Fault::Saturation { limit_n } => format!("saturation {} N", ShortFloat(limit_n)),
             Fault::DesignMass { scale } => format!("m_d {}%", signed_pct(scale - 1.0)),
             Fault::DesignDamping { scale } => format!("b_d {}%", signed_pct(scale - 1.0)),
         }
@@ -144,9 +146,9 @@ fn signed_pct(fraction: f64) -> String {
 fn fmt_pct(fraction: f64) -> String {
     let p = fraction * 100.0;
     if (p - p.round()).abs() < 1e-9 {
-        format!("{}", p.round())
+        format!("{}", ShortFloat(p.round()))
     } else {
-        format!("{p}")
+        format!("{}", ShortFloat(p))
     }
 }
 
@@ -472,7 +474,7 @@ pub fn run_fault_matrix(request: &FaultMatrixRequest) -> Result<FaultMatrixRepor
             certificate_violations: certificate.map(|c| c.certificate_violations),
         });
     }
-    let tag = |r: &FaultRow| format!("{} / {} / k_e = {}", r.controller, r.fault, r.env_stiffness);
+    let tag = |r: &FaultRow| format!("{} / {} / k_e = {}", r.controller, r.fault, ShortFloat(r.env_stiffness));
     let lc = &base.setup.loop_config;
     Ok(FaultMatrixReport {
         schema_version: SCHEMA_VERSION,
@@ -535,7 +537,7 @@ impl FaultMatrixReport {
         s += "Each run switches on one fault. Cell: verdict, force RMSE in N and its ratio to the fault-free run \
               of the same controller and wall; **bold** = not stable, ✗ = diverged (unbounded).\n\n";
         for &k in &r.stiffnesses {
-            s += &format!("#### k_e = {k}\n\n| fault |");
+            s += &format!("#### k_e = {}\n\n| fault |", ShortFloat(k));
             for c in &r.controllers {
                 s += &format!(" {c} |");
             }
@@ -582,7 +584,7 @@ impl FaultMatrixReport {
         }
         s += &format!(
             "\nOutside the model of C4's certificate (model tolerance {}): {}.\n",
-            r.c4_model_tolerance,
+            ShortFloat(r.c4_model_tolerance),
             if r.faults_outside_c4_model_margin.is_empty() {
                 "none".to_string()
             } else {
@@ -650,5 +652,42 @@ impl FaultMatrixReport {
             s += "\n";
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_of_the_default_faults_read_as_written_and_extreme_ones_stay_short() {
+        let labels: Vec<String> = [
+            Fault::Noise { sigma_m: 5e-6 },
+            Fault::Quantisation { resolution_m: 1e-4 },
+            Fault::Saturation { limit_n: 6.0 },
+            Fault::Jitter { fraction: 0.1 },
+            Fault::DesignMass { scale: 0.8 },
+        ]
+        .iter()
+        .map(Fault::label)
+        .collect();
+        assert_eq!(
+            labels,
+            [
+                "noise 5 µm",
+                "encoder 0.1 mm",
+                "saturation 6 N",
+                "jitter ±10%",
+                "m_d -20%"
+            ]
+        );
+        // `{}` writes 1e-300 with 300 digits: tables, plots and messages read the short form.
+        for (f, want) in [
+            (Fault::Noise { sigma_m: 1e-300 }, "noise 1e-294 µm"),
+            (Fault::Saturation { limit_n: 1e300 }, "saturation 1e300 N"),
+            (Fault::Quantisation { resolution_m: 1e-300 }, "encoder 1e-297 mm"),
+        ] {
+            assert_eq!(f.label(), want);
+        }
     }
 }
