@@ -6,6 +6,7 @@
 //! The CSV file is written whole or not at all: rows go to a temporary file beside the
 //! target, renamed onto it once the run has ended and every row is on disk.
 
+use haptic_iss_core::error::ShortFloat;
 use rtrb::{Consumer, Producer, RingBuffer};
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -68,22 +69,24 @@ pub const LOG_HEADER: [&str; 13] = [
 ];
 
 impl LogRow {
-    /// One CSV line in [`LOG_HEADER`] order.
+    /// One CSV line in [`LOG_HEADER`] order (numbers in short form, as the simulator's
+    /// CSVs: `{}` writes a wall position of 1e300 m with 300 digits).
     pub fn write_csv<W: Write>(&self, w: &mut W) -> std::io::Result<()> {
+        let f = ShortFloat;
         writeln!(
             w,
             "{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            self.t_s,
-            self.measured_position_m,
-            self.velocity_estimate_m_per_s,
-            self.env_force_n,
-            self.command_force_n,
-            self.applied_force_n,
-            self.displayed_stiffness_n_per_m,
-            self.rendered_stiffness_n_per_m,
+            f(self.t_s),
+            f(self.measured_position_m),
+            f(self.velocity_estimate_m_per_s),
+            f(self.env_force_n),
+            f(self.command_force_n),
+            f(self.applied_force_n),
+            f(self.displayed_stiffness_n_per_m),
+            f(self.rendered_stiffness_n_per_m),
             self.sample,
-            self.device_time_s,
-            self.interval_s,
+            f(self.device_time_s),
+            f(self.interval_s),
             self.step_ns,
             u8::from(self.fault)
         )
