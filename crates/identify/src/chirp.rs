@@ -18,6 +18,9 @@ pub enum Sweep {
 /// order of 100 bytes a sample, so the earlier limit of 10⁹ samples asked for ~100 GB.
 pub const MAX_CHIRP_SAMPLES: usize = 10_000_000;
 
+/// Lowest frequency of a chirp, Hz.
+pub const MIN_CHIRP_FREQUENCY_HZ: f64 = 1e-6;
+
 /// A validated chirp: `F(t) = A·sin φ(t)`, sampled at `t_n = n/rate`, `n = 0 … round(D·rate) − 1`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChirpSpec {
@@ -40,7 +43,10 @@ impl ChirpSpec {
         sweep: Sweep::Linear,
     };
 
-    /// Validates: all values finite and > 0, `f0, f1 ≤ rate/2` (Nyquist), at least 16 samples.
+    /// Validates: all values finite and > 0, `f0, f1` from [`MIN_CHIRP_FREQUENCY_HZ`] to
+    /// `rate/2` (Nyquist), the rate that of a loop period (`SamplingPeriod`: 0.5 Hz to
+    /// 1 MHz), the amplitude at most `DeviceParams::MAX_RECORDED_FORCE_N` (what
+    /// identification takes), 16 to [`MAX_CHIRP_SAMPLES`] samples.
     pub fn new(
         f0_hz: f64,
         f1_hz: f64,
@@ -54,7 +60,26 @@ impl ChirpSpec {
         positive("amplitude_n", amplitude_n)?;
         positive("duration_s", duration_s)?;
         positive("rate_hz", rate_hz)?;
+        if haptic_iss_core::SamplingPeriod::from_rate_hz(rate_hz).is_err() {
+            return Err(IdentifyError::option(
+                "rate_hz",
+                rate_hz,
+                "the rate of a loop period 1e-6 <= T < 2 s (above 0.5 Hz, at most 1 MHz)",
+            ));
+        }
+        let max_force = haptic_iss_core::DeviceParams::MAX_RECORDED_FORCE_N;
+        if amplitude_n > max_force {
+            return Err(IdentifyError::option(
+                "amplitude_n",
+                amplitude_n,
+                "an amplitude of at most 1e6 N (the largest force identification reads)",
+            ));
+        }
         for (field, f) in [("f0_hz", f0_hz), ("f1_hz", f1_hz)] {
+            // Below it a log sweep's ln(f1/f0) overflows (f0 = 5e-324 gave NaN forces).
+            if f < MIN_CHIRP_FREQUENCY_HZ {
+                return Err(IdentifyError::option(field, f, "a frequency of at least 1e-6 Hz"));
+            }
             if f > 0.5 * rate_hz {
                 return Err(IdentifyError::option(
                     field,
@@ -215,6 +240,19 @@ mod tests {
             "f1_hz"
         );
         assert_eq!(bad(ChirpSpec::new(0.1, 600.0, 1.5, 20.0, 1e3, Sweep::Linear)), "f1_hz");
+        // Absurd but finite: a subnormal start of a log sweep (its forces were NaN), a rate
+        // no loop period has, an amplitude identification would refuse.
+        assert_eq!(bad(ChirpSpec::new(5e-324, 30.0, 1.5, 2.0, 1e3, Sweep::Log)), "f0_hz");
+        assert_eq!(bad(ChirpSpec::new(0.1, 30.0, 1.5, 1.0, 1e7, Sweep::Linear)), "rate_hz");
+        assert_eq!(
+            bad(ChirpSpec::new(1e-4, 1e-4, 1.5, 1e5, 1e-3, Sweep::Linear)),
+            "rate_hz"
+        );
+        assert_eq!(
+            bad(ChirpSpec::new(0.1, 30.0, 1e300, 20.0, 1e3, Sweep::Linear)),
+            "amplitude_n"
+        );
+        assert!(ChirpSpec::new(1e-6, 30.0, 1e6, 20.0, 1e3, Sweep::Log).is_ok());
         assert_eq!(
             bad(ChirpSpec::new(0.1, 30.0, -1.0, 20.0, 1e3, Sweep::Linear)),
             "amplitude_n"

@@ -230,6 +230,14 @@ impl Log {
             _ => return Err(IdentifyError::Data("the log is empty".into())),
         };
         let period_s = (last - first) / (n - 1) as f64;
+        // A loop's period (`SamplingPeriod`): a log sampled every 10 s gave m_d = 2.9e7 kg.
+        if haptic_iss_core::SamplingPeriod::new(period_s).is_err() {
+            return Err(IdentifyError::Data(format!(
+                "{}: the mean sampling interval {} s is outside 1e-6 <= T < 2 s, expected a loop from 0.5 Hz to 1 MHz",
+                columns.time,
+                ShortFloat(period_s)
+            )));
+        }
         let mut sum_sq = 0.0;
         let mut jitter_max = 0.0f64;
         for (i, w) in self.time_s.windows(2).enumerate() {
@@ -401,6 +409,16 @@ mod tests {
             "{e}"
         );
         assert!(e.to_string().contains("no excitation"), "{e}");
+        // Sampled every 10 s: no loop's period.
+        let slow = text(300, |i| {
+            let t = i as f64 * 10.0;
+            format!("{t},{},{}", (t * 0.01).sin(), 1e-3 * (t * 0.01).cos())
+        });
+        let e = err(&slow, &cols);
+        assert!(
+            matches!(&e, IdentifyError::Data(m) if m.starts_with("time_s: the mean sampling interval 10 s")),
+            "{e}"
+        );
         let still = text(300, |i| format!("{},{},0.01", i as f64 * 1e-3, (i as f64).sin()));
         let e = err(&still, &cols);
         assert!(

@@ -196,7 +196,23 @@ impl LogNoise {
 /// noise drives the device from rest at `x = 0`; positions are quantised to the encoder resolution.
 pub fn synthetic_log(chirp: &ChirpSpec, device: DeviceParams, noise: LogNoise) -> Result<Log, IdentifyError> {
     non_negative("force_std_n", noise.force_std_n)?;
-    non_negative("encoder_resolution_m", noise.encoder_resolution_m)?;
+    if noise.force_std_n > haptic_iss_core::DeviceParams::MAX_RECORDED_FORCE_N {
+        return Err(IdentifyError::option(
+            "force_std_n",
+            noise.force_std_n,
+            "a force noise of at most 1e6 N (the largest force identification reads)",
+        ));
+    }
+    let q = non_negative("encoder_resolution_m", noise.encoder_resolution_m)?;
+    // 0 (no encoder) or a quantum whose inverse is finite, at most a metre (the scenario's
+    // rule): 5e-324 m quantised every position to inf.
+    if q != 0.0 && !(f64::MIN_POSITIVE..=1.0).contains(&q) {
+        return Err(IdentifyError::option(
+            "encoder_resolution_m",
+            q,
+            "0 (no quantisation) or a resolution from 2.3e-308 m to 1 m",
+        ));
+    }
     let (time_s, force_n) = chirp.profile();
     let mut rng = SplitMix64::new(noise.seed);
     let applied: Vec<f64> = force_n
@@ -276,6 +292,41 @@ mod tests {
         damping_ns_per_m: 0.739,
         coulomb_n: 0.243,
     };
+
+    #[test]
+    fn absurd_log_noise_is_refused_by_name() {
+        let chirp = crate::ChirpSpec::PAPER_1KHZ;
+        let d = DeviceParams::OMEGA7;
+        for (noise, field) in [
+            (
+                LogNoise {
+                    encoder_resolution_m: 5e-324,
+                    ..LogNoise::NONE
+                },
+                "encoder_resolution_m",
+            ),
+            (
+                LogNoise {
+                    encoder_resolution_m: 2.0,
+                    ..LogNoise::NONE
+                },
+                "encoder_resolution_m",
+            ),
+            (
+                LogNoise {
+                    force_std_n: 1e300,
+                    ..LogNoise::NONE
+                },
+                "force_std_n",
+            ),
+        ] {
+            match synthetic_log(&chirp, d, noise) {
+                Err(IdentifyError::Option { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{noise:?}: {:?}", other.map(|l| l.len())),
+            }
+        }
+        assert!(synthetic_log(&chirp, d, LogNoise::TYPICAL).is_ok());
+    }
 
     #[test]
     fn frictionless_step_response_matches_closed_form() {
