@@ -33,7 +33,7 @@ fn finite(field: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(bad(field, v, "a finite number"))
+        Err(bad(field, ShortFloat(v), "a finite number"))
     }
 }
 
@@ -41,7 +41,7 @@ fn positive(field: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(bad(field, v, "a finite number > 0"))
+        Err(bad(field, ShortFloat(v), "a finite number > 0"))
     }
 }
 
@@ -54,11 +54,16 @@ fn at_most(field: &str, v: f64, max: f64, unit: &str) -> Result<f64, ScenarioErr
     }
 }
 
+/// `v` when it is finite and at most `max` in size, else an error naming `field`.
+fn at_most_in_size(field: &str, v: f64, max: f64, unit: &str) -> Result<f64, ScenarioError> {
+    at_most(field, finite(field, v)?.abs(), max, &format!("{unit} in size")).map(|_| v)
+}
+
 fn non_negative(field: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
-        Err(bad(field, v, "a finite number >= 0"))
+        Err(bad(field, ShortFloat(v), "a finite number >= 0"))
     }
 }
 
@@ -451,8 +456,10 @@ impl Scenario {
             None => DeviceParams::OMEGA7,
         };
         let initial = State {
-            position_m: finite("initial.position_m", self.initial.position_m)?,
-            velocity_m_per_s: finite("initial.velocity_m_per_s", self.initial.velocity_m_per_s)?,
+            // Inside the box a run is judged in (1 m from the wall), at a speed a device
+            // can have: a start at 1e300 m stopped at once and reported nothing.
+            position_m: at_most_in_size("initial.position_m", self.initial.position_m, 1.0, "m")?,
+            velocity_m_per_s: at_most_in_size("initial.velocity_m_per_s", self.initial.velocity_m_per_s, 1e6, "m/s")?,
         };
         let environment = match self.environment {
             EnvironmentToml::Linear {
@@ -622,10 +629,29 @@ impl Scenario {
                         ))
                     }
                 };
+                // A hand within a device's and a wall's bounds (a 1e300 N/m hand printed a
+                // 135-digit RMSE).
+                let max = DeviceParams::MAX_PARAMETER;
+                let stiff = haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M;
                 Operator::Hand(Hand {
-                    mass_kg: non_negative("operator.mass_kg", *mass_kg)?,
-                    damping_ns_per_m: non_negative("operator.damping_ns_per_m", *damping_ns_per_m)?,
-                    stiffness_n_per_m: non_negative("operator.stiffness_n_per_m", *stiffness_n_per_m)?,
+                    mass_kg: at_most(
+                        "operator.mass_kg",
+                        non_negative("operator.mass_kg", *mass_kg)?,
+                        max,
+                        "kg",
+                    )?,
+                    damping_ns_per_m: at_most(
+                        "operator.damping_ns_per_m",
+                        non_negative("operator.damping_ns_per_m", *damping_ns_per_m)?,
+                        max,
+                        "N·s/m",
+                    )?,
+                    stiffness_n_per_m: at_most(
+                        "operator.stiffness_n_per_m",
+                        non_negative("operator.stiffness_n_per_m", *stiffness_n_per_m)?,
+                        stiff,
+                        "N/m",
+                    )?,
                     cubic_n_per_m3: cubic,
                     intent,
                 })

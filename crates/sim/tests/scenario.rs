@@ -68,6 +68,16 @@ fn bad_fields_are_named() {
         "z"
     )
     .is_ok());
+    // A hand and a start within a device's, a wall's and the run box's bounds, printed short.
+    let e = err(&PAPER_TOML.replace("stiffness_n_per_m = 400.0", "stiffness_n_per_m = 1e300"));
+    assert!(e.contains("operator.stiffness_n_per_m = 1e300 is invalid"), "{e}");
+    let e = err(&PAPER_TOML.replace("mass_kg = 0.285", "mass_kg = -1e300"));
+    assert!(e.contains("device.mass_kg = -1e300 is invalid"), "{e}");
+    let e = err(&PAPER_TOML.replace("position_m = -0.005", "position_m = 1e300"));
+    assert!(
+        e.contains("initial.position_m = 1e300 is invalid") && e.contains("1 m in size"),
+        "{e}"
+    );
     // The file's key, not the core's field name.
     let e = err(&PAPER_TOML.replace("stiffness = 5000.0", "stiffness = -5"));
     assert!(e.contains("environment.stiffness = -5 is invalid"), "{e}");
