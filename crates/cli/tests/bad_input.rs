@@ -777,6 +777,12 @@ fn cases() -> Vec<Case> {
             &["--k-max-n-per-m = 2000000000 is invalid", "at most 1e9 N/m"],
         ),
         case(
+            "sweep-k-min-subnormal",
+            "sweep --controller passthrough --k-min-n-per-m 5e-324 --out {out}",
+            2,
+            &["--k-min-n-per-m = 5e-324 is invalid", "at least 1e-6"],
+        ),
+        case(
             "faults-stiffness-huge",
             "faults --controllers c2 --duration-s 1 --stiffness-n-per-m 1e308 --out {out}",
             2,

@@ -19,16 +19,21 @@ use std::fmt;
 /// names stop being numbers one can read.
 pub use haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M;
 
-/// `k` when it is a wall stiffness a study takes (finite, > 0, at most
-/// [`MAX_WALL_STIFFNESS_N_PER_M`]), else an input error naming `field`.
+/// Smallest wall stiffness of a sweep or a fault matrix, N/m: far below any wall a
+/// device renders (a sweep's geometric grid from 5e-324 N/m was NaN).
+pub const MIN_WALL_STIFFNESS_N_PER_M: f64 = 1e-6;
+
+/// `k` when it is a wall stiffness a study takes (finite, from
+/// [`MIN_WALL_STIFFNESS_N_PER_M`] to [`MAX_WALL_STIFFNESS_N_PER_M`]), else an input error
+/// naming `field`.
 pub fn wall_stiffness_in_range(field: &str, k: f64) -> Result<f64, StudyError> {
-    if k.is_finite() && k > 0.0 && k <= MAX_WALL_STIFFNESS_N_PER_M {
+    if (MIN_WALL_STIFFNESS_N_PER_M..=MAX_WALL_STIFFNESS_N_PER_M).contains(&k) {
         Ok(k)
     } else {
         Err(invalid(
             field,
             k,
-            &format!("a finite stiffness > 0 and at most {MAX_WALL_STIFFNESS_N_PER_M:e} N/m"),
+            &format!("a finite stiffness of at least {MIN_WALL_STIFFNESS_N_PER_M:e} and at most {MAX_WALL_STIFFNESS_N_PER_M:e} N/m"),
         ))
     }
 }
