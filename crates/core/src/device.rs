@@ -1,6 +1,6 @@
 //! Device parameters and the sampling period, validated at construction.
 
-use crate::error::{non_negative, positive, ParamError};
+use crate::error::{non_negative, positive, within, ParamError};
 
 /// Linear model of a 1-DOF haptic device with its local controller (paper eq 40):
 /// `F = m_d ẍ + b_d ẋ + f_c·sgn(ẋ)` (friction opposes motion; the paper prints
@@ -24,30 +24,27 @@ impl DeviceParams {
     /// Validated parameters: mass and damping from [`Self::MIN_PARAMETER`] to
     /// [`Self::MAX_PARAMETER`], Coulomb friction from 0 to [`Self::MAX_PARAMETER`].
     pub fn new(mass_kg: f64, damping_ns_per_m: f64, coulomb_n: f64) -> Result<Self, ParamError> {
-        let within = |field, v: f64, min: f64, expected| {
-            if (min..=Self::MAX_PARAMETER).contains(&v) {
-                Ok(v)
-            } else {
-                Err(ParamError::new(field, v, expected))
-            }
-        };
+        let max = Self::MAX_PARAMETER;
         Ok(Self {
             mass_kg: within(
                 "mass_kg",
                 positive("mass_kg", mass_kg)?,
                 Self::MIN_PARAMETER,
+                max,
                 "a mass from 1e-6 to 1e6 kg",
             )?,
             damping_ns_per_m: within(
                 "damping_ns_per_m",
                 positive("damping_ns_per_m", damping_ns_per_m)?,
                 Self::MIN_PARAMETER,
+                max,
                 "a damping from 1e-6 to 1e6 N·s/m",
             )?,
             coulomb_n: within(
                 "coulomb_n",
                 non_negative("coulomb_n", coulomb_n)?,
                 0.0,
+                max,
                 "a friction of at most 1e6 N",
             )?,
         })

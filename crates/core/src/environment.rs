@@ -1,6 +1,6 @@
 //! Virtual environments: the wall is at `x = 0`, penetration is positive.
 
-use crate::error::{non_negative, positive, ParamError};
+use crate::error::{non_negative, positive, within, ParamError};
 use crate::math::{powf, sqrt};
 
 /// Largest wall stiffness, N/m (N/mⁿ for [`HuntCrossley`]): ten times the Z-width
@@ -11,15 +11,6 @@ pub const MAX_WALL_STIFFNESS_N_PER_M: f64 = 1e9;
 /// Largest wall damping, N·s/m (N·s/mⁿ⁺¹ for [`HuntCrossley`]): the bound of a device's
 /// damping (`DeviceParams::MAX_PARAMETER`).
 pub const MAX_WALL_DAMPING_NS_PER_M: f64 = 1e6;
-
-/// `value` when it is at most `max`, else the error of `field` with `expected`.
-fn at_most(field: &'static str, value: f64, max: f64, expected: &'static str) -> Result<f64, ParamError> {
-    if value <= max {
-        Ok(value)
-    } else {
-        Err(ParamError::new(field, value, expected))
-    }
-}
 
 /// A virtual environment: the force (N, positive pushing out of the wall) at a
 /// penetration (m) and penetration rate (m/s). Out of contact (`penetration ≤ 0`)
@@ -116,15 +107,17 @@ impl LinearWall {
     /// ≥ 0 and at most [`MAX_WALL_DAMPING_NS_PER_M`].
     pub fn new(stiffness_n_per_m: f64, damping_ns_per_m: f64) -> Result<Self, ParamError> {
         Ok(Self {
-            stiffness_n_per_m: at_most(
+            stiffness_n_per_m: within(
                 "stiffness_n_per_m",
                 positive("stiffness_n_per_m", stiffness_n_per_m)?,
+                0.0,
                 MAX_WALL_STIFFNESS_N_PER_M,
                 "a stiffness of at most 1e9 N/m",
             )?,
-            damping_ns_per_m: at_most(
+            damping_ns_per_m: within(
                 "damping_ns_per_m",
                 non_negative("damping_ns_per_m", damping_ns_per_m)?,
+                0.0,
                 MAX_WALL_DAMPING_NS_PER_M,
                 "a damping of at most 1e6 N·s/m",
             )?,
@@ -184,15 +177,17 @@ impl HuntCrossley {
     /// ≥ 0 (N·s/mⁿ⁺¹) and at most [`MAX_WALL_DAMPING_NS_PER_M`], `n` finite > 0.
     pub fn new(stiffness: f64, damping: f64, exponent: f64) -> Result<Self, ParamError> {
         Ok(Self {
-            stiffness: at_most(
+            stiffness: within(
                 "hunt_crossley.stiffness",
                 positive("hunt_crossley.stiffness", stiffness)?,
+                0.0,
                 MAX_WALL_STIFFNESS_N_PER_M,
                 "a stiffness of at most 1e9 N/m^n",
             )?,
-            damping: at_most(
+            damping: within(
                 "hunt_crossley.damping",
                 non_negative("hunt_crossley.damping", damping)?,
+                0.0,
                 MAX_WALL_DAMPING_NS_PER_M,
                 "a damping of at most 1e6 N·s/m^(n+1)",
             )?,

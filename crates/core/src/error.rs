@@ -67,6 +67,22 @@ pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, Param
     }
 }
 
+/// `value` when it lies in `[min, max]`, else the error of `field` with `expected`
+/// (after [`positive`] or [`non_negative`], for a parameter's size bounds).
+pub(crate) fn within(
+    field: &'static str,
+    value: f64,
+    min: f64,
+    max: f64,
+    expected: &'static str,
+) -> Result<f64, ParamError> {
+    if (min..=max).contains(&value) {
+        Ok(value)
+    } else {
+        Err(ParamError::new(field, value, expected))
+    }
+}
+
 /// Checks that `value` is finite.
 pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64, ParamError> {
     if value.is_finite() {
