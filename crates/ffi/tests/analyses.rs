@@ -52,9 +52,7 @@ fn comp(kind: i32) -> HissCompensator {
 }
 
 fn zwidth_default() -> HissZwidthRequest {
-    let mut r = MaybeUninit::uninit();
-    assert_eq!(unsafe { hiss_zwidth_request_default(r.as_mut_ptr()) }, HissStatus::Ok);
-    unsafe { r.assume_init() }
+    common::default_of(hiss_zwidth_request_default)
 }
 
 fn c_zwidth(r: &HissZwidthRequest) -> Result<HissZwidth, (HissStatus, String)> {
@@ -457,9 +455,7 @@ fn name(buf: &[c_char]) -> &str {
 }
 
 fn budget_default() -> HissBudgetRequest {
-    let mut r = MaybeUninit::uninit();
-    assert_eq!(unsafe { hiss_budget_request_default(r.as_mut_ptr()) }, HissStatus::Ok);
-    unsafe { r.assume_init() }
+    common::default_of(hiss_budget_request_default)
 }
 
 fn c_budget(r: &HissBudgetRequest) -> Result<HissBudget, (HissStatus, String)> {

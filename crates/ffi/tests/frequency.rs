@@ -237,9 +237,7 @@ fn hold_taylor_is_eq_4_without_a_compensator_and_zero_slope_with_the_exact_foh_i
 }
 
 fn region_default() -> HissRegionRequest {
-    let mut r = MaybeUninit::uninit();
-    assert_eq!(unsafe { hiss_region_request_default(r.as_mut_ptr()) }, HissStatus::Ok);
-    unsafe { r.assume_init() }
+    common::default_of(hiss_region_request_default)
 }
 
 #[test]

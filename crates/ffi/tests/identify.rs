@@ -17,15 +17,11 @@ use std::mem::MaybeUninit;
 use std::ptr;
 
 fn chirp_default() -> HissChirp {
-    let mut c = MaybeUninit::uninit();
-    assert_eq!(unsafe { hiss_chirp_default(c.as_mut_ptr()) }, HissStatus::Ok);
-    unsafe { c.assume_init() }
+    common::default_of(hiss_chirp_default)
 }
 
 fn options_default() -> HissIdentifyOptions {
-    let mut o = MaybeUninit::uninit();
-    assert_eq!(unsafe { hiss_identify_options_default(o.as_mut_ptr()) }, HissStatus::Ok);
-    unsafe { o.assume_init() }
+    common::default_of(hiss_identify_options_default)
 }
 
 /// The chirp's forces through the C ABI: the size query, then the fill.

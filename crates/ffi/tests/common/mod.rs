@@ -9,6 +9,14 @@ use std::ffi::{c_char, CStr};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+/// The value a `hiss_*_default` call writes (it must return `HISS_STATUS_OK`).
+pub fn default_of<T>(write: unsafe extern "C" fn(*mut T) -> HissStatus) -> T {
+    let mut v = std::mem::MaybeUninit::uninit();
+    // SAFETY: the pointer is valid for one write; the call returned OK, so it wrote one.
+    assert_eq!(unsafe { write(v.as_mut_ptr()) }, HissStatus::Ok);
+    unsafe { v.assume_init() }
+}
+
 /// The repository's root.
 pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
