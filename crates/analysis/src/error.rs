@@ -42,6 +42,20 @@ pub enum AnalysisError {
     Numerical(String),
 }
 
+/// An [`AnalysisError::Input`]; a float is passed through [`shown`] first.
+pub(crate) fn input(name: &'static str, value: impl ToString, expected: impl Into<String>) -> AnalysisError {
+    AnalysisError::Input {
+        name,
+        value: value.to_string(),
+        expected: expected.into(),
+    }
+}
+
+/// A float as a message shows it: `1e308`, not 309 digits.
+pub(crate) fn shown(x: f64) -> String {
+    haptic_iss_core::error::ShortFloat(x).to_string()
+}
+
 /// Checks that `value` is finite.
 pub(crate) fn finite(name: &'static str, value: f64) -> Result<f64, AnalysisError> {
     if value.is_finite() {

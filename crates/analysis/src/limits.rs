@@ -281,6 +281,15 @@ fn invalid(name: &'static str, value: f64, expected: &'static str) -> AnalysisEr
     AnalysisError::InvalidValue { name, value, expected }
 }
 
+/// What a stiffness at which a rate boundary is evaluated may be: a wall's range.
+pub(crate) const STIFFNESS_RANGE: &str = "a stiffness from 0 to 1e9 N/m";
+
+/// `0 <= k <= MAX_WALL_STIFFNESS_N_PER_M` (a wall no simulator or device renders is
+/// not evaluated; `1e300` printed 300 digits).
+pub(crate) fn stiffness_in_range(k: f64) -> bool {
+    (0.0..=haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M).contains(&k)
+}
+
 /// Checks the request's combinations and values (names are the request's fields).
 pub fn check(req: &LimitsRequest) -> Result<(), AnalysisError> {
     if req.delay_samples > MAX_CERTIFIED_DELAY_SAMPLES {
@@ -290,8 +299,8 @@ pub fn check(req: &LimitsRequest) -> Result<(), AnalysisError> {
             "at most 4 samples of delay",
         ));
     }
-    if let Some(k) = req.stiffnesses_n_per_m.iter().find(|k| !(k.is_finite() && **k >= 0.0)) {
-        return Err(invalid("stiffness_n_per_m", *k, "a finite stiffness >= 0 N/m"));
+    if let Some(k) = req.stiffnesses_n_per_m.iter().find(|k| !stiffness_in_range(**k)) {
+        return Err(invalid("stiffness_n_per_m", *k, STIFFNESS_RANGE));
     }
     if let Some(l) = req.lambda_per_s {
         if !(l.is_finite() && l > 0.0) {

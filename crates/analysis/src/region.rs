@@ -4,7 +4,7 @@
 //! certificate's rate range at each stiffness ([`crate::sampled`]), with the lines a
 //! figure draws over them (the rate boundaries, α, the static limits, the Z-width).
 
-use crate::error::AnalysisError;
+use crate::error::{input, shown, AnalysisError};
 use crate::json::SCHEMA_VERSION;
 use crate::limits::{optional_limit, LoopCompensator, SampledRate};
 use crate::sampled::sampled_certificate;
@@ -303,18 +303,6 @@ pub struct Region {
     pub summary: RegionSummary,
 }
 
-fn input(name: &'static str, value: impl ToString, expected: impl Into<String>) -> AnalysisError {
-    AnalysisError::Input {
-        name,
-        value: value.to_string(),
-        expected: expected.into(),
-    }
-}
-
-fn fmt(x: f64) -> String {
-    format!("{}", haptic_iss_core::error::ShortFloat(x))
-}
-
 /// Largest stiffness a region map's axis may reach, N/m (the simulator's largest wall).
 pub const MAX_GRID_STIFFNESS_N_PER_M: f64 = 1e9;
 
@@ -334,7 +322,7 @@ pub fn grid(req: &RegionRequest) -> Result<Grid, AnalysisError> {
         Some(x) if x.is_finite() && x.abs() <= limit => Ok(x),
         Some(x) => Err(input(
             name,
-            fmt(x),
+            shown(x),
             format!("a finite number with |value| <= {limit:e} {unit}"),
         )),
         None => Ok(default),
@@ -361,23 +349,39 @@ pub fn grid(req: &RegionRequest) -> Result<Grid, AnalysisError> {
         )?,
     );
     if g.k_range.0 < 0.0 {
-        return Err(input("k_min_n_per_m", fmt(g.k_range.0), "a stiffness >= 0 N/m"));
+        return Err(input("k_min_n_per_m", shown(g.k_range.0), "a stiffness >= 0 N/m"));
     }
-    if g.k_range.1 <= g.k_range.0 {
-        return Err(input(
-            "k_max_n_per_m",
-            fmt(g.k_range.1),
-            format!("a value > k_min_n_per_m = {}", g.k_range.0),
-        ));
-    }
-    if g.rate_range.1 <= g.rate_range.0 {
-        return Err(input(
-            "rate_max_n_per_m_s",
-            fmt(g.rate_range.1),
-            format!("a value > rate_min_n_per_m_s = {}", g.rate_range.0),
-        ));
-    }
+    ordered(
+        ("k_min_n_per_m", "k_max_n_per_m"),
+        g.k_range,
+        req.k_max_n_per_m.is_some(),
+    )?;
+    ordered(
+        ("rate_min_n_per_m_s", "rate_max_n_per_m_s"),
+        g.rate_range,
+        req.rate_max_n_per_m_s.is_some(),
+    )?;
     Ok(g)
+}
+
+/// Checks `lo < hi` and names the bound the user gave: the maximum when it was given,
+/// else the minimum, which then passed the default maximum.
+fn ordered(names: (&'static str, &'static str), (lo, hi): (f64, f64), hi_given: bool) -> Result<(), AnalysisError> {
+    if hi > lo {
+        Ok(())
+    } else if hi_given {
+        Err(input(
+            names.1,
+            shown(hi),
+            format!("a value > {} = {}", names.0, shown(lo)),
+        ))
+    } else {
+        Err(input(
+            names.0,
+            shown(lo),
+            format!("a value < {} = {} (its default)", names.1, shown(hi)),
+        ))
+    }
 }
 
 /// Checks the request and evaluates it.
@@ -388,10 +392,14 @@ pub fn region(req: &RegionRequest) -> Result<Region, AnalysisError> {
     }
     if let Some(l) = req.lambda_per_s {
         if !(l.is_finite() && l > 0.0) {
-            return Err(input("lambda_per_s", fmt(l), "a finite weight > 0 (1/s)"));
+            return Err(input("lambda_per_s", shown(l), "a finite weight > 0 (1/s)"));
         }
         if req.certificate == Certificate::Paper {
-            return Err(input("lambda_per_s", fmt(l), "no weight with the paper's certificate"));
+            return Err(input(
+                "lambda_per_s",
+                shown(l),
+                "no weight with the paper's certificate",
+            ));
         }
     }
     let (device, period) = (req.device, req.period);

@@ -65,11 +65,14 @@ pub fn sampled_certificate(
             expected: "a decrease μ in (0, 1)",
         });
     }
-    if let Some(&k) = stiffnesses_n_per_m.iter().find(|k| !(k.is_finite() && **k >= 0.0)) {
+    if let Some(&k) = stiffnesses_n_per_m
+        .iter()
+        .find(|k| !crate::limits::stiffness_in_range(**k))
+    {
         return Err(AnalysisError::InvalidValue {
             name: "stiffness_n_per_m",
             value: k,
-            expected: "a finite stiffness >= 0 N/m",
+            expected: crate::limits::STIFFNESS_RANGE,
         });
     }
     let lp = SampledLoop::new(device, period, compensator, delay_samples)?;

@@ -7,7 +7,7 @@
 //! `c3-foh`, `c4-foh` (eq 32). The force-bounding and passivity controllers are not
 //! linear loops and have no Z-width here.
 
-use crate::error::AnalysisError;
+use crate::error::{input, shown, AnalysisError};
 use crate::json::SCHEMA_VERSION;
 use crate::limits::{optional_limit, DeviceRecord};
 use crate::zwidth::{max_stable_stiffness_for_wall_n_per_m, STIFFNESS_SEARCH_CAP_N_PER_M};
@@ -119,14 +119,6 @@ pub struct ZwidthReport {
     pub table: Vec<ComparisonRow>,
 }
 
-fn input(name: &'static str, value: impl ToString, expected: impl Into<String>) -> AnalysisError {
-    AnalysisError::Input {
-        name,
-        value: value.to_string(),
-        expected: expected.into(),
-    }
-}
-
 /// A request's loop, its compensator and `(k_vc, b_vc)` for `vc`.
 pub type ResolvedLoop = (ZwidthLoop, CompensatorKind, Option<(f64, f64)>);
 
@@ -169,7 +161,7 @@ pub fn resolve_loop(req: &ZwidthRequest) -> Result<ResolvedLoop, AnalysisError> 
         if let (Some(v), false) = (v, vc) {
             return Err(input(
                 field,
-                v,
+                shown(v),
                 format!("no coupling with controller {name} (only vc has one)"),
             ));
         }
@@ -186,17 +178,17 @@ pub fn resolve_loop(req: &ZwidthRequest) -> Result<ResolvedLoop, AnalysisError> 
         ControllerKind::VirtualCoupling => {
             let b = req.vc_damping_ns_per_m.unwrap_or(0.0);
             if !(b.is_finite() && b >= 0.0) {
-                return Err(input("vc_damping_ns_per_m", b, "a damping >= 0 N·s/m"));
+                return Err(input("vc_damping_ns_per_m", shown(b), "a damping >= 0 N·s/m"));
             }
             let k = match req.vc_stiffness_n_per_m {
                 Some(k) if k.is_finite() && k > 0.0 => k,
-                Some(k) => return Err(input("vc_stiffness_n_per_m", k, "a finite stiffness > 0 N/m")),
+                Some(k) => return Err(input("vc_stiffness_n_per_m", shown(k), "a finite stiffness > 0 N/m")),
                 None => {
                     VirtualCouplingConfig::passive_default(req.device, req.period, b)
                         .map_err(|_| {
                             input(
                                 "vc_damping_ns_per_m",
-                                b,
+                                shown(b),
                                 format!(
                                     "b_vc < b_d = {} N·s/m without a coupling stiffness (no passive k_vc exists)",
                                     req.device.damping_ns_per_m()
@@ -274,13 +266,13 @@ fn check_wall(wall: &Wall) -> Result<(), AnalysisError> {
     if !wall.damping_ns_per_m.is_finite() {
         return Err(input(
             "wall_damping_ns_per_m",
-            wall.damping_ns_per_m,
+            shown(wall.damping_ns_per_m),
             "a finite damping (N·s/m)",
         ));
     }
     if let VelocityEstimate::LowPass { cutoff_hz } = wall.velocity {
         if !(cutoff_hz.is_finite() && cutoff_hz > 0.0) {
-            return Err(input("velocity_filter_hz", cutoff_hz, "a finite cut-off > 0 Hz"));
+            return Err(input("velocity_filter_hz", shown(cutoff_hz), "a finite cut-off > 0 Hz"));
         }
     }
     Ok(())
@@ -368,7 +360,7 @@ pub fn check_damping_boundary(max_damping_ns_per_m: f64, points: usize) -> Resul
     if !(max_damping_ns_per_m.is_finite() && max_damping_ns_per_m > 0.0) {
         return Err(input(
             "max_damping_ns_per_m",
-            max_damping_ns_per_m,
+            shown(max_damping_ns_per_m),
             "a finite damping > 0 N·s/m",
         ));
     }
@@ -391,7 +383,7 @@ pub fn damping_boundary(
     if !(max_damping_ns_per_m.is_finite() && max_damping_ns_per_m > 0.0) {
         return Err(input(
             "max_damping_ns_per_m",
-            max_damping_ns_per_m,
+            shown(max_damping_ns_per_m),
             "a finite damping > 0 N·s/m",
         ));
     }

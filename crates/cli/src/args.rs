@@ -128,7 +128,7 @@ pub fn finite_flag(flag: &str, value: f64) -> Result<f64> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(InputError::new(format!("{flag} = {value} is invalid, expected a finite number")).into())
+        Err(InputError::new(flag_value_error(flag, value, "a finite number")).into())
     }
 }
 
@@ -137,7 +137,7 @@ pub fn positive_flag(flag: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(InputError::new(format!("{flag} = {value} is invalid, expected a finite number > 0")).into())
+        Err(InputError::new(flag_value_error(flag, value, "a finite number > 0")).into())
     }
 }
 
@@ -353,7 +353,9 @@ impl ControllerArgs {
         }
         if let Some(beta) = self.fba_damping_scale {
             if !(beta > 0.0 && beta <= 1.0) {
-                crate::input_error!("--fba-damping-scale = {beta} is invalid, expected a scale 0 < beta <= 1");
+                return Err(
+                    InputError::new(flag_value_error("--fba-damping-scale", beta, "a scale 0 < beta <= 1")).into(),
+                );
             }
             spec.fba_damping_scale = beta;
         }
@@ -386,7 +388,7 @@ fn typed_flag_error(e: haptic_iss_core::ParamError) -> String {
 }
 
 /// `FLAG = VALUE is invalid, expected WHAT`: the one shape of a rejected flag.
-fn flag_value_error(flag: &str, value: f64, expected: &str) -> String {
+pub(crate) fn flag_value_error(flag: &str, value: f64, expected: &str) -> String {
     format!(
         "{flag} = {} is invalid, expected {expected}",
         haptic_iss_core::error::ShortFloat(value)

@@ -413,3 +413,77 @@ fn limits_delay_is_a_loop_parameter_of_every_certificate() {
     );
     fails_with_input_error(&["limits", "--delay-samples", "5"], "--delay-samples = 5 is invalid");
 }
+
+/// A run of 25 or more digits: a number written in full instead of in short form.
+fn long_digit_run(text: &str) -> Option<&str> {
+    text.split(|c: char| !c.is_ascii_digit()).find(|run| run.len() >= 25)
+}
+
+#[test]
+fn accepted_extreme_values_are_printed_in_short_form() {
+    // Each accepted value below printed 100 to 320 digits (`{}` of an f64 writes 1e-300
+    // in full); shortest round-trip text in exponent form is what a reader can check.
+    let dir = temp_dir("extreme-values");
+    let chirp = dir.join("chirp.csv");
+    let cases: [&[&str]; 5] = [
+        &[
+            "budget",
+            "--encoder-quantum-m",
+            "1e-300",
+            "--wall-damping-ns-per-m",
+            "5e-324",
+        ],
+        &["budget", "--velocity-filter-hz", "1e300"],
+        &[
+            "zwidth",
+            "--velocity-filter-hz",
+            "1e-300",
+            "--wall-damping-ns-per-m",
+            "1e-300",
+        ],
+        &["limits", "--certificate", "weighted", "--lambda-per-s", "1e300"],
+        &["chirp", "--amplitude-n", "1e-300", "--out", chirp.to_str().unwrap()],
+    ];
+    for args in cases {
+        let out = ok(args);
+        assert_eq!(long_digit_run(&out), None, "{args:?} printed:\n{out}");
+        assert!(
+            out.contains("e-300") || out.contains("e300") || out.contains("5e-324"),
+            "{args:?}:\n{out}"
+        );
+    }
+    // Files: a region whose axis ends at 1e-300 N/m and a sweep started at 1e-300 m/s.
+    let region = dir.join("region");
+    ok(&[
+        "region",
+        "--k-max-n-per-m",
+        "1e-300",
+        "--resolution",
+        "4",
+        "--out",
+        region.to_str().unwrap(),
+    ]);
+    let csv = std::fs::read_to_string(region.join("region_none.csv")).unwrap();
+    assert_eq!(long_digit_run(&csv), None, "{csv}");
+    assert!(csv.lines().nth(1).unwrap().starts_with("1.25e-301,"), "{csv}");
+    let sweep = dir.join("sweep");
+    let s = sweep.to_str().unwrap();
+    ok(&[
+        "sweep",
+        "--controller",
+        "passthrough",
+        "--points",
+        "2",
+        "--initial-velocity-m-per-s",
+        "1e-300",
+        "--out",
+        s,
+    ]);
+    let csv = std::fs::read_to_string(sweep.join("sweep.csv")).unwrap();
+    assert_eq!(long_digit_run(&csv), None, "{csv}");
+    assert!(
+        csv.lines().nth(1).unwrap().starts_with("passthrough,100,1e-300,"),
+        "{csv}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -950,6 +950,79 @@ fn cases() -> Vec<Case> {
             2,
             &["--period-s = 1e300 is invalid"],
         ),
+        // The bound the user moved is the one named: only the minimum was given here,
+        // and it passed the default maximum.
+        case(
+            "region-min-above-default-max",
+            "region --rate-min-n-per-m-s 5000 --out {dir}",
+            2,
+            &[
+                "--rate-min-n-per-m-s = 5000 is invalid",
+                "< --rate-max-n-per-m-s = 2000 (its default)",
+            ],
+        ),
+        case(
+            "region-max-below-given-min",
+            "region --k-min-n-per-m 100 --k-max-n-per-m 10 --out {dir}",
+            2,
+            &["--k-max-n-per-m = 10 is invalid", "> --k-min-n-per-m = 100"],
+        ),
+        // A rate boundary at a stiffness no wall has (1e300 printed 300 digits).
+        case(
+            "limits-stiffness-beyond-walls",
+            "limits --stiffness-n-per-m 2e9",
+            2,
+            &["--stiffness-n-per-m = 2000000000 is invalid", "0 to 1e9 N/m"],
+        ),
+        case(
+            "sampled-limits-stiffness-beyond-walls",
+            "limits --certificate sampled --stiffness-n-per-m 1e300",
+            2,
+            &["--stiffness-n-per-m = 1e300 is invalid", "0 to 1e9 N/m"],
+        ),
+        case(
+            "sweep-initial-velocity-huge",
+            "sweep --initial-velocity-m-per-s 1e300 --out {dir}",
+            2,
+            &["--initial-velocity-m-per-s = 1e300 is invalid", "at most 1e6 m/s"],
+        ),
+        // Rejected values in short form on every path (these printed 300 digits).
+        case(
+            "zwidth-coupling-for-passthrough-is-short",
+            "zwidth --vc-stiffness-n-per-m 1e300",
+            2,
+            &["--vc-stiffness-n-per-m = 1e300 is invalid", "only vc has one"],
+        ),
+        case(
+            "vc-stiffness-negative-is-short",
+            "zwidth --controller vc --vc-stiffness-n-per-m -1e300",
+            2,
+            &["--vc-stiffness-n-per-m = -1e300 is invalid", "> 0 N/m"],
+        ),
+        case(
+            "sweep-negative-stiffness-is-short",
+            "sweep --k-min-n-per-m -1e300 --out {dir}",
+            2,
+            &["--k-min-n-per-m = -1e300 is invalid", "> 0"],
+        ),
+        case(
+            "budget-quantum-negative-is-short",
+            "budget --encoder-quantum-m -1e300",
+            2,
+            &["--encoder-quantum-m = -1e300 is invalid", ">= 0 m"],
+        ),
+        case(
+            "sweep-range-reversed-is-short",
+            "sweep --k-min-n-per-m 1e9 --k-max-n-per-m 1e-6 --out {dir}",
+            2,
+            &["--k-max-n-per-m = 1e-6 is invalid", "> --k-min-n-per-m = 1000000000"],
+        ),
+        case(
+            "chirp-duration-huge-is-short",
+            "chirp --duration-s 1e300 --out {dir}/c.csv",
+            2,
+            &["--duration-s = 1e300 is invalid", "(got 1e303)"],
+        ),
     ]
 }
 

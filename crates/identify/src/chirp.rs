@@ -2,6 +2,7 @@
 //! 0.1–30 Hz, 1.5 N), sampled at the force-loop rate and held between samples.
 
 use crate::error::{positive, IdentifyError};
+use haptic_iss_core::error::ShortFloat;
 
 /// How the instantaneous frequency moves from `f0` to `f1`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -93,7 +94,11 @@ impl ChirpSpec {
             return Err(IdentifyError::option(
                 "duration_s",
                 duration_s,
-                format!("16 to 1e7 samples at rate_hz = {rate_hz} (got {samples})"),
+                format!(
+                    "16 to 1e7 samples at rate_hz = {} (got {})",
+                    ShortFloat(rate_hz),
+                    ShortFloat(samples)
+                ),
             ));
         }
         Ok(Self {

@@ -5,6 +5,7 @@ use crate::chart::{heat_map, HeatMap, Series};
 use crate::io::{check_targets, ensure_dir, write_atomic_with, write_csv};
 use anyhow::Result;
 use haptic_iss_analysis::region::{Curve, Grid, Mark, Region, WeightedRegion};
+use haptic_iss_core::error::ShortFloat;
 use haptic_iss_core::iss::ConditionValues;
 use std::path::{Path, PathBuf};
 
@@ -41,7 +42,8 @@ pub fn write_region_files(dir: &Path, r: &Region, comp: &str) -> Result<Vec<Path
         for (idx, c) in map.values.iter().enumerate() {
             let (i, j) = (idx % map.grid.nk, idx / map.grid.nk);
             let (k, rate, iss) = (map.grid.k(i), map.grid.rate(j), u8::from(c.all_hold()));
-            writeln!(w, "{k},{rate},{},{},{},{},{iss}", c.i, c.ii, c.iii, c.iv)?;
+            let [k, rate, i, ii, iii, iv] = [k, rate, c.i, c.ii, c.iii, c.iv].map(ShortFloat);
+            writeln!(w, "{k},{rate},{i},{ii},{iii},{iv},{iss}")?;
         }
         Ok(())
     })?;

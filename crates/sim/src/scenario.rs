@@ -83,6 +83,9 @@ fn encoder_resolution(v: f64) -> Result<f64, ScenarioError> {
     }
 }
 
+/// Largest initial speed of a run, m/s: a speed a device can have.
+pub const MAX_INITIAL_SPEED_M_PER_S: f64 = 1e6;
+
 /// The paper's scenario (section V): Omega.7, Hunt–Crossley, hand pressing to 10 N on the indicator.
 pub const PAPER_TOML: &str = include_str!("builtin/paper.toml");
 /// A pure force source pressing to 10 N (no hand impedance).
@@ -459,7 +462,12 @@ impl Scenario {
             // Inside the box a run is judged in (1 m from the wall), at a speed a device
             // can have: a start at 1e300 m stopped at once and reported nothing.
             position_m: at_most_in_size("initial.position_m", self.initial.position_m, 1.0, "m")?,
-            velocity_m_per_s: at_most_in_size("initial.velocity_m_per_s", self.initial.velocity_m_per_s, 1e6, "m/s")?,
+            velocity_m_per_s: at_most_in_size(
+                "initial.velocity_m_per_s",
+                self.initial.velocity_m_per_s,
+                MAX_INITIAL_SPEED_M_PER_S,
+                "m/s",
+            )?,
         };
         let environment = match self.environment {
             EnvironmentToml::Linear {

@@ -13,6 +13,7 @@ use crate::operator::Operator;
 use crate::study::{controller_spec, invalid, run_monitored, wall_stiffness_in_range, StudyError};
 use crate::ValidScenario;
 use haptic_iss_core::controllers::ControllerKind;
+use haptic_iss_core::error::ShortFloat;
 use haptic_iss_core::{AnyEnvironment, LinearWall, SCHEMA_VERSION};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -132,8 +133,16 @@ pub fn run_sweep_with_progress(request: &SweepRequest, tick: &(dyn Fn() + Sync))
     for &k in ks {
         wall_stiffness_in_range("stiffness_n_per_m", k)?;
     }
-    if let Some(v) = request.initial_velocities_m_per_s.iter().find(|v| !v.is_finite()) {
-        return Err(invalid("initial_velocity_m_per_s", v, "a finite velocity in m/s"));
+    if let Some(v) = request
+        .initial_velocities_m_per_s
+        .iter()
+        .find(|v| !(v.is_finite() && v.abs() <= crate::scenario::MAX_INITIAL_SPEED_M_PER_S))
+    {
+        return Err(invalid(
+            "initial_velocity_m_per_s",
+            v,
+            "a velocity of at most 1e6 m/s in size",
+        ));
     }
     let velocities = if request.initial_velocities_m_per_s.is_empty() {
         vec![base.setup.initial.velocity_m_per_s]
@@ -259,16 +268,17 @@ impl SweepReport {
             "controller,stiffness_n_per_m,initial_velocity_m_per_s,verdict,growth_rate_per_s,\
              final_velocity_amplitude_m_per_s,force_rmse_n,certificate_violations\n",
         );
+        use crate::study::csv_number as num;
         for c in &self.cells {
             s += &format!(
                 "{},{},{},{},{},{},{},{}\n",
                 c.controller,
-                c.stiffness_n_per_m,
-                c.initial_velocity_m_per_s,
+                num(c.stiffness_n_per_m),
+                num(c.initial_velocity_m_per_s),
                 c.verdict.as_str(),
-                c.growth_rate_per_s.map_or(String::new(), |g| g.to_string()),
-                c.final_velocity_amplitude_m_per_s,
-                c.force_rmse_n,
+                c.growth_rate_per_s.map_or(String::new(), num),
+                num(c.final_velocity_amplitude_m_per_s),
+                num(c.force_rmse_n),
                 crate::study::csv_count(c.certificate_violations),
             );
         }
@@ -284,7 +294,7 @@ pub fn checked_grid(k_min_n_per_m: f64, k_max_n_per_m: f64, points: usize) -> Re
         wall_stiffness_in_range(field, k)?;
     }
     if k_max_n_per_m <= k_min_n_per_m {
-        let what = format!("a value > k_min_n_per_m = {k_min_n_per_m}");
+        let what = format!("a value > k_min_n_per_m = {}", ShortFloat(k_min_n_per_m));
         return Err(invalid("k_max_n_per_m", k_max_n_per_m, &what));
     }
     if !(2..=10_000).contains(&points) {

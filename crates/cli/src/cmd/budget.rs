@@ -8,6 +8,7 @@ use crate::cmd::zwidth::wall_for;
 use anyhow::Result;
 use haptic_iss_analysis::budget::{stiffness_budget, Budget, BudgetInput, MAX_BUDGET_DELAY_SAMPLES};
 use haptic_iss_analysis::{Criterion, CriterionKind};
+use haptic_iss_core::error::ShortFloat;
 use haptic_iss_core::sampled::MAX_CERTIFIED_DELAY_SAMPLES;
 
 /// Flags of `budget`.
@@ -58,7 +59,10 @@ pub fn compute(args: &Args) -> Result<Budget> {
     }
     let q = args.encoder_quantum_m;
     if !(q.is_finite() && q >= 0.0) {
-        crate::input_error!("--encoder-quantum-m = {q} is invalid, expected a finite quantum >= 0 m (0: none)");
+        crate::input_error!(
+            "{}",
+            crate::args::flag_value_error("--encoder-quantum-m", q, "a finite quantum >= 0 m (0: none)")
+        );
     }
     let input = BudgetInput {
         device,
@@ -91,10 +95,12 @@ pub fn render_text(b: &Budget) -> String {
     );
     s += &format!(
         "wall damping B = {} N·s/m ({}); encoder quantum {} m; H'(0) = {:.4e} s\n\n",
-        b.wall_damping_ns_per_m,
-        b.velocity_filter_hz
-            .map_or_else(|| "backward difference".into(), |f| format!("{f} Hz low-pass")),
-        b.encoder_quantum_m,
+        ShortFloat(b.wall_damping_ns_per_m),
+        b.velocity_filter_hz.map_or_else(
+            || "backward difference".into(),
+            |f| format!("{} Hz low-pass", ShortFloat(f))
+        ),
+        ShortFloat(b.encoder_quantum_m),
         b.hprime_s
     );
     // The free-text condition last, so that a long one does not push the columns apart.

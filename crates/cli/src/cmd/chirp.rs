@@ -7,6 +7,7 @@ use crate::args::DeviceArgs;
 use crate::error::InputError;
 use anyhow::Result;
 use clap::ValueEnum;
+use haptic_iss_core::error::ShortFloat;
 use haptic_iss_identify::{chirp, ChirpReport, ChirpRequest, IdentifyError, LogNoise, Sweep};
 use haptic_iss_report::io::write_atomic_with;
 use std::path::PathBuf;
@@ -153,10 +154,10 @@ pub fn run(args: &Args) -> Result<()> {
         s.samples,
         1.0 / s.period_s,
         s.sweep,
-        s.f0_hz,
-        s.f1_hz,
-        s.amplitude_n,
-        s.duration_s
+        ShortFloat(s.f0_hz),
+        ShortFloat(s.f1_hz),
+        ShortFloat(s.amplitude_n),
+        ShortFloat(s.duration_s)
     );
     if let Some(d) = &s.device {
         println!(
@@ -164,8 +165,8 @@ pub fn run(args: &Args) -> Result<()> {
             d.mass_kg,
             d.damping_ns_per_m,
             d.coulomb_n,
-            s.force_noise_n.unwrap_or(0.0),
-            s.encoder_resolution_m.unwrap_or(0.0),
+            ShortFloat(s.force_noise_n.unwrap_or(0.0)),
+            ShortFloat(s.encoder_resolution_m.unwrap_or(0.0)),
             s.seed.unwrap_or(0)
         );
     }

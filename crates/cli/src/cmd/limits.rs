@@ -9,6 +9,7 @@ use clap::{ArgAction, ValueEnum};
 pub use haptic_iss_analysis::limits::DeviceRecord as DeviceJson;
 pub use haptic_iss_analysis::limits::DEFAULT_STIFFNESSES_N_PER_M;
 use haptic_iss_analysis::limits::{limits, Certificate, IssLimits, LimitsRecord, LimitsRequest, SampledLimits};
+use haptic_iss_core::error::ShortFloat;
 use haptic_iss_core::sampled::Normalization;
 use haptic_iss_core::{DeviceParams, RateBoundaryForm, SamplingPeriod};
 
@@ -210,7 +211,7 @@ pub fn render_text(r: &IssLimits) -> String {
     let paper = r.certificate == Certificate::Paper;
     s += &match (paper, r.lambda_per_s) {
         (true, _) => "certificate: paper (conditions I–IV, Table 1)\n".to_string(),
-        (false, Some(l)) => format!("certificate: weighted, λ = {l} 1/s\n"),
+        (false, Some(l)) => format!("certificate: weighted, λ = {} 1/s\n", ShortFloat(l)),
         (false, None) => "certificate: weighted, envelope (supremum) over λ\n".to_string(),
     };
     s += &format!(

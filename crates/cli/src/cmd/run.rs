@@ -127,7 +127,8 @@ pub fn run(args: &Args) -> Result<()> {
         use haptic_iss_runtime::{MAX_RATE_HZ, MIN_RATE_HZ};
         if !(MIN_RATE_HZ..=MAX_RATE_HZ).contains(&r) {
             return Err(input(format!(
-                "--rate-hz = {r} is invalid, expected a rate from {MIN_RATE_HZ} to {MAX_RATE_HZ} Hz"
+                "--rate-hz = {} is invalid, expected a rate from {MIN_RATE_HZ} to {MAX_RATE_HZ} Hz",
+                haptic_iss_core::error::ShortFloat(r)
             )));
         }
         scenario = SimDevice::retimed(&scenario, r).map_err(|e| input(format!("--rate-hz: {e}")))?;

@@ -116,7 +116,14 @@ pub fn run(args: &Args) -> Result<()> {
         study::wall_stiffness_in_range(field, k).map_err(|e| study_flag_error(e, &[(field, flag)]))?;
     }
     if kmax <= kmin {
-        crate::input_error!("{kmax_flag} = {kmax} is invalid, expected a value > {kmin_flag} = {kmin}");
+        crate::input_error!(
+            "{}",
+            crate::args::flag_value_error(
+                kmax_flag,
+                kmax,
+                &format!("a value > {kmin_flag} = {}", haptic_iss_core::error::ShortFloat(kmin))
+            )
+        );
     }
     if !(2..=10_000).contains(&args.points) {
         crate::input_error!("--points = {} is invalid, expected 2 to 10000 values", args.points);

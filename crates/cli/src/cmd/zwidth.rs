@@ -10,6 +10,7 @@ use haptic_iss_analysis::zwidth_report::{
 };
 use haptic_iss_analysis::{VelocityEstimate, Wall, ZwidthLoop};
 use haptic_iss_core::controllers::ControllerKind;
+use haptic_iss_core::error::ShortFloat;
 use haptic_iss_core::sampled::MAX_CERTIFIED_DELAY_SAMPLES;
 use haptic_iss_core::{DeviceParams, IssModel, SamplingPeriod};
 use haptic_iss_report::io::write_json;
@@ -180,7 +181,7 @@ pub fn render_text(r: &ZwidthReport, files: &[PathBuf]) -> String {
     };
     let estimate = r.velocity_filter_hz.map_or_else(
         || "backward difference".into(),
-        |f| format!("backward difference through a {f} Hz low-pass"),
+        |f| format!("backward difference through a {} Hz low-pass", ShortFloat(f)),
     );
     let k = r.max_stiffness_n_per_m;
     let cap = if k.is_finite() {
@@ -190,7 +191,7 @@ pub fn render_text(r: &ZwidthReport, files: &[PathBuf]) -> String {
     };
     s += &format!(
         "{what}: max stable stiffness at b = {} N·s/m ({estimate}): {}{cap}\n",
-        r.wall_damping_ns_per_m,
+        ShortFloat(r.wall_damping_ns_per_m),
         opt_n_per_m(Some(k))
     );
     s += &if r.delay_samples > MAX_CERTIFIED_DELAY_SAMPLES {
