@@ -42,7 +42,7 @@ enum Command {
     Reproduce(cmd::reproduce::Args),
     /// Fault injection: controller × fault × wall stiffness → stable or not, error degradation (table + plot)
     Faults(cmd::faults::Args),
-    /// Run a controller in a real-time loop on a device (sim, udp): timing, watchdog, metrics
+    /// Run a controller in a real-time loop on a device (sim, udp, c): timing, watchdog, metrics
     Run(cmd::run::Args),
 }
 

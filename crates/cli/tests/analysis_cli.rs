@@ -261,6 +261,23 @@ fn zwidth_writes_the_boundary() {
 }
 
 #[test]
+fn zwidth_boundary_of_a_loop_stable_to_the_cap_has_empty_fields() {
+    // VC's default coupling is passive: no wall damping makes it unstable, so every row
+    // is "stable to the search cap", an empty field (it was `nan`), as JSON's "unbounded".
+    let dir = temp_dir("zwidth-vc");
+    let d = dir.to_str().unwrap();
+    ok(&["zwidth", "--controller", "vc", "--damping-points", "3", "--out", d]);
+    let text = std::fs::read_to_string(dir.join("zwidth_vc.csv")).unwrap();
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    assert_eq!(rows.len(), 3, "{text}");
+    for row in rows {
+        let (b, k) = row.split_once(',').unwrap();
+        assert!(b.parse::<f64>().unwrap() >= 0.0 && k.is_empty(), "{text}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn zwidth_rejects_bad_input_with_exit_2() {
     fails_with_input_error(
         &["zwidth", "--controller", "c2", "--compensator", "none"],

@@ -132,6 +132,23 @@ fn sampled_certificate_with_delay_reaches_the_hand_derived_zwidth() {
     ] {
         assert!(dir.join(f).is_file(), "{f}");
     }
+    // Below the certified static limit every stiffness has its rate range; above it none,
+    // an empty field (as the JSON's null), not `nan`.
+    let limit = v["sampled_static_limit_n_per_m"].as_f64().unwrap();
+    let text = std::fs::read_to_string(dir.join("region_none_sampled.csv")).unwrap();
+    let (mut inside, mut beyond) = (0, 0);
+    for row in text.lines().skip(1) {
+        let f: Vec<&str> = row.split(',').collect();
+        let k: f64 = f[0].parse().unwrap();
+        if k < limit {
+            assert!(f[1].parse::<f64>().is_ok() && f[2].parse::<f64>().is_ok(), "{row}");
+            inside += 1;
+        } else if k > limit {
+            assert_eq!((f[1], f[2]), ("", ""), "{row}");
+            beyond += 1;
+        }
+    }
+    assert!(inside > 0 && beyond > 0, "{text}");
 }
 
 #[test]

@@ -321,7 +321,7 @@ fn budget<'py>(
         encoder_quantum_m,
     };
     let b = py.allow_threads(|| stiffness_budget(&input)).map_err(analysis_error)?;
-    record(py, &b)
+    crate::json_value(py, &b)
 }
 
 // ---------------------------------------------------------------------------
@@ -443,32 +443,11 @@ fn sampled_certificate<'py>(
     let r =
         haptic_iss_analysis::sampled::sampled_certificate(dev, per, comp, delay_samples, options, &stiffness_n_per_m)
             .map_err(analysis_error)?;
-    let out = PyDict::new(py);
-    out.set_item("certificate", r.certificate)?;
+    // The library's record (as the CLI's `--json` writes it), with the loop it is of.
+    let out = crate::record(py, &r)?;
     out.set_item("period_s", per.seconds())?;
     out.set_item("compensator", compensator)?;
-    out.set_item("delay_samples", r.delay_samples)?;
-    out.set_item("normalization", r.normalization)?;
-    out.set_item("decrease", r.decrease)?;
-    out.set_item("static_limit_n_per_m", r.static_limit_n_per_m)?;
-    out.set_item("zwidth_n_per_m", r.zwidth_n_per_m)?;
-    let mut rows = Vec::with_capacity(r.rate_boundary.len());
-    for p in &r.rate_boundary {
-        let d = PyDict::new(py);
-        d.set_item("stiffness_n_per_m", p.stiffness_n_per_m)?;
-        d.set_item("min_rate_n_per_m_s", p.min_rate_n_per_m_s)?;
-        d.set_item("max_rate_n_per_m_s", p.max_rate_n_per_m_s)?;
-        rows.push(d);
-    }
-    out.set_item("rate_boundary", rows)?;
     Ok(out)
-}
-
-/// A serde record as the Python object `json.loads` makes of its JSON: the same dict
-/// as the CLI's `--json` ("unbounded" and null included).
-fn record<'py>(py: Python<'py>, r: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
-    let text = serde_json::to_string(r).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    py.import("json")?.call_method1("loads", (text,))
 }
 
 fn loop_compensator(name: &str, coefficients: Option<(f64, f64, f64)>) -> PyResult<LoopCompensator> {
@@ -531,7 +510,7 @@ fn limits<'py>(
     let r = py
         .allow_threads(|| haptic_iss_analysis::limits::limits(&req))
         .map_err(analysis_error)?;
-    record(py, &r)
+    crate::json_value(py, &r)
 }
 
 /// The exact Z-width of the loop a controller renders a wall through, beside the ISS
@@ -587,7 +566,7 @@ fn zwidth<'py>(
     let r = py
         .allow_threads(|| haptic_iss_analysis::zwidth_report::zwidth(&req))
         .map_err(analysis_error)?;
-    record(py, &r)
+    crate::json_value(py, &r)
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -281,7 +281,7 @@ def test_sampled_certificate_matches_the_cli(cli):
         subprocess.run([cli, "limits", "--certificate", "sampled", "--json", *flags], check=True, capture_output=True, text=True).stdout
     )
     py = hi.sampled_certificate(compensator="foh", delay_samples=1, stiffness_n_per_m=[100.0, 300.0])
-    for key in ("certificate", "delay_samples", "normalization", "decrease", "static_limit_n_per_m", "zwidth_n_per_m"):
+    for key in ("schema_version", "certificate", "delay_samples", "normalization", "decrease", "static_limit_n_per_m", "zwidth_n_per_m", "period_s", "compensator"):
         assert py[key] == out[key], key
     assert py["rate_boundary"] == out["rate_boundary"]
 

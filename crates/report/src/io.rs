@@ -319,13 +319,32 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
     write_atomic(path, text.as_bytes())
 }
 
+/// A CSV field: a number in [`format_number`]'s form, or empty for `None` (what a
+/// record's JSON writes as `null` or `"unbounded"`).
+pub trait CsvField {
+    /// The field's text.
+    fn field(&self) -> String;
+}
+
+impl CsvField for f64 {
+    fn field(&self) -> String {
+        format_number(*self)
+    }
+}
+
+impl CsvField for Option<f64> {
+    fn field(&self) -> String {
+        self.map_or(String::new(), format_number)
+    }
+}
+
 /// Writes CSV rows atomically: `header` then every row of `rows`.
-pub fn write_csv(path: &Path, header: &[&str], rows: impl IntoIterator<Item = Vec<f64>>) -> Result<()> {
+pub fn write_csv<F: CsvField>(path: &Path, header: &[&str], rows: impl IntoIterator<Item = Vec<F>>) -> Result<()> {
     write_atomic_with(path, |w| {
         let mut csv = csv::Writer::from_writer(w);
         csv.write_record(header)?;
         for row in rows {
-            csv.write_record(row.iter().map(|v| format_number(*v)))?;
+            csv.write_record(row.iter().map(CsvField::field))?;
         }
         csv.flush()?;
         Ok(())

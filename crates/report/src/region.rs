@@ -81,14 +81,12 @@ pub fn write_region_files(dir: &Path, r: &Region, comp: &str) -> Result<Vec<Path
     }
     if sampled {
         let path = dir.join(format!("region_{tag}_sampled.csv"));
-        let rows = r.summary.sampled_rate_boundary.iter().map(|p| {
-            let nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
-            vec![
-                p.stiffness_n_per_m,
-                nan(p.min_rate_n_per_m_s),
-                nan(p.max_rate_n_per_m_s),
-            ]
-        });
+        // A stiffness that is not certified has no rate range: empty fields.
+        let rows = r
+            .summary
+            .sampled_rate_boundary
+            .iter()
+            .map(|p| vec![Some(p.stiffness_n_per_m), p.min_rate_n_per_m_s, p.max_rate_n_per_m_s]);
         write_csv(
             &path,
             &["stiffness_n_per_m", "min_rate_n_per_m_s", "max_rate_n_per_m_s"],

@@ -32,10 +32,13 @@ pub fn write_boundary_files(
         .map(|(b, k)| (*b, finite(*k)))
         .collect();
     let csv = dir.join(format!("zwidth_{name}.csv"));
+    // Stable up to the search cap: an empty field, as the JSON's "unbounded".
     write_csv(
         &csv,
         &["wall_damping_ns_per_m", "max_stiffness_n_per_m"],
-        points.iter().map(|(b, k)| vec![*b, *k]),
+        points
+            .iter()
+            .map(|(b, k)| vec![Some(*b), Some(*k).filter(|k| k.is_finite())]),
     )?;
     let mut files = vec![csv];
     let line = |label: String, points: Vec<(f64, f64)>, color: RGBColor, dashed: bool| XyLine {

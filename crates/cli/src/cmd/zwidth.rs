@@ -29,7 +29,7 @@ pub struct Args {
     pub device: DeviceArgs,
     #[command(flatten)]
     pub period: PeriodArgs,
-    /// Virtual-coupling stiffness k_vc, N/m (vc only) [default: 0.995·2(b_d − b_vc)/T, as the core's VC]
+    /// Virtual-coupling stiffness k_vc, N/m (vc only) [default: 0.995 × 2(b_d − |b_vc|)/T, as the core's VC]
     #[arg(long, allow_negative_numbers = true)]
     pub vc_stiffness_n_per_m: Option<f64>,
     /// Virtual-coupling damping b_vc, N·s/m (vc only) [default: 0]
@@ -53,7 +53,7 @@ pub struct Args {
     /// Print the JSON record instead of text (files of --out are still written)
     #[arg(long)]
     pub json: bool,
-    /// Write the (k, b) boundary (zwidth_<loop>.csv/.png/.svg/.json) into this directory
+    /// Write the (k, b) boundary (zwidth_<loop>.csv/.png/.svg) and the record (.json) into this directory
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
