@@ -410,7 +410,7 @@ fn cases() -> Vec<Case> {
             "c2d-prewarp-above-nyquist",
             "c2d --method tustin --prewarp-hz 1000",
             2,
-            &["prewarp_hz = 1000", "Nyquist"],
+            &["--prewarp-hz = 1000", "Nyquist"],
         ),
         case(
             "c2d-prewarp-wrong-method",
@@ -1016,6 +1016,19 @@ fn cases() -> Vec<Case> {
             "sweep --k-min-n-per-m 1e9 --k-max-n-per-m 1e-6 --out {dir}",
             2,
             &["--k-max-n-per-m = 1e-6 is invalid", "> --k-min-n-per-m = 1000000000"],
+        ),
+        case(
+            "c2d-prewarp-zero-names-the-flag",
+            "c2d --method tustin --prewarp-hz 0",
+            2,
+            &["--prewarp-hz = 0 is invalid", "> 0"],
+        ),
+        // The C4 cap's ±5 % model box leaves the device bounds: the nominal value is named.
+        case(
+            "budget-mass-at-the-bound-names-the-model-box",
+            "budget --mass-kg 1e6 --damping-ns-per-m 1",
+            2,
+            &["--mass-kg", "1000000", "model box"],
         ),
         case(
             "chirp-duration-huge-is-short",

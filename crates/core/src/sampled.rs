@@ -1170,11 +1170,24 @@ impl StiffnessLadder {
         let mut count = 1;
         if tol > 0.0 {
             for (dm, db) in [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)] {
+                // A corner outside the device bounds is named by the nominal value it
+                // comes from (the user gave 1e6 kg, not 1.05e6).
                 let d = DeviceParams::new(
                     device.mass_kg() * (1.0 + dm * tol),
                     device.damping_ns_per_m() * (1.0 + db * tol),
                     device.coulomb_n(),
-                )?;
+                )
+                .map_err(|e| {
+                    let nominal = match e.field {
+                        "mass_kg" => device.mass_kg(),
+                        _ => device.damping_ns_per_m(),
+                    };
+                    ParamError::new(
+                        e.field,
+                        nominal,
+                        "a value whose model box (+-model_tolerance, C4 checks each corner) stays within 1e-6 to 1e6",
+                    )
+                })?;
                 loops[count] = SampledLoop::new(d, period, compensator, delay_samples)?;
                 count += 1;
             }
@@ -1520,6 +1533,26 @@ mod tests {
     /// The direct Lyapunov solve equals the doubling series `Σ (Aᵀ)ʲQAʲ` (an independent
     /// computation) and satisfies its equation, from low stiffness to next to the
     /// static limit of every loop dimension; beyond the limit there is no solution ≻ 0.
+    #[test]
+    fn a_model_box_beyond_the_device_bounds_names_the_nominal_value() {
+        // 1e6 kg is a valid device, but its +5 % corner is not: the error names what the
+        // user gave and why, not the corner's 1.05e6.
+        let t = SamplingPeriod::new(0.002).unwrap();
+        for (m, b, field, value) in [(1e6, 0.739, "mass_kg", 1e6), (0.285, 1e-6, "damping_ns_per_m", 1e-6)] {
+            let d = DeviceParams::new(m, b, 0.0).unwrap();
+            let e = StiffnessLadder::build(d, t, None, 0, LadderOptions::default()).unwrap_err();
+            assert_eq!((e.field, e.value), (field, value), "{e}");
+            assert!(e.expected.contains("model box"), "{e}");
+        }
+        // Without a box the same devices build.
+        let exact = LadderOptions {
+            model_tolerance: 0.0,
+            ..LadderOptions::default()
+        };
+        let d = DeviceParams::new(0.285, 1e-6, 0.0).unwrap();
+        assert!(StiffnessLadder::build(d, t, None, 0, exact).is_ok());
+    }
+
     #[test]
     fn direct_lyapunov_solution_equals_the_series() {
         for lp in loops() {

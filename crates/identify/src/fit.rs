@@ -361,8 +361,8 @@ pub(crate) fn output_error(
         .minimize(problem);
     if !report.termination.was_successful() {
         return Err(IdentifyError::Fit(format!(
-            "Levenberg–Marquardt did not converge on the positions: {:?}",
-            report.termination
+            "Levenberg–Marquardt did not converge on the positions: {}",
+            why_not_converged(&report.termination)
         )));
     }
     let p = problem.p;
@@ -410,4 +410,35 @@ pub(crate) fn output_error(
         evaluations: report.number_of_evaluations,
         termination: format!("{:?}", report.termination),
     })
+}
+
+/// Why the output-error fit stopped, in words (the solver's `Debug` text read
+/// `User("residuals")` for a simulated trajectory that left the finite numbers).
+fn why_not_converged(t: &levenberg_marquardt::TerminationReason) -> String {
+    use levenberg_marquardt::TerminationReason as R;
+    match t {
+        R::User(what) => format!(
+            "the simulated positions' {what} were not finite at a trial estimate (a log without \
+             enough motion or force to fit, or one far from the model)"
+        ),
+        R::LostPatience => "no convergence within the solver's evaluation budget".into(),
+        R::Numerical(what) | R::NoImprovementPossible(what) => format!("no improvement possible ({what})"),
+        other => format!("{other:?}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::why_not_converged;
+    use levenberg_marquardt::TerminationReason as R;
+
+    #[test]
+    fn a_stopped_fit_says_why_in_words() {
+        let text = why_not_converged(&R::User("residuals"));
+        assert!(
+            !text.contains("User(") && text.contains("residuals were not finite"),
+            "{text}"
+        );
+        assert!(why_not_converged(&R::LostPatience).contains("evaluation budget"));
+    }
 }

@@ -312,11 +312,17 @@ pub fn identify(log: &Log, options: &Options) -> Result<Identification, Identify
         .skip(skip);
     for (((&t, &f), &v), &a) in rows {
         let predicted = p.mass_kg * a + p.damping_ns_per_m * v + p.coulomb_n * fit::sign_with_deadband(v, stick);
-        num += (f - predicted) * (f - predicted);
-        den += f * f;
         series.time_s.push(t);
         series.measured_force_n.push(f);
         series.predicted_force_n.push(predicted);
+    }
+    // ‖F̄ − F̂‖/‖F̄‖ in units of the largest force, so that a log in tiny units (1e-300 N)
+    // does not underflow its sums to 0 / 0.
+    let scale = series.measured_force_n.iter().fold(0.0_f64, |m, f| m.max(f.abs()));
+    for (f, predicted) in series.measured_force_n.iter().zip(&series.predicted_force_n) {
+        let (f, predicted) = (f / scale, predicted / scale);
+        num += (f - predicted) * (f - predicted);
+        den += f * f;
     }
     let relative_error = if den > 0.0 { (num / den).sqrt() } else { f64::INFINITY };
     Ok(Identification {

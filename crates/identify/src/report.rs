@@ -204,6 +204,19 @@ pub fn report_of(log_name: &str, id: &Identification) -> IdentifyReport {
     } else {
         notes.push("output error: positions of the exactly simulated model were fitted (high-passed residual); the equation-error estimate was the start".into());
     }
+    // Outside a device's range (e.g. a log in mN or mm read as SI): the digits printed
+    // would read as 0, and no device file can be saved.
+    for (name, v, unit) in [
+        ("m_d", id.params.mass_kg, "kg"),
+        ("b_d", id.params.damping_ns_per_m, "N·s/m"),
+    ] {
+        if !(DeviceParams::MIN_PARAMETER..=DeviceParams::MAX_PARAMETER).contains(&v) {
+            notes.push(format!(
+                "{name} = {} {unit} is outside a device's range 1e-6 to 1e6: is the log in SI units (N, m, s)?",
+                haptic_iss_core::error::ShortFloat(v)
+            ));
+        }
+    }
     if id.params.coulomb_n < 0.0 {
         notes.push(format!(
             "f_c = {:.3e} N < 0: no measurable Coulomb friction (a device file saves 0 when within 3 standard errors of 0)",

@@ -48,7 +48,9 @@ impl ModelParams {
         DeviceParams::new(self.mass_kg, self.damping_ns_per_m, self.coulomb_n).map_err(|e| {
             IdentifyError::Fit(format!(
                 "the estimate {} = {} is non-physical (expected {})",
-                e.field, e.value, e.expected
+                e.field,
+                haptic_iss_core::error::ShortFloat(e.value),
+                e.expected
             ))
         })
     }

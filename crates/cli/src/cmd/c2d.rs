@@ -88,7 +88,8 @@ pub fn compute(
         Some((num, den)) => Some(TransferFunction::new(num, den).map_err(|e| analysis_error("--num/--den", e))?),
         None => None,
     };
-    c2d_report(tf.as_ref(), period_s, method.method(prewarp_hz)).map_err(|e| analysis_error("c2d", e))
+    c2d_report(tf.as_ref(), period_s, method.method(prewarp_hz))
+        .map_err(|e| crate::args::library_error(e, &[("prewarp_hz", &["--prewarp-hz"])]))
 }
 
 /// Runs `c2d`.
