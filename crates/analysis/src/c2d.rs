@@ -210,11 +210,28 @@ fn impulse_error() -> AnalysisError {
     }
 }
 
+/// Largest 1-norm of `A·T` (with its input column) whose exponential is taken.
+const MAX_EXPONENT_NORM: f64 = 1e8;
+
 fn expm(m: &DMatrix<f64>) -> Result<DMatrix<f64>, AnalysisError> {
     if !m.iter().all(|v| v.is_finite()) {
         return Err(AnalysisError::Numerical(
             "matrix exponential of a non-finite matrix".into(),
         ));
+    }
+    // Far beyond any model a period can sample (poles 1e8 times the sampling rate);
+    // nalgebra's exponential did not return for norms from about 1e90.
+    let norm = (0..m.ncols())
+        .map(|j| m.column(j).iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    if norm > MAX_EXPONENT_NORM {
+        return Err(AnalysisError::InvalidModel {
+            name: "the continuous model",
+            reason: format!(
+                "its poles are too fast for the period: |A·T| = {} (1-norm), expected at most {MAX_EXPONENT_NORM:e}",
+                haptic_iss_core::error::ShortFloat(norm)
+            ),
+        });
     }
     let e = m.exp();
     if e.iter().all(|v| v.is_finite()) {
@@ -389,5 +406,25 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("prewarp_hz = 300"), "{e}");
+    }
+
+    #[test]
+    fn poles_far_beyond_the_sampling_rate_are_refused_at_once() {
+        // 1/(s² + 3s + c): |A·T| ≈ c·T. Up to 1e8 the exponential is taken (these poles
+        // at ±j·1e5 rad/s alias, but the map is exact); beyond, the model is refused
+        // (from c ≈ 1e90 the exponential did not return).
+        let ok = TransferFunction::new(&[1.0], &[1.0, 3.0, 1e10]).unwrap();
+        for m in [Method::Zoh, Method::Foh, Method::Impulse] {
+            let h = c2d(&ok, 0.002, m).unwrap();
+            assert!(h.den().iter().all(|v| v.is_finite()), "{m:?}");
+        }
+        for c in [1e90, 1e140, -1e300] {
+            let g = TransferFunction::new(&[1.0], &[1.0, 3.0, c]).unwrap();
+            for m in [Method::Zoh, Method::Foh, Method::Impulse] {
+                let e = c2d(&g, 0.002, m).unwrap_err();
+                assert!(matches!(e, AnalysisError::InvalidModel { .. }), "{c} {m:?}: {e}");
+                assert!(e.to_string().contains("too fast for the period"), "{e}");
+            }
+        }
     }
 }

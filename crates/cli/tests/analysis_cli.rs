@@ -92,7 +92,7 @@ fn c2d_rejects_bad_input_with_exit_2() {
     fails_with_input_error(&["c2d", "--method", "zoh", "--prewarp-hz", "5"], "--prewarp-hz = 5");
     fails_with_input_error(
         &["c2d", "--method", "tustin", "--prewarp-hz", "400"],
-        "prewarp_hz = 400",
+        "--prewarp-hz = 400",
     );
     fails_with_input_error(
         &["c2d", "--method", "impulse", "--num", "1", "0", "--den", "1", "1"],

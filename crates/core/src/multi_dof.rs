@@ -439,10 +439,12 @@ mod tests {
         for _ in 0..3 {
             c.step(&rest);
         }
+        // The normal component of this force overflows (the controller holds it as a
+        // glitch), and with it the tangential part.
         let huge = VectorSample {
-            penetration_m: [1.7e308, 1e300, 1.0],
+            penetration_m: [0.002, 0.002, 1.0],
             velocity_m_per_s: [0.0; 3],
-            env_force_n: [1.7e308, 1e-3, 1.0],
+            env_force_n: [1.7e308, 1.7e308, 1.0],
         };
         // The same step by hand: the normal force and the tangential part.
         let mut twin = c;

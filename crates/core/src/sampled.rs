@@ -482,7 +482,8 @@ impl SampledLoop {
         while !ok(lo) {
             hi = lo;
             lo *= 0.5;
-            if lo < 1e-9 * upper_n_per_m {
+            // `<=`: with an upper end of 0 the halving never gets below it.
+            if lo <= 1e-9 * upper_n_per_m {
                 return 0.0;
             }
         }
@@ -1203,8 +1204,8 @@ impl StiffnessLadder {
         check(
             "encoder_resolution_m",
             resolution,
-            resolution >= 0.0 && resolution.is_finite(),
-            "a finite resolution >= 0 m (0: not modelled)",
+            (0.0..=1.0).contains(&resolution),
+            "a resolution from 0 to 1 m (0: not modelled)",
         )?;
         let noise_max = options.quantization_velocity_rms_max_m_per_s;
         check(
@@ -1533,6 +1534,25 @@ mod tests {
     /// The direct Lyapunov solve equals the doubling series `Σ (Aᵀ)ʲQAʲ` (an independent
     /// computation) and satisfies its equation, from low stiffness to next to the
     /// static limit of every loop dimension; beyond the limit there is no solution ≻ 0.
+    #[test]
+    fn an_absurd_encoder_is_refused_and_an_empty_interval_ends_the_search() {
+        let t = SamplingPeriod::new(0.002).unwrap();
+        let d = DeviceParams::OMEGA7;
+        for r in [1.5, 1e300, f64::INFINITY, -1e-6] {
+            let options = LadderOptions {
+                encoder_resolution_m: r,
+                ..LadderOptions::default()
+            };
+            let e = StiffnessLadder::build(d, t, None, 0, options).unwrap_err();
+            assert_eq!(e.field, "encoder_resolution_m", "{r}: {e}");
+        }
+        // An upper end of 0 N/m: nothing to search (this looped for ever).
+        let lp = SampledLoop::new(d, t, None, 0).unwrap();
+        assert_eq!(lp.quantization_limit_n_per_m(0.0, 1e-5, 1e-3), 0.0);
+        // A stiffness the quantization allows is kept as the upper end.
+        assert_eq!(lp.quantization_limit_n_per_m(100.0, 0.0, 1e-3), 100.0);
+    }
+
     #[test]
     fn a_model_box_beyond_the_device_bounds_names_the_nominal_value() {
         // 1e6 kg is a valid device, but its +5 % corner is not: the error names what the

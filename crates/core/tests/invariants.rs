@@ -7,7 +7,8 @@
 //! ±∞). After every step the rules of `crates/core/src/controller.rs` are checked:
 //!
 //! 1. the commanded force is finite and `|F| ≤ force_limit_n`;
-//! 2. a NaN/∞ position or environment force holds the previous force and adds
+//! 2. a NaN/∞ position or environment force, or one beyond a reading's bounds
+//!    (|x| > 1e3 m, |F_e| > 1e6 N), holds the previous force and adds
 //!    exactly one to `Diagnostics::nonfinite_inputs`; the counter never moves by
 //!    more than one per step, and whenever it moves the previous force is held;
 //! 3. out of contact (`x ≤ 0`, or `F_e ≤ 0` for controllers that read `F_e`) the
@@ -352,7 +353,8 @@ pub fn check_sequence(c: &mut impl Controller, rules: &Rules, samples: &[Sample]
                 ctx()
             ));
         }
-        let bad_input = !(s.position_m.is_finite() && s.env_force_n.is_finite());
+        // Independently of `Sample::position_and_force_valid`: the documented bounds.
+        let bad_input = !(s.position_m.abs() <= 1e3 && s.env_force_n.abs() <= 1e6);
         if bad_input && !held {
             return fail(format!("non-finite input not counted/held at {}", ctx()));
         }
@@ -557,6 +559,12 @@ fn nonfinite_inputs_hold_the_previous_force_and_are_counted() {
             Sample::new(f64::NAN, 1.0),
             Sample::new(0.005, f64::INFINITY),
             Sample::new(f64::NEG_INFINITY, f64::NAN),
+            // Finite but beyond a reading: a sensor glitch, held like NaN (a 1e300 m
+            // sample made C4-FOH's compensator ring at ±1e302 N for two seconds).
+            Sample::new(1e300, 1.0),
+            Sample::new(1000.5, 1.0),
+            Sample::new(0.005, 1.5e6),
+            Sample::new(-f64::MAX, -1e7),
         ]
         .iter()
         .enumerate()

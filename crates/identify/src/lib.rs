@@ -33,6 +33,7 @@ pub use chirp::{ChirpSpec, Sweep};
 pub use error::IdentifyError;
 pub use filter::Butterworth;
 pub use fit::{Estimate, OutputErrorFit};
+use haptic_iss_core::error::ShortFloat;
 pub use log::{Columns, Log, Sampling};
 pub use report::{chirp, identify_report, ChirpData, ChirpReport, ChirpRequest, IdentifyReport, IdentifyRequest};
 pub use simulate::{simulate_positions, synthetic_log, LogNoise, ModelParams, State};
@@ -236,13 +237,25 @@ pub fn identify(log: &Log, options: &Options) -> Result<Identification, Identify
     };
     let d = derivatives::derivatives(log, &filter);
     // Edge samples carry the filter's start-up; leave out about one time constant.
-    let skip = (2.0 * rate_hz / cutoff_hz).ceil() as usize + 1;
-    if d.time_s.len() <= 2 * skip + 10 {
-        return Err(IdentifyError::Data(format!(
-            "the log has {} samples, too few for a filter at {cutoff_hz} Hz (edges of {skip} samples are discarded)",
+    // In f64 first: a cut-off of 1e-300 Hz made the count overflow `usize`.
+    let skip_samples = (2.0 * rate_hz / cutoff_hz).ceil() + 1.0;
+    if !(skip_samples.is_finite() && d.time_s.len() as f64 > 2.0 * skip_samples + 10.0) {
+        let lowest_hz = 4.0 * rate_hz / (d.time_s.len() as f64 - 14.0).max(1.0);
+        let why = format!(
+            "a cut-off above {} Hz for a log of {} samples (each edge discards 2·rate/cut-off samples)",
+            ShortFloat(lowest_hz),
             log.len()
-        )));
+        );
+        return Err(match options.cutoff_hz {
+            Some(c) => IdentifyError::option("cutoff_hz", c, why),
+            None => IdentifyError::Data(format!(
+                "the log has {} samples, too few for the default filter at {} Hz: expected {why}",
+                log.len(),
+                ShortFloat(cutoff_hz)
+            )),
+        });
     }
+    let skip = skip_samples as usize;
     let sticking = stick_mask(&d.velocity_m_per_s, stick, MIN_STICK_SAMPLES);
     let friction_raw = hat_averaged_sign(&d.velocity_m_per_s, &sticking);
     let force_moving: Vec<f64> = d
@@ -419,6 +432,18 @@ mod tests {
             }),
             "cutoff_hz"
         );
+        // Too low for the log's 2000 samples (each edge would discard 2·rate/cut-off):
+        // named, where 1e-300 overflowed the sample count and panicked.
+        for c in [5e-324, 1e-300, 1e-17, 1.0] {
+            assert_eq!(
+                field(Options {
+                    cutoff_hz: Some(c),
+                    ..d
+                }),
+                "cutoff_hz",
+                "{c}"
+            );
+        }
         assert_eq!(field(Options { filter_order: 0, ..d }), "filter_order");
         assert_eq!(
             field(Options {

@@ -159,7 +159,7 @@ impl C4 {
 
 impl Controller for C4 {
     fn step(&mut self, sample: &Sample) -> f64 {
-        if !(sample.position_m.is_finite() && sample.env_force_n.is_finite()) {
+        if !sample.position_and_force_valid() {
             return hold_on_nonfinite(&mut self.diag);
         }
         let x = sample.position_m;

@@ -247,7 +247,7 @@ impl Fba {
 impl Controller for Fba {
     fn step(&mut self, sample: &Sample) -> f64 {
         // FBA uses positions only; a bad velocity estimate does not matter to it.
-        if !(sample.position_m.is_finite() && sample.env_force_n.is_finite()) {
+        if !sample.position_and_force_valid() {
             self.intervals_since_valid = self.intervals_since_valid.saturating_add(1);
             return hold_on_nonfinite(&mut self.diag);
         }

@@ -326,7 +326,7 @@ impl IssController {
 
 impl Controller for IssController {
     fn step(&mut self, sample: &Sample) -> f64 {
-        if !(sample.position_m.is_finite() && sample.env_force_n.is_finite()) {
+        if !sample.position_and_force_valid() {
             return hold_on_nonfinite(&mut self.diag);
         }
         let x = sample.position_m;

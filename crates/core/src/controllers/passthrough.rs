@@ -37,7 +37,7 @@ impl PassThrough {
 
 impl Controller for PassThrough {
     fn step(&mut self, sample: &Sample) -> f64 {
-        if !sample.is_finite() {
+        if !sample.is_valid() {
             return hold_on_nonfinite(&mut self.diag);
         }
         let x = sample.position_m;

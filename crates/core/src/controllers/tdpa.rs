@@ -440,7 +440,7 @@ impl Controller for Tdpa {
 impl Tdpa {
     /// One step of (T1)–(T3); [`Controller::step`] guards the observer against overflow.
     fn step_observed(&mut self, sample: &Sample) -> f64 {
-        if !sample.is_finite() {
+        if !sample.is_valid() {
             return hold_on_nonfinite(&mut self.diag);
         }
         let c = self.config;

@@ -482,7 +482,7 @@ impl Unknown for Root {
 
 impl<E: Environment> Controller for VirtualCoupling<E> {
     fn step(&mut self, sample: &Sample) -> f64 {
-        if !sample.is_finite() {
+        if !sample.is_valid() {
             return hold_on_nonfinite(&mut self.diag);
         }
         let x = sample.position_m;
