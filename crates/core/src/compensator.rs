@@ -12,7 +12,7 @@
 //! (paper Table 2, exact: 0.56767 z + 0.29700 over z − 0.13534). Its inverse is causal and its
 //! pole `−(1−3E)/(1+E) ≈ −0.523` lies inside the unit circle.
 
-use crate::error::{finite, ParamError};
+use crate::error::{within, ParamError};
 use crate::math::exp;
 
 /// A first-order discrete filter `y(n) = (x(n) − z₀x(n−1) − c₀y(n−1)) / c₁`, i.e.
@@ -45,12 +45,25 @@ impl Compensator {
         }
     }
 
+    /// Largest size of a user coefficient.
+    pub const MAX_COEFFICIENT: f64 = 1e6;
+
     /// User coefficients of `C(z) = (z − zero)/(den_z·z + den_1)`. The filter must
     /// be causal and stable: `den_z ≠ 0` and `|den_1/den_z| < 1`.
     pub fn new(zero: f64, den_z: f64, den_1: f64) -> Result<Self, ParamError> {
-        let zero = finite("compensator zero", zero)?;
-        let den_z = finite("compensator den_z", den_z)?;
-        let den_1 = finite("compensator den_1", den_1)?;
+        // Bounded like a device's parameters: a zero at 1e300 made C2 command 1e300 N.
+        let coefficient = |field, v| {
+            within(
+                field,
+                v,
+                -Self::MAX_COEFFICIENT,
+                Self::MAX_COEFFICIENT,
+                "a coefficient of at most 1e6 in size",
+            )
+        };
+        let zero = coefficient("compensator zero", zero)?;
+        let den_z = coefficient("compensator den_z", den_z)?;
+        let den_1 = coefficient("compensator den_1", den_1)?;
         if den_z == 0.0 {
             return Err(ParamError {
                 field: "compensator den_z",
@@ -58,11 +71,13 @@ impl Compensator {
                 expected: "a non-zero value (causal C(z))",
             });
         }
-        if !(libm::fabs(den_1 / den_z) < 1.0) {
+        // Named as the pole, the ratio that fails (a tiny den_z, not den_1, may be the cause).
+        let pole = -den_1 / den_z;
+        if !(libm::fabs(pole) < 1.0) {
             return Err(ParamError {
-                field: "compensator den_1",
-                value: den_1,
-                expected: "|den_1/den_z| < 1 (pole inside the unit circle)",
+                field: "compensator pole -den_1/den_z",
+                value: pole,
+                expected: "a pole inside the unit circle (|den_1/den_z| < 1)",
             });
         }
         Ok(Self { zero, den_z, den_1 })
@@ -141,6 +156,17 @@ impl CompensatorState {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn an_unstable_pole_is_named_as_the_pole() {
+        // A tiny den_z puts the pole far outside; the message names the pole, not den_1.
+        for (den_z, den_1, pole) in [(5e-324, 0.3, f64::NEG_INFINITY), (1.0, -1.0, 1.0), (0.5, 1.0, -2.0)] {
+            let e = Compensator::new(0.5, den_z, den_1).unwrap_err();
+            assert_eq!(e.field, "compensator pole -den_1/den_z", "{e}");
+            assert_eq!(e.value, pole, "{e}");
+        }
+        assert!(Compensator::new(0.5, 1.0, 0.3).is_ok());
+    }
 
     #[test]
     fn exact_inverse_matches_table2_and_has_zero_hprime() {

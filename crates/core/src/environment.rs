@@ -8,6 +8,11 @@ use crate::math::{powf, sqrt};
 /// the sums that judge a run (a 1e308 N/m wall gave an RMSE of inf).
 pub const MAX_WALL_STIFFNESS_N_PER_M: f64 = 1e9;
 
+/// Smallest Hunt–Crossley exponent `n`.
+pub const MIN_HUNT_CROSSLEY_EXPONENT: f64 = 0.1;
+/// Largest Hunt–Crossley exponent `n`.
+pub const MAX_HUNT_CROSSLEY_EXPONENT: f64 = 10.0;
+
 /// Largest wall damping, N·s/m (N·s/mⁿ⁺¹ for [`HuntCrossley`]): the bound of a device's
 /// damping (`DeviceParams::MAX_PARAMETER`).
 pub const MAX_WALL_DAMPING_NS_PER_M: f64 = 1e6;
@@ -174,7 +179,7 @@ impl HuntCrossley {
     };
 
     /// `k_e` finite > 0 (N/mⁿ) and at most [`MAX_WALL_STIFFNESS_N_PER_M`], `b_e` finite
-    /// ≥ 0 (N·s/mⁿ⁺¹) and at most [`MAX_WALL_DAMPING_NS_PER_M`], `n` finite > 0.
+    /// ≥ 0 (N·s/mⁿ⁺¹) and at most [`MAX_WALL_DAMPING_NS_PER_M`], `n` from [`MIN_HUNT_CROSSLEY_EXPONENT`] to [`MAX_HUNT_CROSSLEY_EXPONENT`].
     pub fn new(stiffness: f64, damping: f64, exponent: f64) -> Result<Self, ParamError> {
         Ok(Self {
             stiffness: within(
@@ -191,7 +196,15 @@ impl HuntCrossley {
                 MAX_WALL_DAMPING_NS_PER_M,
                 "a damping of at most 1e6 N·s/m^(n+1)",
             )?,
-            exponent: positive("hunt_crossley.exponent", exponent)?,
+            // 1 to 2 in the literature (1.5 for most tissue and the paper); 5e-324 made
+            // the wall a force step, 1e300 a wall with no force below 1 m.
+            exponent: within(
+                "hunt_crossley.exponent",
+                exponent,
+                MIN_HUNT_CROSSLEY_EXPONENT,
+                MAX_HUNT_CROSSLEY_EXPONENT,
+                "an exponent from 0.1 to 10",
+            )?,
         })
     }
 
@@ -322,6 +335,20 @@ mod tests {
     use approx::assert_relative_eq;
     extern crate std;
     use std::format;
+
+    #[test]
+    fn a_hunt_crossley_exponent_is_between_a_tenth_and_ten() {
+        for n in [0.1, 1.0, 1.5, 2.0, 10.0] {
+            assert!(HuntCrossley::new(5000.0, 100.0, n).is_ok(), "{n}");
+        }
+        for n in [5e-324, 0.099, 10.5, 1e300, f64::NAN, 0.0, -1.5] {
+            assert_eq!(
+                HuntCrossley::new(5000.0, 100.0, n).unwrap_err().field,
+                "hunt_crossley.exponent",
+                "{n}"
+            );
+        }
+    }
 
     #[test]
     fn walls_beyond_the_bounds_are_refused_naming_the_field() {

@@ -1229,10 +1229,12 @@ impl StiffnessLadder {
             ));
         }
         if !(k0 < cap) {
+            // Not the option's fault (C and Python cannot set it): the loop certifies
+            // almost nothing, e.g. a compensator that nearly destabilises it.
             return Err(ParamError::new(
-                "lowest_fraction_of_scale",
-                lowest,
-                "a lowest rung below the cap (1 − cap_margin)·static limit",
+                "static_limit_n_per_m",
+                static_limit,
+                "a loop (device, period, compensator, delay) that certifies stiffnesses above the ladder's lowest rung, lowest_fraction_of_scale·b_d/T",
             ));
         }
         let span = libm::log(cap / k0);
@@ -1551,6 +1553,17 @@ mod tests {
         assert_eq!(lp.quantization_limit_n_per_m(0.0, 1e-5, 1e-3), 0.0);
         // A stiffness the quantization allows is kept as the upper end.
         assert_eq!(lp.quantization_limit_n_per_m(100.0, 0.0, 1e-3), 100.0);
+    }
+
+    #[test]
+    fn a_loop_that_certifies_almost_nothing_is_named_as_such() {
+        // C(z) with a DC gain near -8e5: the loop certifies next to no stiffness, which
+        // the error says, where it named an option C and Python cannot set.
+        let t = SamplingPeriod::new(0.002).unwrap();
+        let c = Compensator::new(1e6, 1.0, 0.3).unwrap();
+        let e = StiffnessLadder::build(DeviceParams::OMEGA7, t, Some(c), 0, LadderOptions::default()).unwrap_err();
+        assert_eq!(e.field, "static_limit_n_per_m", "{e}");
+        assert!(e.value < 0.05 * 0.739 / 0.002, "{e}");
     }
 
     #[test]

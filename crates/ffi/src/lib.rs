@@ -814,7 +814,8 @@ pub unsafe extern "C" fn hiss_rate_boundary(
             model.check_boundary_form(form)?;
             if !(stiffness_n_per_m.is_finite() && stiffness_n_per_m >= 0.0) {
                 return Err(Failure::invalid(format!(
-                    "stiffness_n_per_m = {stiffness_n_per_m} is invalid, expected a finite stiffness >= 0"
+                    "stiffness_n_per_m = {} is invalid, expected a finite stiffness >= 0",
+                    haptic_iss_core::error::ShortFloat(stiffness_n_per_m)
                 )));
             }
             out.write(model.rate_boundary(stiffness_n_per_m, form).unwrap_or(f64::NAN));

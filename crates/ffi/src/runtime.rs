@@ -384,7 +384,7 @@ pub unsafe extern "C" fn hiss_loop_start(
             if !(c.duration_s.is_finite() && c.duration_s >= 0.0) {
                 return Err(Failure::invalid(format!(
                     "config.duration_s = {} is invalid, expected a finite time >= 0 s (0: until stopped)",
-                    c.duration_s
+                    haptic_iss_core::error::ShortFloat(c.duration_s)
                 )));
             }
             if c.duration_s > 0.0 {

@@ -227,7 +227,7 @@ fn hold_taylor_is_eq_4_without_a_compensator_and_zero_slope_with_the_exact_foh_i
     let (status, msg) = hold(t, pole_at_one).unwrap_err();
     assert_eq!(status, HissStatus::InvalidArgument);
     assert!(
-        msg.contains("den_1 = -1") && msg.contains("pole inside the unit circle"),
+        msg.contains("pole -den_1/den_z = 1 is invalid") && msg.contains("inside the unit circle"),
         "{msg}"
     );
     assert!(hold(0.0, comp(HISS_COMPENSATOR_NONE))

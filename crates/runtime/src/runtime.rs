@@ -78,6 +78,11 @@ fn bad(field: &str, value: impl core::fmt::Display, expected: &str) -> RuntimeEr
     RuntimeError(format!("invalid {field}: got {value}, expected {expected}"))
 }
 
+/// A float as a message shows it (`1e300`, not 301 digits).
+fn short(v: f64) -> haptic_iss_core::error::ShortFloat {
+    haptic_iss_core::error::ShortFloat(v)
+}
+
 /// How the loop runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RuntimeConfig {
@@ -131,12 +136,14 @@ impl RuntimeConfig {
         if !(duration_s.is_finite() && duration_s > 0.0) {
             return Err(invalid("a finite time > 0 s".into()));
         }
+        // The rate first: a NaN rate made this blame the duration ("NaN s at NaN Hz").
+        self.check_rate()?;
         let samples = (duration_s * self.rate_hz).round();
         if !(samples >= 1.0) {
             return Err(invalid(format!(
                 "at least half a period ({} s at {} Hz), for one sample",
-                haptic_iss_core::error::ShortFloat(0.5 / self.rate_hz),
-                self.rate_hz
+                short(0.5 / self.rate_hz),
+                short(self.rate_hz)
             )));
         }
         // Saturates at u64::MAX for an astronomically long run (an f64 cast does).
@@ -144,23 +151,30 @@ impl RuntimeConfig {
         Ok(())
     }
 
+    /// `rate_hz` within [[`MIN_RATE_HZ`], [`MAX_RATE_HZ`]].
+    fn check_rate(&self) -> Result<(), RuntimeError> {
+        if (MIN_RATE_HZ..=MAX_RATE_HZ).contains(&self.rate_hz) {
+            Ok(())
+        } else {
+            Err(bad(
+                "rate_hz",
+                short(self.rate_hz),
+                &format!("a rate from {MIN_RATE_HZ} to {MAX_RATE_HZ} Hz"),
+            ))
+        }
+    }
+
     /// The period, validated with every other field.
     pub fn validate(&self) -> Result<SamplingPeriod, RuntimeError> {
-        if !(MIN_RATE_HZ..=MAX_RATE_HZ).contains(&self.rate_hz) {
-            return Err(bad(
-                "rate_hz",
-                self.rate_hz,
-                &format!("a rate from {MIN_RATE_HZ} to {MAX_RATE_HZ} Hz"),
-            ));
-        }
+        self.check_rate()?;
         let period = SamplingPeriod::from_rate_hz(self.rate_hz).map_err(|e| RuntimeError(e.to_string()))?;
         if !(self.force_limit_n.is_finite() && self.force_limit_n > 0.0) {
-            return Err(bad("force_limit_n", self.force_limit_n, "a finite force > 0 N"));
+            return Err(bad("force_limit_n", short(self.force_limit_n), "a finite force > 0 N"));
         }
         if !(self.watchdog_periods.is_finite() && self.watchdog_periods > 0.0) {
             return Err(bad(
                 "watchdog_periods",
-                self.watchdog_periods,
+                short(self.watchdog_periods),
                 "a finite number of periods > 0",
             ));
         }
@@ -169,8 +183,8 @@ impl RuntimeConfig {
             if !(us >= 0.0 && us < period_us) {
                 return Err(bad(
                     "spin_us",
-                    us,
-                    &format!("a time >= 0 µs and below the period {period_us} µs"),
+                    short(us),
+                    &format!("a time >= 0 µs and below the period {} µs", short(period_us)),
                 ));
             }
         }
@@ -181,7 +195,7 @@ impl RuntimeConfig {
         }
         if let Some(f) = self.velocity_filter_hz {
             if !(f.is_finite() && f > 0.0) {
-                return Err(bad("velocity_filter_hz", f, "a finite cut-off > 0 Hz"));
+                return Err(bad("velocity_filter_hz", short(f), "a finite cut-off > 0 Hz"));
             }
         }
         if self.max_samples == Some(0) {
@@ -308,7 +322,7 @@ fn build_controller(spec: &ControllerSpec, period: SamplingPeriod) -> Result<Any
     if spec.period != period {
         return Err(bad(
             "controller period_s",
-            spec.period.seconds(),
+            short(spec.period.seconds()),
             &format!("the loop's period {} s (1/rate_hz)", period.seconds()),
         ));
     }

@@ -224,7 +224,7 @@ impl UdpDevice {
         if !(config.stale_periods.is_finite() && config.stale_periods >= 1.0) {
             return Err(format!(
                 "invalid stale_periods: got {}, expected a finite number of periods >= 1",
-                config.stale_periods
+                haptic_iss_core::error::ShortFloat(config.stale_periods)
             ));
         }
         if !(config.timeout_s > 0.0 && config.timeout_s <= MAX_TIMEOUT_S) {

@@ -589,4 +589,18 @@ fn a_duration_is_a_whole_number_of_samples_and_at_least_one() {
         .unwrap_err()
         .0
         .contains("at least half a period (0.001 s at 500 Hz)"));
+    // A bad rate is named as the rate, in short form, not blamed on the duration
+    // ("duration_s = 0.1 is invalid, expected at least half a period (NaN s at NaN Hz)").
+    for (rate, shown) in [(f64::NAN, "NaN"), (0.0, "0"), (5e-324, "5e-324"), (1e300, "1e300")] {
+        let mut cfg = RuntimeConfig::new(rate);
+        let e = cfg.set_duration_s(0.1).unwrap_err().0;
+        assert!(
+            e.starts_with(&format!("invalid rate_hz: got {shown}, expected")),
+            "{rate}: {e}"
+        );
+    }
+    let mut cfg = RuntimeConfig::new(1000.0);
+    cfg.force_limit_n = -1e300;
+    let e = cfg.validate().unwrap_err().0;
+    assert!(e.contains("got -1e300"), "{e}");
 }

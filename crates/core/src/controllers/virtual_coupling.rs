@@ -19,7 +19,7 @@ use crate::controller::{
 };
 use crate::device::{DeviceParams, SamplingPeriod};
 use crate::environment::{Environment, RootForce};
-use crate::error::{non_negative, positive, ParamError};
+use crate::error::{non_negative, positive, within, ParamError};
 use crate::iss::virtual_coupling_limit;
 use crate::math::sqrt;
 
@@ -40,11 +40,27 @@ pub struct VirtualCouplingConfig {
 }
 
 impl VirtualCouplingConfig {
-    /// Explicit coupling parameters (`k_vc > 0`, `b_vc ≥ 0`).
+    /// Explicit coupling parameters (`0 < k_vc ≤ 1e9 N/m`, `0 ≤ b_vc ≤ 1e6 N·s/m`, a
+    /// wall's bounds: a 1e300 N/m coupling rendered 1e282 N).
     pub fn new(stiffness_n_per_m: f64, damping_ns_per_m: f64, period: SamplingPeriod) -> Result<Self, ParamError> {
+        use crate::environment::{MAX_WALL_DAMPING_NS_PER_M, MAX_WALL_STIFFNESS_N_PER_M};
+        let k = positive("vc_stiffness_n_per_m", stiffness_n_per_m)?;
+        let b = non_negative("vc_damping_ns_per_m", damping_ns_per_m)?;
         Ok(Self {
-            stiffness_n_per_m: positive("vc_stiffness_n_per_m", stiffness_n_per_m)?,
-            damping_ns_per_m: non_negative("vc_damping_ns_per_m", damping_ns_per_m)?,
+            stiffness_n_per_m: within(
+                "vc_stiffness_n_per_m",
+                k,
+                0.0,
+                MAX_WALL_STIFFNESS_N_PER_M,
+                "a stiffness of at most 1e9 N/m",
+            )?,
+            damping_ns_per_m: within(
+                "vc_damping_ns_per_m",
+                b,
+                0.0,
+                MAX_WALL_DAMPING_NS_PER_M,
+                "a damping of at most 1e6 N·s/m",
+            )?,
             period_s: period.seconds(),
             force_limit_n: f64::INFINITY,
         })
@@ -1164,5 +1180,20 @@ mod tests {
     #[test]
     fn rejects_damping_at_or_above_device_damping() {
         assert!(VirtualCouplingConfig::passive_default(DeviceParams::OMEGA7, SamplingPeriod::PAPER, 0.739).is_err());
+    }
+
+    #[test]
+    fn a_coupling_has_a_walls_bounds() {
+        let t = SamplingPeriod::PAPER;
+        assert!(VirtualCouplingConfig::new(1e9, 1e6, t).is_ok());
+        for (k, b, field) in [
+            (1e300, 0.0, "vc_stiffness_n_per_m"),
+            (1.1e9, 0.0, "vc_stiffness_n_per_m"),
+            (0.0, 0.0, "vc_stiffness_n_per_m"),
+            (700.0, 1.1e6, "vc_damping_ns_per_m"),
+            (700.0, -1.0, "vc_damping_ns_per_m"),
+        ] {
+            assert_eq!(VirtualCouplingConfig::new(k, b, t).unwrap_err().field, field, "{k} {b}");
+        }
     }
 }
