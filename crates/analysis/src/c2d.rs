@@ -109,7 +109,15 @@ impl Method {
 /// pole are left out): as MATLAB warns for such a `tf`, the remedy is a larger period or
 /// a lower order.
 pub fn c2d(tf: &TransferFunction, period_s: f64, method: Method) -> Result<DiscreteTf, AnalysisError> {
+    // A loop's shortest period, as everywhere (1e-300 s printed a T of 300 digits).
     let t = positive("period_s", period_s)?;
+    if t < haptic_iss_core::SamplingPeriod::MIN_SECONDS {
+        return Err(AnalysisError::InvalidValue {
+            name: "period_s",
+            value: t,
+            expected: "a period of at least 1e-6 s",
+        });
+    }
     if tf.order() == 0 {
         // A static gain is the same in every discretization.
         let gain = tf.num().last().copied().unwrap_or(0.0);
@@ -397,6 +405,11 @@ mod tests {
         let g = TransferFunction::pade_sampler_hold(0.002).unwrap();
         assert!(c2d(&g, 0.0, Method::Zoh).is_err());
         assert!(c2d(&g, f64::NAN, Method::Zoh).is_err());
+        let e = c2d(&g, 1e-300, Method::Zoh).unwrap_err().to_string();
+        assert!(
+            e.contains("period_s = 1e-300 is invalid") && e.contains("1e-6 s"),
+            "{e}"
+        );
         let e = c2d(
             &g,
             0.002,

@@ -560,6 +560,16 @@ fn cases() -> Vec<Case> {
         )
         .with_file("s.toml", scenario_with("seed = 1", "seed = \"one\"")),
         case(
+            "scenario-jitter-huge-is-short",
+            "simulate --scenario s.toml --out {out}",
+            2,
+            &["loop.jitter_fraction = 1e300 is invalid", "[0, 1)"],
+        )
+        .with_file(
+            "s.toml",
+            scenario_with("period_s = 0.002", "period_s = 0.002\njitter_fraction = 1e300"),
+        ),
+        case(
             "scenario-jitter",
             "simulate --scenario s.toml --out {out}",
             2,

@@ -25,8 +25,9 @@ impl fmt::Display for ScenarioError {
 
 impl std::error::Error for ScenarioError {}
 
-fn bad(field: &str, value: impl fmt::Display, expected: &str) -> ScenarioError {
-    ScenarioError(format!("{field} = {value} is invalid, expected {expected}"))
+/// `FIELD = VALUE is invalid, expected …`; a float in short form (`1e300`).
+fn bad(field: &str, value: impl crate::study::Shown, expected: &str) -> ScenarioError {
+    ScenarioError(format!("{field} = {} is invalid, expected {expected}", value.shown()))
 }
 
 fn finite(field: &str, v: f64) -> Result<f64, ScenarioError> {

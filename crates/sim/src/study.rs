@@ -91,7 +91,7 @@ macro_rules! shown_by_display {
         }
     )*};
 }
-shown_by_display!(usize, u64, u32, &str, String);
+shown_by_display!(usize, u64, u32, &str, String, ShortFloat);
 
 /// A scenario by name: a TOML file when `spec` is an existing path, else a built-in
 /// name (`paper`, `force-source`, `zwidth`, …).
