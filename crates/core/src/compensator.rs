@@ -64,6 +64,15 @@ impl Compensator {
         let zero = coefficient("compensator zero", zero)?;
         let den_z = coefficient("compensator den_z", den_z)?;
         let den_1 = coefficient("compensator den_1", den_1)?;
+        if zero == 1.0 {
+            // C(1) = 0: no static force at all, and H'(0) = C'(1)/C(1) has no value
+            // (every certificate failed on "hprime_s = inf").
+            return Err(ParamError {
+                field: "compensator zero",
+                value: zero,
+                expected: "a zero other than 1 (C(1) = 0 renders no static force)",
+            });
+        }
         if den_z == 0.0 {
             return Err(ParamError {
                 field: "compensator den_z",
@@ -166,6 +175,9 @@ mod tests {
             assert_eq!(e.value, pole, "{e}");
         }
         assert!(Compensator::new(0.5, 1.0, 0.3).is_ok());
+        let e = Compensator::new(1.0, 0.57, 0.3).unwrap_err();
+        assert_eq!((e.field, e.value), ("compensator zero", 1.0), "{e}");
+        assert!(Compensator::new(1.0 + 1e-12, 0.57, 0.3).is_ok());
     }
 
     #[test]

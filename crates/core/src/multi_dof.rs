@@ -191,15 +191,25 @@ pub struct UnitNormal([f64; 3]);
 impl UnitNormal {
     /// Normalises `direction`; it must be finite and non-zero.
     pub fn new(direction: [f64; 3]) -> Result<Self, ParamError> {
-        let [a, b, c] = direction;
-        let norm = sqrt(a * a + b * b + c * c);
-        if !(norm.is_finite() && norm > 0.0) {
+        // Scaled by its largest component first, so that (1e300, 1e300, 0) and
+        // (1e-200, 1e-200, 0) are directions too (their squared length over- or
+        // underflowed).
+        // `fold` over `max` would skip a NaN: any non-finite component is refused first.
+        let largest = direction.iter().fold(0.0_f64, |m, v| m.max(libm::fabs(*v)));
+        let largest = if direction.iter().all(|v| v.is_finite()) {
+            largest
+        } else {
+            f64::NAN
+        };
+        if !(largest > 0.0) {
             return Err(ParamError::new(
                 "normal",
-                norm,
-                "a finite, non-zero direction vector (its length is shown)",
+                largest,
+                "a finite, non-zero direction vector (its largest component is shown)",
             ));
         }
+        let [a, b, c] = direction.map(|v| v / largest);
+        let norm = sqrt(a * a + b * b + c * c);
         Ok(Self([a / norm, b / norm, c / norm]))
     }
 
@@ -462,6 +472,16 @@ mod tests {
         assert_eq!(UnitNormal::new([0.0; 3]).unwrap_err().field, "normal");
         assert!(UnitNormal::new([f64::NAN, 1.0, 0.0]).is_err());
         assert!(UnitNormal::new([f64::INFINITY, 1.0, 0.0]).is_err());
+        assert!(UnitNormal::new([1.0, f64::NAN, 0.0]).is_err());
+        // Finite, non-zero directions whose squared length over- or underflows.
+        let h = core::f64::consts::FRAC_1_SQRT_2;
+        for scale in [1e300, 1e-200, 5e-324] {
+            let n = UnitNormal::new([scale, scale, 0.0]).unwrap().components();
+            assert!(
+                (n[0] - h).abs() < 1e-15 && (n[1] - h).abs() < 1e-15 && n[2] == 0.0,
+                "{scale}: {n:?}"
+            );
+        }
     }
 
     #[test]

@@ -245,7 +245,8 @@ fn max_stable_stiffness(
                         Some(k) if k.is_finite() && k > 0.0 => k,
                         Some(k) => {
                             return Err(PyValueError::new_err(format!(
-                                "vc_stiffness_n_per_m = {k} is invalid, expected a finite stiffness > 0 N/m"
+                                "vc_stiffness_n_per_m = {} is invalid, expected a finite stiffness > 0 N/m",
+                                haptic_iss_core::error::ShortFloat(k)
                             )))
                         }
                         None => {

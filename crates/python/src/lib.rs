@@ -70,12 +70,8 @@ pub(crate) fn keyword_or_older<T>(
 /// where the conversion to an unsigned type would raise an `OverflowError` that names
 /// nothing (counts are taken as `i128`, so only beyond ±2¹²⁷ does that remain).
 pub(crate) fn count(name: &str, value: i128) -> PyResult<usize> {
-    usize::try_from(value).map_err(|_| {
-        PyValueError::new_err(format!(
-            "{name} = {value} is invalid, expected an integer from 0 to {}",
-            usize::MAX
-        ))
-    })
+    usize::try_from(value)
+        .map_err(|_| PyValueError::new_err(format!("{name} = {value} is invalid, expected a non-negative integer")))
 }
 
 /// A generator seed from Python: an `int` from 0 to 2⁶⁴ − 1. Any other `int`, however
@@ -217,7 +213,8 @@ where
 fn stiffnesses_non_negative<'a>(mut ks: impl Iterator<Item = &'a f64>) -> PyResult<()> {
     match ks.find(|k| !(k.is_finite() && **k >= 0.0)) {
         Some(k) => Err(PyValueError::new_err(format!(
-            "stiffness_n_per_m = {k} is invalid, expected finite stiffnesses >= 0 N/m"
+            "stiffness_n_per_m = {} is invalid, expected finite stiffnesses >= 0 N/m",
+            haptic_iss_core::error::ShortFloat(*k)
         ))),
         None => Ok(()),
     }
@@ -296,6 +293,15 @@ fn region<'py>(
     let ks = to_vec("stiffness_n_per_m", &stiffness_n_per_m)?;
     stiffnesses_non_negative(ks.iter())?;
     let rs = to_vec("rate_n_per_m_s", &rate_n_per_m_s)?;
+    // As the CLI's 4000 × 4000: a 1e5 × 1e5 grid asked for 80 GB and aborted the process.
+    const MAX_CELLS: usize = 16_000_000;
+    if rs.len().saturating_mul(ks.len()) > MAX_CELLS {
+        return Err(PyValueError::new_err(format!(
+            "stiffness_n_per_m × rate_n_per_m_s = {} × {} points is invalid, expected at most {MAX_CELLS} cells (4000 × 4000)",
+            ks.len(),
+            rs.len()
+        )));
+    }
     let shape = (rs.len(), ks.len());
     let mut c = [
         Array2::<f64>::zeros(shape),

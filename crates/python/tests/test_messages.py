@@ -59,6 +59,16 @@ def test_region_refuses_negative_stiffness_as_rate_boundary_does():
             f()
 
 
+def test_region_refuses_a_grid_beyond_the_clis_and_prints_values_short():
+    # A 1e5 x 1e5 grid asked for 80 GB and aborted the interpreter.
+    big = [float(i) for i in range(100_000)]
+    with pytest.raises(ValueError, match=r"100000 × 100000 points is invalid, expected at most 16000000 cells"):
+        hi.region(big, big)
+    for f in (lambda: hi.region([-1e300], [1.0]), lambda: hi.rate_boundary([-1e300])):
+        with pytest.raises(ValueError, match="stiffness_n_per_m = -1e300 is invalid"):
+            f()
+
+
 def test_set_environment_names_its_keywords():
     loop = hi.Loop(device="sim", duration_s=0.05)
     loop.start()

@@ -117,6 +117,11 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 ///
 /// A missing parent directory is created first, as the commands that write a whole
 /// output directory do; messages name `path`, not the temporary file.
+///
+/// A target that is a device, FIFO or socket (`/dev/stdout`, `/dev/null`) is a stream,
+/// written in place: a rename would replace the device with a file (run as root, a
+/// chirp written to `/dev/full` replaced it). A symbolic link keeps pointing where it
+/// did: the file it names is replaced, not the link.
 pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}: its directory", path.display()))?;
@@ -124,8 +129,28 @@ pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Resul
     if path.is_dir() {
         anyhow::bail!("cannot write {}: it is a directory", path.display());
     }
-    remove_abandoned_temps(path);
-    let tmp = temp_path_for(path);
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .with_context(|| format!("cannot open {}", path.display()))?;
+        let mut w = std::io::BufWriter::new(file);
+        fill(&mut w)?;
+        return w.flush().with_context(|| format!("cannot write {}", path.display()));
+    }
+    let linked;
+    let target = match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => match std::fs::canonicalize(path) {
+            Ok(t) => {
+                linked = t;
+                linked.as_path()
+            }
+            Err(_) => path,
+        },
+        _ => path,
+    };
+    remove_abandoned_temps(target);
+    let tmp = temp_path_for(target);
     track_temp(&tmp);
     let result = (|| -> Result<()> {
         let file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", path.display()))?;
@@ -136,7 +161,7 @@ pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Resul
             .map_err(|e| anyhow::anyhow!("cannot write {}: {}", path.display(), e.error()))?;
         file.sync_all()
             .with_context(|| format!("cannot write {}", path.display()))?;
-        commit(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+        commit(&tmp, target).with_context(|| format!("cannot write {}", path.display()))
     })();
     if result.is_err() {
         remove_temp(&tmp);
@@ -386,6 +411,33 @@ mod tests {
         assert!(r.is_err());
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
         assert!(!temp_path_for(&p).exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A symlink keeps pointing at its file, which gets the new content; a FIFO (a
+    /// stream, as `/dev/stdout`) is written in place, not replaced by a file.
+    #[cfg(unix)]
+    #[test]
+    fn a_link_is_followed_and_a_fifo_is_written_in_place() {
+        use std::os::unix::fs::FileTypeExt;
+        let dir = scratch("special");
+        let (file, link) = (dir.join("real.csv"), dir.join("link.csv"));
+        write_atomic(&file, b"old").unwrap();
+        std::os::unix::fs::symlink(&file, &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        assert_eq!(std::fs::read(&file).unwrap(), b"new");
+        let fifo = dir.join("pipe");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        // SAFETY: a NUL-terminated path; mkfifo(3) reads it only.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read(fifo).unwrap())
+        };
+        write_atomic(&fifo, b"streamed").unwrap();
+        assert_eq!(reader.join().unwrap(), b"streamed");
+        assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

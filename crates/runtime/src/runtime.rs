@@ -677,9 +677,11 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
             },
         };
         // The log shows no position where none was read (a failed, stale or NaN reading).
-        let read_ok = reading.as_ref().is_some_and(|r| r.position_m.is_finite());
+        // A position beyond a reading's bound (1e3 m) is a fault of the sensor chain too.
+        let position_ok = |p: f64| p.abs() <= haptic_iss_core::DeviceParams::MAX_RECORDED_POSITION_M;
+        let read_ok = reading.as_ref().is_some_and(|r| position_ok(r.position_m));
         let (x, device_time_s) = match reading {
-            Some(r) if r.position_m.is_finite() => (ctx.wall.penetration_m(r.position_m), r.device_time_s),
+            Some(r) if position_ok(r.position_m) => (ctx.wall.penetration_m(r.position_m), r.device_time_s),
             Some(r) => {
                 latch(&mut fault, stats, n, FaultKind::NonFiniteReading, 0);
                 (0.0, r.device_time_s)
@@ -700,9 +702,10 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
         } else {
             (0.0, 0.0)
         };
-        // A finite but absurd reading (a jump to 1e300 m) can still give an infinite
-        // penetration, velocity or wall force: a bad reading as a NaN one is.
-        let (v, f_e) = if x.is_finite() && v.is_finite() && f_e.is_finite() {
+        // A reading within bounds can still give a penetration, velocity or wall force
+        // beyond a controller's reading bounds (`Sample::is_valid`; a jump of 1 km in one
+        // period is 5e5 m/s at 2 ms): a bad reading as a NaN one is.
+        let (v, f_e) = if haptic_iss_core::Sample::new(x, f_e).with_velocity(v).is_valid() {
             (v, f_e)
         } else {
             latch(&mut fault, stats, n, FaultKind::NonFiniteReading, 0);

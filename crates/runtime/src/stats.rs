@@ -33,8 +33,9 @@ pub enum FaultKind {
     StaleSample,
     /// A device call failed.
     DeviceError,
-    /// The device read a NaN or infinite position, or one so far out that its
-    /// penetration, velocity or wall force is not finite.
+    /// The device read a NaN or infinite position or one beyond 1e3 m, or one whose
+    /// penetration, velocity or wall force is beyond a reading's bounds
+    /// (`Sample::is_valid`: 1e3 m, 1e6 m/s, 1e6 N).
     NonFiniteReading,
 }
 

@@ -475,12 +475,13 @@ fn a_panic_on_the_loop_thread_still_zeroes_the_force_and_stops() {
     assert!(*closed.lock().unwrap());
 }
 
-/// A finite but absurd reading (1e306 m: its velocity (x − x_prev)/T overflows) is a
-/// bad reading: the fault latches and the force is zero from that sample on, where the
-/// infinite wall force used to reach the controller and the device.
+/// A finite but absurd reading (1e306 m: its velocity (x − x_prev)/T overflows; 2 km
+/// and −1e10 m: beyond a reading's 1e3 m) is a bad reading: the fault latches and the force is zero from that sample on,
+/// where the infinite wall force used to reach the controller and the device.
 #[test]
 fn an_absurd_finite_reading_latches_a_fault() {
     struct Jumps {
+        to_m: f64,
         reads: u64,
         written: Arc<Mutex<Vec<(f64, f64)>>>,
     }
@@ -493,7 +494,7 @@ fn an_absurd_finite_reading_latches_a_fault() {
         }
         fn read(&mut self) -> Result<Reading, DeviceError> {
             self.reads += 1;
-            let position_m = if self.reads < 20 { X_M } else { 1e306 };
+            let position_m = if self.reads < 20 { X_M } else { self.to_m };
             Ok(Reading {
                 position_m,
                 device_time_s: 0.0,
@@ -505,24 +506,27 @@ fn an_absurd_finite_reading_latches_a_fault() {
         }
         fn close(&mut self) {}
     }
-    let written = Arc::new(Mutex::new(Vec::new()));
-    let mut cfg = RuntimeConfig::new(RATE_HZ);
-    cfg.watchdog_periods = 1e4;
-    cfg.realtime_priority = None;
-    cfg.max_samples = Some(40);
-    let device = Jumps {
-        reads: 0,
-        written: Arc::clone(&written),
-    };
-    let done = LoopHandle::start(cfg, device, &spec(), wall(1000.0))
-        .unwrap()
-        .wait()
-        .unwrap();
-    let fault = done.stats.fault.expect("a fault latched");
-    assert_eq!((fault.kind, fault.sample), (FaultKind::NonFiniteReading, 19));
-    let w = written.lock().unwrap();
-    assert!(w[..19].iter().all(|&(f, _)| f > 9.0), "{w:?}");
-    assert!(w[19..].iter().all(|&(f, fe)| f == 0.0 && fe.is_finite()), "{w:?}");
+    for to_m in [1e306, 2e3, -1e10] {
+        let written = Arc::new(Mutex::new(Vec::new()));
+        let mut cfg = RuntimeConfig::new(RATE_HZ);
+        cfg.watchdog_periods = 1e4;
+        cfg.realtime_priority = None;
+        cfg.max_samples = Some(40);
+        let device = Jumps {
+            to_m,
+            reads: 0,
+            written: Arc::clone(&written),
+        };
+        let done = LoopHandle::start(cfg, device, &spec(), wall(1000.0))
+            .unwrap()
+            .wait()
+            .unwrap();
+        let fault = done.stats.fault.expect("a fault latched");
+        assert_eq!((fault.kind, fault.sample), (FaultKind::NonFiniteReading, 19), "{to_m}");
+        let w = written.lock().unwrap();
+        assert!(w[..19].iter().all(|&(f, _)| f > 9.0), "{w:?}");
+        assert!(w[19..].iter().all(|&(f, fe)| f == 0.0 && fe.is_finite()), "{w:?}");
+    }
 }
 
 /// A write that ends the run (the device's scenario is over) completes its sample: it
