@@ -132,8 +132,15 @@ impl SamplingPeriod {
 
     /// From a rate in Hz (`T = 1/rate`).
     pub fn from_rate_hz(rate_hz: f64) -> Result<Self, ParamError> {
+        // Named as the rate the caller gave (a rate of 1e300 Hz was "period_s = 1e-300").
         let rate = positive("rate_hz", rate_hz)?;
-        Self::new(1.0 / rate)
+        Self::new(1.0 / rate).map_err(|_| {
+            ParamError::new(
+                "rate_hz",
+                rate_hz,
+                "a rate with a period 1e-6 <= T < 2 s (above 0.5 Hz, at most 1 MHz)",
+            )
+        })
     }
 
     /// The period in seconds.
@@ -187,5 +194,8 @@ mod tests {
         assert_eq!(SamplingPeriod::new(1e-6).unwrap().seconds(), 1e-6);
         assert_eq!(SamplingPeriod::from_rate_hz(500.0).unwrap().seconds(), 0.002);
         assert!(SamplingPeriod::from_rate_hz(0.0).is_err());
+        for r in [1e300, 5e-324, 0.4, 2e6] {
+            assert_eq!(SamplingPeriod::from_rate_hz(r).unwrap_err().field, "rate_hz", "{r}");
+        }
     }
 }

@@ -233,7 +233,7 @@ fn chirp<'py>(
         sweep,
         simulate,
     };
-    let (mut report, data) = lib_chirp(&request).map_err(id_error)?;
+    let (mut report, data) = lib_chirp(&request).map_err(|e| renamed_error(e, "force_std_n", "force_noise_n"))?;
     if let Some(path) = out {
         write_atomic_with(Path::new(path), |w| data.write_csv(w).map_err(Into::into)).map_err(os_error)?;
         report.out = Some(path.to_string());

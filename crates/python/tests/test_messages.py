@@ -69,6 +69,15 @@ def test_region_refuses_a_grid_beyond_the_clis_and_prints_values_short():
             f()
 
 
+def test_the_keyword_given_is_the_one_named(tmp_path):
+    with pytest.raises(ValueError, match="^force_noise_n = NaN is invalid"):
+        hi.chirp(duration_s=2.0, simulate_device=True, force_noise_n=math.nan, out=str(tmp_path / "c.csv"))
+    # A rate whose period is out of range is named as the rate (was "period_s: got 1e-300").
+    for rate in (1e300, 5e-324):
+        with pytest.raises(ValueError, match="rate_hz"):
+            hi.Loop(rate_hz=rate)
+
+
 def test_set_environment_names_its_keywords():
     loop = hi.Loop(device="sim", duration_s=0.05)
     loop.start()
