@@ -219,7 +219,9 @@ impl Log {
                         line_of(i + 1),
                         &columns.time,
                         format!(
-                            "time {b} s does not increase (previous sample: {a} s), expected strictly increasing time"
+                            "time {} s does not increase (previous sample: {} s), expected strictly increasing time",
+                            ShortFloat(*b),
+                            ShortFloat(*a)
                         ),
                     ));
                 }
@@ -324,6 +326,13 @@ mod tests {
 
     fn err(s: &str, cols: &Columns) -> IdentifyError {
         Log::from_csv_reader(s.as_bytes(), cols).unwrap_err()
+    }
+
+    #[test]
+    fn a_time_that_does_not_increase_is_shown_short() {
+        let rows = text(300, |i| if i == 17 { "1e300,0,0".into() } else { good_row(i) });
+        let e = err(&rows, &Columns::default()).to_string();
+        assert!(e.contains("s does not increase (previous sample: 1e300 s)"), "{e}");
     }
 
     #[test]

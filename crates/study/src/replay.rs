@@ -101,7 +101,9 @@ fn check_spacing(trajectory: &[TrajectoryRow], period_s: f64) -> Result<(), Stri
         // Rounded to the nanosecond: a log's steps carry the rounding of its time column.
         let shown = libm::round(median * 1e9) / 1e9;
         Err(format!(
-            "time_s median step = {shown} s is invalid, expected the controller's period_s = {period_s} s within {} % (set the period to the log's)",
+            "time_s median step = {} s is invalid, expected the controller's period_s = {} s within {} % (set the period to the log's)",
+            ShortFloat(shown),
+            ShortFloat(period_s),
             100.0 * PERIOD_TOLERANCE
         ))
     }
@@ -201,7 +203,8 @@ pub fn check_trajectory(trajectory: &[TrajectoryRow]) -> Result<(), String> {
             if row.time_s.partial_cmp(&prev.time_s) != Some(std::cmp::Ordering::Greater) {
                 return Err(format!(
                     "sample {i}, time_s: {} is invalid, expected a time greater than the previous {}",
-                    row.time_s, prev.time_s
+                    ShortFloat(row.time_s),
+                    ShortFloat(prev.time_s)
                 ));
             }
         }
