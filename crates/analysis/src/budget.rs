@@ -178,6 +178,14 @@ pub fn stiffness_budget(input: &BudgetInput) -> Result<Budget, AnalysisError> {
         });
     }
     let quantum = non_negative("encoder_quantum_m", input.encoder_quantum_m)?;
+    // As C4's encoder and a scenario's: at most 1 m (1e300 made Abbott–Okamura's 0 N/m).
+    if quantum > 1.0 {
+        return Err(AnalysisError::InvalidValue {
+            name: "encoder_quantum_m",
+            value: quantum,
+            expected: "a quantum from 0 to 1 m (0: none)",
+        });
+    }
     if input.delay_samples > MAX_BUDGET_DELAY_SAMPLES {
         return Err(AnalysisError::InvalidValue {
             name: "delay_samples",

@@ -218,8 +218,12 @@ fn impulse_error() -> AnalysisError {
     }
 }
 
-/// Largest 1-norm of `A·T` (with its input column) whose exponential is taken.
-const MAX_EXPONENT_NORM: f64 = 1e8;
+/// Largest 1-norm of `A·T` (with its input column) whose exponential is taken. The
+/// companion form's last column holds the denominator's coefficients, about `|p|ⁿ` for
+/// poles of size `|p|`, so the bound is not on `|p|·T` (a 4th-order Butterworth at
+/// 100 Hz has a norm of about 1.6e9 at T = 1 ms); nalgebra's exponential did not return
+/// from norms of about 1e90.
+const MAX_EXPONENT_NORM: f64 = 1e60;
 
 fn expm(m: &DMatrix<f64>) -> Result<DMatrix<f64>, AnalysisError> {
     if !m.iter().all(|v| v.is_finite()) {
@@ -227,8 +231,6 @@ fn expm(m: &DMatrix<f64>) -> Result<DMatrix<f64>, AnalysisError> {
             "matrix exponential of a non-finite matrix".into(),
         ));
     }
-    // Far beyond any model a period can sample (poles 1e8 times the sampling rate);
-    // nalgebra's exponential did not return for norms from about 1e90.
     let norm = (0..m.ncols())
         .map(|j| m.column(j).iter().map(|v| v.abs()).sum::<f64>())
         .fold(0.0, f64::max);
@@ -236,7 +238,7 @@ fn expm(m: &DMatrix<f64>) -> Result<DMatrix<f64>, AnalysisError> {
         return Err(AnalysisError::InvalidModel {
             name: "the continuous model",
             reason: format!(
-                "its poles are too fast for the period: |A·T| = {} (1-norm), expected at most {MAX_EXPONENT_NORM:e}",
+                "its poles are too fast for the period: |A·T| = {} (1-norm of the companion form), expected at most {MAX_EXPONENT_NORM:e}",
                 haptic_iss_core::error::ShortFloat(norm)
             ),
         });
@@ -423,13 +425,26 @@ mod tests {
 
     #[test]
     fn poles_far_beyond_the_sampling_rate_are_refused_at_once() {
-        // 1/(s² + 3s + c): |A·T| ≈ c·T. Up to 1e8 the exponential is taken (these poles
-        // at ±j·1e5 rad/s alias, but the map is exact); beyond, the model is refused
-        // (from c ≈ 1e90 the exponential did not return).
-        let ok = TransferFunction::new(&[1.0], &[1.0, 3.0, 1e10]).unwrap();
-        for m in [Method::Zoh, Method::Foh, Method::Impulse] {
-            let h = c2d(&ok, 0.002, m).unwrap();
-            assert!(h.den().iter().all(|v| v.is_finite()), "{m:?}");
+        // 1/(s² + 3s + c): |A·T| ≈ c·T. Ordinary models are taken (these poles at
+        // ±j·1e5 rad/s alias, but the map is exact; a 4th-order Butterworth at 100 Hz,
+        // T = 1 ms, has a companion norm of 1.6e9); from c ≈ 1e90 the exponential did
+        // not return, and such models are refused.
+        let w = 2.0 * std::f64::consts::PI * 100.0;
+        let (a1, a2) = (0.7653668647301796, 1.8477590650225735);
+        // (s² + a1·w·s + w²)(s² + a2·w·s + w²)
+        let butterworth = [
+            1.0,
+            (a1 + a2) * w,
+            (2.0 + a1 * a2) * w * w,
+            (a1 + a2) * w.powi(3),
+            w.powi(4),
+        ];
+        for (den, t) in [(&[1.0, 3.0, 1e10][..], 0.002), (&butterworth[..], 0.001)] {
+            let ok = TransferFunction::new(&[den[den.len() - 1]], den).unwrap();
+            for m in [Method::Zoh, Method::Foh, Method::Impulse] {
+                let h = c2d(&ok, t, m).unwrap();
+                assert!(h.den().iter().all(|v| v.is_finite()), "{m:?}");
+            }
         }
         for c in [1e90, 1e140, -1e300] {
             let g = TransferFunction::new(&[1.0], &[1.0, 3.0, c]).unwrap();

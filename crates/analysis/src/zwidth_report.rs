@@ -177,12 +177,19 @@ pub fn resolve_loop(req: &ZwidthRequest) -> Result<ResolvedLoop, AnalysisError> 
         }
         ControllerKind::VirtualCoupling => {
             let b = req.vc_damping_ns_per_m.unwrap_or(0.0);
-            if !(b.is_finite() && b >= 0.0) {
-                return Err(input("vc_damping_ns_per_m", shown(b), "a damping >= 0 N·s/m"));
+            if !(0.0..=haptic_iss_core::environment::MAX_WALL_DAMPING_NS_PER_M).contains(&b) {
+                return Err(input("vc_damping_ns_per_m", shown(b), "a damping from 0 to 1e6 N·s/m"));
             }
             let k = match req.vc_stiffness_n_per_m {
-                Some(k) if k.is_finite() && k > 0.0 => k,
-                Some(k) => return Err(input("vc_stiffness_n_per_m", shown(k), "a finite stiffness > 0 N/m")),
+                // A coupling's bounds are a wall's, as the controller's.
+                Some(k) if k > 0.0 && k <= haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M => k,
+                Some(k) => {
+                    return Err(input(
+                        "vc_stiffness_n_per_m",
+                        shown(k),
+                        "a stiffness > 0 and at most 1e9 N/m",
+                    ))
+                }
                 None => {
                     VirtualCouplingConfig::passive_default(req.device, req.period, b)
                         .map_err(|_| {

@@ -1007,7 +1007,19 @@ fn cases() -> Vec<Case> {
             "vc-stiffness-negative-is-short",
             "zwidth --controller vc --vc-stiffness-n-per-m -1e300",
             2,
-            &["--vc-stiffness-n-per-m = -1e300 is invalid", "> 0 N/m"],
+            &["--vc-stiffness-n-per-m = -1e300 is invalid", "at most 1e9 N/m"],
+        ),
+        case(
+            "zwidth-coupling-beyond-a-wall",
+            "zwidth --controller vc --vc-stiffness-n-per-m 2e9",
+            2,
+            &["--vc-stiffness-n-per-m = 2000000000 is invalid", "at most 1e9 N/m"],
+        ),
+        case(
+            "budget-quantum-beyond-a-metre",
+            "budget --encoder-quantum-m 1.5",
+            2,
+            &["--encoder-quantum-m = 1.5 is invalid", "from 0 to 1 m"],
         ),
         case(
             "sweep-negative-stiffness-is-short",
@@ -1019,7 +1031,7 @@ fn cases() -> Vec<Case> {
             "budget-quantum-negative-is-short",
             "budget --encoder-quantum-m -1e300",
             2,
-            &["--encoder-quantum-m = -1e300 is invalid", ">= 0 m"],
+            &["--encoder-quantum-m = -1e300 is invalid", "from 0 to 1 m"],
         ),
         case(
             "sweep-range-reversed-is-short",

@@ -8,9 +8,9 @@
 //!   contact starts from rest.
 //! - **Displayed stiffness** `k_dis(n) = F_e(n)/x_h(n)` (eq 1), and the rendered
 //!   stiffness `k_c(n)` is clamped at ≥ 0: a wall never pulls.
-//! - **Safe output**: if an input is NaN or infinite or beyond the bounds of a
-//!   reading ([`Sample::is_valid`]: 1e3 m, 1e6 m/s, 1e6 N; a glitch of the sensor
-//!   chain, not a measurement), or the computed force is not finite, the
+//! - **Safe output**: if an input is NaN or infinite, or a position or velocity is
+//!   beyond a reading's bounds ([`Sample::is_valid`]: 1e3 m, 1e6 m/s; a glitch of the
+//!   sensor chain, not a measurement), or the computed force is not finite, the
 //!   controller holds the force it commanded at the previous step
 //!   (as a device does on a missed sample), leaves its state untouched, and
 //!   counts the event in [`Diagnostics::nonfinite_inputs`]. The commanded force is
@@ -51,17 +51,17 @@ impl Sample {
     /// Largest speed a step takes as a measurement, m/s.
     pub const MAX_VELOCITY_M_PER_S: f64 = 1e6;
 
-    /// True when the position and the environment force are readings a device can
-    /// give: finite and at most [`DeviceParams::MAX_RECORDED_POSITION_M`] and
-    /// [`DeviceParams::MAX_RECORDED_FORCE_N`] in size. Beyond (a 1e300 m encoder
-    /// glitch), a compensator would ring with it for seconds; the step holds instead.
+    /// True when the position is a reading a device can give, at most
+    /// [`DeviceParams::MAX_RECORDED_POSITION_M`] in size (beyond, a 1e300 m encoder
+    /// glitch made a compensator ring with it for seconds; the step holds instead), and
+    /// the environment force is finite. The force is the virtual wall's `k_e·x`, not a
+    /// sensor's: a 1e9 N/m wall that a limited controller lets the device sink into
+    /// passes 1e6 N legitimately, so only its finiteness is a rule.
     ///
     /// [`DeviceParams::MAX_RECORDED_POSITION_M`]: crate::DeviceParams::MAX_RECORDED_POSITION_M
-    /// [`DeviceParams::MAX_RECORDED_FORCE_N`]: crate::DeviceParams::MAX_RECORDED_FORCE_N
     #[inline]
     pub fn position_and_force_valid(&self) -> bool {
-        self.position_m.abs() <= crate::DeviceParams::MAX_RECORDED_POSITION_M
-            && self.env_force_n.abs() <= crate::DeviceParams::MAX_RECORDED_FORCE_N
+        self.position_m.abs() <= crate::DeviceParams::MAX_RECORDED_POSITION_M && self.env_force_n.is_finite()
     }
 
     /// [`Self::position_and_force_valid`], and a velocity of at most

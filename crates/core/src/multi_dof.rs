@@ -191,21 +191,20 @@ pub struct UnitNormal([f64; 3]);
 impl UnitNormal {
     /// Normalises `direction`; it must be finite and non-zero.
     pub fn new(direction: [f64; 3]) -> Result<Self, ParamError> {
-        // Scaled by its largest component first, so that (1e300, 1e300, 0) and
-        // (1e-200, 1e-200, 0) are directions too (their squared length over- or
-        // underflowed).
-        // `fold` over `max` would skip a NaN: any non-finite component is refused first.
+        let [a, b, c] = direction;
+        let norm = sqrt(a * a + b * b + c * c);
+        if norm.is_finite() && norm >= f64::MIN_POSITIVE {
+            return Ok(Self([a / norm, b / norm, c / norm]));
+        }
+        // Only where the squared length over- or underflows, scaled by the largest
+        // component first: (1e300, 1e300, 0) and (1e-200, 1e-200, 0) are directions too.
+        let finite = direction.iter().all(|v| v.is_finite());
         let largest = direction.iter().fold(0.0_f64, |m, v| m.max(libm::fabs(*v)));
-        let largest = if direction.iter().all(|v| v.is_finite()) {
-            largest
-        } else {
-            f64::NAN
-        };
-        if !(largest > 0.0) {
+        if !(finite && largest > 0.0) {
             return Err(ParamError::new(
                 "normal",
-                largest,
-                "a finite, non-zero direction vector (its largest component is shown)",
+                if finite { largest } else { norm },
+                "a finite, non-zero direction vector",
             ));
         }
         let [a, b, c] = direction.map(|v| v / largest);
@@ -473,6 +472,13 @@ mod tests {
         assert!(UnitNormal::new([f64::NAN, 1.0, 0.0]).is_err());
         assert!(UnitNormal::new([f64::INFINITY, 1.0, 0.0]).is_err());
         assert!(UnitNormal::new([1.0, f64::NAN, 0.0]).is_err());
+        // An ordinary direction: the plain formula, to the bit.
+        let (a, b, c) = (-0.8f64, 0.7f64, 0.5f64);
+        let norm = (a * a + b * b + c * c).sqrt();
+        assert_eq!(
+            UnitNormal::new([a, b, c]).unwrap().components(),
+            [a / norm, b / norm, c / norm]
+        );
         // Finite, non-zero directions whose squared length over- or underflows.
         let h = core::f64::consts::FRAC_1_SQRT_2;
         for scale in [1e300, 1e-200, 5e-324] {

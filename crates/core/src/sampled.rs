@@ -1229,13 +1229,23 @@ impl StiffnessLadder {
             ));
         }
         if !(k0 < cap) {
-            // Not the option's fault (C and Python cannot set it): the loop certifies
-            // almost nothing, e.g. a compensator that nearly destabilises it.
-            return Err(ParamError::new(
-                "static_limit_n_per_m",
-                static_limit,
-                "a loop (device, period, compensator, delay) that certifies stiffnesses above the ladder's lowest rung, lowest_fraction_of_scale·b_d/T",
-            ));
+            // The margin when it alone pushed the cap below the lowest rung; else the
+            // loop certifies almost nothing (e.g. a compensator that nearly destabilises
+            // it), whatever the options.
+            let default_margin = LadderOptions::default().cap_margin;
+            return Err(if margin > default_margin && k0 < (1.0 - default_margin) * top {
+                ParamError::new(
+                    "cap_margin",
+                    margin,
+                    "a margin that leaves the cap (1 - cap_margin)·limit above the ladder's lowest rung",
+                )
+            } else {
+                ParamError::new(
+                    "static_limit_n_per_m",
+                    static_limit,
+                    "a loop (device, period, compensator, delay) that certifies stiffnesses above the ladder's lowest rung, lowest_fraction_of_scale·b_d/T",
+                )
+            });
         }
         let span = libm::log(cap / k0);
         let ratio_log = libm::log(min_ratio).max(span / (MAX_LADDER_RUNGS - 1) as f64);
@@ -1564,6 +1574,13 @@ mod tests {
         let e = StiffnessLadder::build(DeviceParams::OMEGA7, t, Some(c), 0, LadderOptions::default()).unwrap_err();
         assert_eq!(e.field, "static_limit_n_per_m", "{e}");
         assert!(e.value < 0.05 * 0.739 / 0.002, "{e}");
+        // A margin that alone leaves nothing is named as the margin (a good loop).
+        let wide = LadderOptions {
+            cap_margin: 0.99,
+            ..LadderOptions::default()
+        };
+        let e = StiffnessLadder::build(DeviceParams::OMEGA7, t, None, 0, wide).unwrap_err();
+        assert_eq!((e.field, e.value), ("cap_margin", 0.99), "{e}");
     }
 
     #[test]

@@ -7,8 +7,8 @@
 //! ±∞). After every step the rules of `crates/core/src/controller.rs` are checked:
 //!
 //! 1. the commanded force is finite and `|F| ≤ force_limit_n`;
-//! 2. a NaN/∞ position or environment force, or one beyond a reading's bounds
-//!    (|x| > 1e3 m, |F_e| > 1e6 N), holds the previous force and adds
+//! 2. a NaN/∞ position or environment force, or a position beyond a reading's
+//!    bound (|x| > 1e3 m), holds the previous force and adds
 //!    exactly one to `Diagnostics::nonfinite_inputs`; the counter never moves by
 //!    more than one per step, and whenever it moves the previous force is held;
 //! 3. out of contact (`x ≤ 0`, or `F_e ≤ 0` for controllers that read `F_e`) the
@@ -354,7 +354,7 @@ pub fn check_sequence(c: &mut impl Controller, rules: &Rules, samples: &[Sample]
             ));
         }
         // Independently of `Sample::position_and_force_valid`: the documented bounds.
-        let bad_input = !(s.position_m.abs() <= 1e3 && s.env_force_n.abs() <= 1e6);
+        let bad_input = !(s.position_m.abs() <= 1e3 && s.env_force_n.is_finite());
         if bad_input && !held {
             return fail(format!("non-finite input not counted/held at {}", ctx()));
         }
@@ -563,7 +563,6 @@ fn nonfinite_inputs_hold_the_previous_force_and_are_counted() {
             // sample made C4-FOH's compensator ring at ±1e302 N for two seconds).
             Sample::new(1e300, 1.0),
             Sample::new(1000.5, 1.0),
-            Sample::new(0.005, 1.5e6),
             Sample::new(-f64::MAX, -1e7),
         ]
         .iter()
@@ -572,6 +571,10 @@ fn nonfinite_inputs_hold_the_previous_force_and_are_counted() {
             assert_eq!(c.step(bad).to_bits(), f.to_bits(), "{} {bad:?}", kind.as_str());
             assert_eq!(c.diagnostics().nonfinite_inputs, i as u64 + 1, "{}", kind.as_str());
         }
+        // A stiff wall's force is a reading, however large: 1e9 N/m at 1 cm is 1e7 N.
+        let counted = c.diagnostics().nonfinite_inputs;
+        c.step(&Sample::new(0.01, 1e7).with_velocity(0.0));
+        assert_eq!(c.diagnostics().nonfinite_inputs, counted, "{}", kind.as_str());
     }
 }
 

@@ -213,7 +213,9 @@ typedef struct HissDevice {
 typedef struct HissCompensator {
   // One of `HISS_COMPENSATOR_*`.
   int32_t kind;
-  // `zero` of `(z − zero)/(den_z·z + den_1)` (`HISS_COMPENSATOR_CUSTOM` only).
+  // `zero` of `(z − zero)/(den_z·z + den_1)` (`HISS_COMPENSATOR_CUSTOM` only). Each
+  // coefficient is at most 1e6 in size, `zero` ≠ 1 and the pole `−den_1/den_z`
+  // inside the unit circle.
   double zero;
   // `den_z` (custom only).
   double den_z;
@@ -243,7 +245,7 @@ typedef struct HissEnvironment {
   double stiffness;
   // `b_e` (N·s/mⁿ⁺¹) or `b` (N·s/m).
   double damping;
-  // Hunt–Crossley exponent `n` (ignored for the linear wall).
+  // Hunt–Crossley exponent `n`, from 0.1 to 10 (ignored for the linear wall).
   double exponent;
 } HissEnvironment;
 
@@ -318,7 +320,8 @@ typedef struct HissDiagnostics {
   double force_n;
   // Energy of a passivity observer, J (0 without one).
   double observed_energy_j;
-  // Steps so far whose input or result was non-finite (previous force held).
+  // Steps so far whose input or result was non-finite, or whose position (or, where
+  // read, velocity) was beyond 1e3 m (1e6 m/s): previous force held.
   uint64_t nonfinite_inputs;
 } HissDiagnostics;
 
@@ -850,7 +853,8 @@ enum HissStatus hiss_controller_spec_default(struct HissControllerSpec *out);
 enum HissStatus hiss_controller_new(const struct HissControllerSpec *spec, HissController **out, char *err, size_t err_len);
 
 // One step: the force to command for `sample`, N, written to `force_n`.
-// Never allocates; a non-finite input holds the previous force (counted in the
+// Never allocates; a non-finite input, or a position beyond 1e3 m (a velocity beyond
+// 1e6 m/s where the controller reads it), holds the previous force (counted in the
 // diagnostics).
 //
 // # Safety

@@ -135,7 +135,9 @@ pub struct HissDevice {
 pub struct HissCompensator {
     /// One of `HISS_COMPENSATOR_*`.
     pub kind: i32,
-    /// `zero` of `(z − zero)/(den_z·z + den_1)` (`HISS_COMPENSATOR_CUSTOM` only).
+    /// `zero` of `(z − zero)/(den_z·z + den_1)` (`HISS_COMPENSATOR_CUSTOM` only). Each
+    /// coefficient is at most 1e6 in size, `zero` ≠ 1 and the pole `−den_1/den_z`
+    /// inside the unit circle.
     pub zero: f64,
     /// `den_z` (custom only).
     pub den_z: f64,
@@ -153,7 +155,7 @@ pub struct HissEnvironment {
     pub stiffness: f64,
     /// `b_e` (N·s/mⁿ⁺¹) or `b` (N·s/m).
     pub damping: f64,
-    /// Hunt–Crossley exponent `n` (ignored for the linear wall).
+    /// Hunt–Crossley exponent `n`, from 0.1 to 10 (ignored for the linear wall).
     pub exponent: f64,
 }
 
@@ -246,7 +248,8 @@ pub struct HissDiagnostics {
     pub force_n: f64,
     /// Energy of a passivity observer, J (0 without one).
     pub observed_energy_j: f64,
-    /// Steps so far whose input or result was non-finite (previous force held).
+    /// Steps so far whose input or result was non-finite, or whose position (or, where
+    /// read, velocity) was beyond 1e3 m (1e6 m/s): previous force held.
     pub nonfinite_inputs: u64,
 }
 
@@ -812,9 +815,9 @@ pub unsafe extern "C" fn hiss_rate_boundary(
             let form = self::boundary_form(boundary_form)?;
             // The printed eqs 41/42 are the Omega.7's at 2 ms: another loop is refused.
             model.check_boundary_form(form)?;
-            if !(stiffness_n_per_m.is_finite() && stiffness_n_per_m >= 0.0) {
+            if !(0.0..=haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M).contains(&stiffness_n_per_m) {
                 return Err(Failure::invalid(format!(
-                    "stiffness_n_per_m = {} is invalid, expected a finite stiffness >= 0",
+                    "stiffness_n_per_m = {} is invalid, expected a stiffness from 0 to 1e9 N/m",
                     haptic_iss_core::error::ShortFloat(stiffness_n_per_m)
                 )));
             }
@@ -918,7 +921,8 @@ pub unsafe extern "C" fn hiss_controller_new(
 }
 
 /// One step: the force to command for `sample`, N, written to `force_n`.
-/// Never allocates; a non-finite input holds the previous force (counted in the
+/// Never allocates; a non-finite input, or a position beyond 1e3 m (a velocity beyond
+/// 1e6 m/s where the controller reads it), holds the previous force (counted in the
 /// diagnostics).
 ///
 /// # Safety

@@ -329,9 +329,15 @@ pub fn identify(log: &Log, options: &Options) -> Result<Identification, Identify
         series.measured_force_n.push(f);
         series.predicted_force_n.push(predicted);
     }
-    // ‖F̄ − F̂‖/‖F̄‖ in units of the largest force, so that a log in tiny units (1e-300 N)
-    // does not underflow its sums to 0 / 0.
-    let scale = series.measured_force_n.iter().fold(0.0_f64, |m, f| m.max(f.abs()));
+    // ‖F̄ − F̂‖/‖F̄‖ in units of a power of two near the largest force, so that a log in
+    // tiny units (1e-300 N) does not underflow its sums to 0 / 0; a power of two scales
+    // every term exactly, so an ordinary log's ratio is the same to the bit.
+    let largest = series.measured_force_n.iter().fold(0.0_f64, |m, f| m.max(f.abs()));
+    let scale = if largest > 0.0 && largest.is_finite() {
+        2.0_f64.powi(largest.log2().floor() as i32)
+    } else {
+        1.0
+    };
     for (f, predicted) in series.measured_force_n.iter().zip(&series.predicted_force_n) {
         let (f, predicted) = (f / scale, predicted / scale);
         num += (f - predicted) * (f - predicted);
@@ -407,6 +413,22 @@ mod tests {
         assert_eq!(m, [false, false, false, true, true, true, false, false, false]);
         let m = stick_mask(&v, 0.1, 2);
         assert_eq!(m, [false, false, false, true, true, true, false, true, true]);
+    }
+
+    #[test]
+    fn the_relative_error_does_not_depend_on_the_force_unit() {
+        let chirp = ChirpSpec::new(0.5, 30.0, 1.5, 4.0, 1000.0, Sweep::Linear).unwrap();
+        let log = synthetic_log(&chirp, haptic_iss_core::DeviceParams::OMEGA7, LogNoise::TYPICAL).unwrap();
+        let scaled = |k: f64| {
+            let mut l = log.clone();
+            l.force_n.iter_mut().for_each(|f| *f *= k);
+            identify(&l, &Options::default()).unwrap().relative_error
+        };
+        let e = scaled(1.0);
+        assert!(e > 0.0 && e < crate::report::POOR_FIT_RELATIVE_ERROR, "{e}");
+        // Forces in tiny units: the sums of squares underflowed to 0/0 = inf before.
+        let tiny = scaled(1e-300);
+        assert!((tiny / e - 1.0).abs() < 1e-6, "{tiny} vs {e}");
     }
 
     #[test]

@@ -70,8 +70,11 @@ pub(crate) fn keyword_or_older<T>(
 /// where the conversion to an unsigned type would raise an `OverflowError` that names
 /// nothing (counts are taken as `i128`, so only beyond ±2¹²⁷ does that remain).
 pub(crate) fn count(name: &str, value: i128) -> PyResult<usize> {
-    usize::try_from(value)
-        .map_err(|_| PyValueError::new_err(format!("{name} = {value} is invalid, expected a non-negative integer")))
+    usize::try_from(value).map_err(|_| {
+        PyValueError::new_err(format!(
+            "{name} = {value} is invalid, expected a non-negative integer below 2**64"
+        ))
+    })
 }
 
 /// A generator seed from Python: an `int` from 0 to 2⁶⁴ − 1. Any other `int`, however
@@ -211,9 +214,9 @@ where
 
 /// The ISS conditions are of a wall's stiffness `k ≥ 0` (a rate may be negative).
 fn stiffnesses_non_negative<'a>(mut ks: impl Iterator<Item = &'a f64>) -> PyResult<()> {
-    match ks.find(|k| !(k.is_finite() && **k >= 0.0)) {
+    match ks.find(|k| !(0.0..=haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M).contains(*k)) {
         Some(k) => Err(PyValueError::new_err(format!(
-            "stiffness_n_per_m = {} is invalid, expected finite stiffnesses >= 0 N/m",
+            "stiffness_n_per_m = {} is invalid, expected stiffnesses from 0 to 1e9 N/m",
             haptic_iss_core::error::ShortFloat(*k)
         ))),
         None => Ok(()),

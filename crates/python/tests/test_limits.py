@@ -293,5 +293,5 @@ def test_counts_out_of_range_name_the_count():
         (lambda n: hi.sweep(points=n), "points"),
     ):
         for bad in (-1, 2**70):
-            with pytest.raises(ValueError, match=f"{name} = {bad} is invalid, expected a non-negative integer"):
+            with pytest.raises(ValueError, match=f"{name} = {bad} is invalid, expected a non-negative integer below 2\\*\\*64"):
                 call(bad)

@@ -20,7 +20,8 @@ thread_local! {
 /// `write` has returned `Ok`, all in the order written. When `write` fails part-way (a
 /// full disk, a figure that cannot be drawn, a target that cannot be created) the
 /// temporary files are removed and every target keeps its old content, so a reader
-/// never sees half of a new set beside half of an old one.
+/// never sees half of a new set beside half of an old one. A device, FIFO or socket
+/// among the targets is a stream and is written at once ([`write_atomic_with`]).
 ///
 /// The renames themselves are the one step left between the two states: a rename within
 /// a directory needs no space and fails only when the target cannot be replaced, which
@@ -120,8 +121,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 ///
 /// A target that is a device, FIFO or socket (`/dev/stdout`, `/dev/null`) is a stream,
 /// written in place: a rename would replace the device with a file (run as root, a
-/// chirp written to `/dev/full` replaced it). A symbolic link keeps pointing where it
-/// did: the file it names is replaced, not the link.
+/// chirp written to `/dev/full` replaced it), at once even inside [`all_or_none`]. A
+/// symbolic link keeps pointing where it did: the file it names is replaced (or made,
+/// for a dangling link), not the link.
 pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}: its directory", path.display()))?;
@@ -138,17 +140,15 @@ pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut dyn Write) -> Resul
         fill(&mut w)?;
         return w.flush().with_context(|| format!("cannot write {}", path.display()));
     }
-    let linked;
-    let target = match std::fs::symlink_metadata(path) {
-        Ok(m) if m.file_type().is_symlink() => match std::fs::canonicalize(path) {
-            Ok(t) => {
-                linked = t;
-                linked.as_path()
-            }
-            Err(_) => path,
-        },
-        _ => path,
+    // A link to a file that does not exist yet names where the file is to be.
+    let linked = match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(path).ok().or_else(|| {
+            let to = std::fs::read_link(path).ok()?;
+            Some(path.parent().map_or(to.clone(), |dir| dir.join(&to)))
+        }),
+        _ => None,
     };
+    let target = linked.as_deref().unwrap_or(path);
     remove_abandoned_temps(target);
     let tmp = temp_path_for(target);
     track_temp(&tmp);
@@ -427,6 +427,12 @@ mod tests {
         write_atomic(&link, b"new").unwrap();
         assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
         assert_eq!(std::fs::read(&file).unwrap(), b"new");
+        // A dangling link: its file is made, the link kept.
+        let (missing, dangling) = (dir.join("later.csv"), dir.join("dangling.csv"));
+        std::os::unix::fs::symlink("later.csv", &dangling).unwrap();
+        write_atomic(&dangling, b"made").unwrap();
+        assert!(std::fs::symlink_metadata(&dangling).unwrap().file_type().is_symlink());
+        assert_eq!(std::fs::read(&missing).unwrap(), b"made");
         let fifo = dir.join("pipe");
         let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
         // SAFETY: a NUL-terminated path; mkfifo(3) reads it only.

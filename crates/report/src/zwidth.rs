@@ -9,8 +9,8 @@ use haptic_iss_core::{DeviceParams, IssModel, SamplingPeriod};
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
 
-/// Writes `zwidth_<name>.csv` (`wall_damping_ns_per_m, max_stiffness_n_per_m`; NaN =
-/// stable up to the search cap), `.png` and `.svg` into `dir`, with the ISS limits α and
+/// Writes `zwidth_<name>.csv` (`wall_damping_ns_per_m, max_stiffness_n_per_m`; an empty
+/// field = stable up to the search cap), `.png` and `.svg` into `dir`, with the ISS limits α and
 /// condition II of `iss` at b = 0 and `2b_d/T` drawn for reference; returns the files.
 #[allow(clippy::too_many_arguments)]
 pub fn write_boundary_files(

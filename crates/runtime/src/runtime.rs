@@ -702,9 +702,9 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
         } else {
             (0.0, 0.0)
         };
-        // A reading within bounds can still give a penetration, velocity or wall force
-        // beyond a controller's reading bounds (`Sample::is_valid`; a jump of 1 km in one
-        // period is 5e5 m/s at 2 ms): a bad reading as a NaN one is.
+        // A reading within bounds can still give a penetration or velocity beyond a
+        // controller's reading bounds, or an infinite wall force (`Sample::is_valid`):
+        // a bad reading as a NaN one is.
         let (v, f_e) = if haptic_iss_core::Sample::new(x, f_e).with_velocity(v).is_valid() {
             (v, f_e)
         } else {

@@ -34,8 +34,8 @@ pub enum FaultKind {
     /// A device call failed.
     DeviceError,
     /// The device read a NaN or infinite position or one beyond 1e3 m, or one whose
-    /// penetration, velocity or wall force is beyond a reading's bounds
-    /// (`Sample::is_valid`: 1e3 m, 1e6 m/s, 1e6 N).
+    /// penetration or velocity is beyond a reading's bounds or whose wall force is not
+    /// finite (`Sample::is_valid`: 1e3 m, 1e6 m/s).
     NonFiniteReading,
 }
 

@@ -58,10 +58,10 @@ pub fn compute(args: &Args) -> Result<Budget> {
         );
     }
     let q = args.encoder_quantum_m;
-    if !(q.is_finite() && q >= 0.0) {
+    if !(0.0..=1.0).contains(&q) {
         crate::input_error!(
             "{}",
-            crate::args::flag_value_error("--encoder-quantum-m", q, "a finite quantum >= 0 m (0: none)")
+            crate::args::flag_value_error("--encoder-quantum-m", q, "a quantum from 0 to 1 m (0: none)")
         );
     }
     let input = BudgetInput {

@@ -7,6 +7,7 @@ use anyhow::Result;
 use clap::ValueEnum;
 pub use haptic_iss_analysis::c2d_report::{c2d_report, C2dReport, ComplexJson};
 use haptic_iss_analysis::{AnalysisError, Method, TransferFunction};
+use haptic_iss_core::error::ShortFloat;
 
 /// Discretization method (as `scipy.signal.cont2discrete` / MATLAB `c2d`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -122,7 +123,7 @@ pub fn poly_text(p: &[f64], var: &str) -> String {
         let coef = if power > 0 && (mag - 1.0).abs() < 1e-15 {
             String::new()
         } else {
-            format!("{}", round_sig(mag))
+            format!("{}", ShortFloat(round_sig(mag)))
         };
         let body = match power {
             0 => coef,
@@ -220,5 +221,8 @@ mod tests {
         assert_eq!(poly_text(&[1.0, -0.1353352832], "z"), "z - 0.13534");
         assert_eq!(poly_text(&[2.0, 0.0], "z"), "2 z");
         assert_eq!(poly_text(&[-1.0, 0.0, 3.0], "s"), "-s^2 + 3");
+        // Short form outside [1e-4, 1e16) (1e59 printed 60 digits).
+        assert_eq!(poly_text(&[1.0, 3.0, 1e59], "s"), "s^2 + 3 s + 1e59");
+        assert_eq!(poly_text(&[2.5e-7, 1.0], "z"), "2.5e-7 z + 1");
     }
 }
