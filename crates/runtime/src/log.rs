@@ -130,6 +130,28 @@ pub(crate) struct LogWriter {
     thread: JoinHandle<Result<Vec<LogRow>, String>>,
 }
 
+/// The file a log is renamed over: a symbolic link's file (the link is kept; a dangling
+/// link's file is made); a device, FIFO or socket is refused, since the rename would
+/// replace it with a file (run as root, `/dev/null` with a CSV).
+fn file_behind(target: &std::path::Path) -> Result<std::path::PathBuf, String> {
+    if std::fs::metadata(target).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+        return Err(format!(
+            "log file {}: is a device, FIFO or socket, expected the path of a file",
+            target.display()
+        ));
+    }
+    Ok(match std::fs::symlink_metadata(target) {
+        Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(target)
+            .ok()
+            .or_else(|| {
+                let to = std::fs::read_link(target).ok()?;
+                Some(target.parent().map_or(to.clone(), |dir| dir.join(&to)))
+            })
+            .unwrap_or_else(|| target.to_path_buf()),
+        _ => target.to_path_buf(),
+    })
+}
+
 impl LogWriter {
     /// A ring of `rows` slots and the thread draining it.
     pub(crate) fn start(config: &LogConfig, rows: usize) -> Result<(Producer<LogRow>, LogWriter), String> {
@@ -145,9 +167,10 @@ impl LogWriter {
                         target.display()
                     ));
                 }
-                let tmp = partial_path(target);
+                let target = file_behind(target)?;
+                let tmp = partial_path(&target);
                 let f = File::create(&tmp).map_err(|e| format!("log file {}: cannot create: {e}", target.display()))?;
-                Some((BufWriter::new(f), tmp, target.clone()))
+                Some((BufWriter::new(f), tmp, target))
             }
             None => None,
         };

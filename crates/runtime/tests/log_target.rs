@@ -58,6 +58,55 @@ fn a_directory_as_the_log_file_is_refused_before_the_device_is_opened() {
     std::fs::remove_dir(&dir).unwrap();
 }
 
+/// A symbolic link keeps pointing at its file, which gets the log; a FIFO (a device
+/// node as `/dev/null` alike) is refused before the run instead of being replaced by a
+/// file at its end.
+#[cfg(unix)]
+#[test]
+fn a_linked_log_keeps_its_link_and_a_fifo_is_refused() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = std::env::temp_dir().join(format!("hiss-log-special-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut spec = ControllerSpec::paper(ControllerKind::PassThrough);
+    spec.period = SamplingPeriod::from_rate_hz(1000.0).unwrap();
+    let wall = Wall::new(AnyEnvironment::Linear(LinearWall::new(1000.0, 0.0).unwrap()), 0.0).unwrap();
+    let config = |target: &std::path::Path| {
+        let mut cfg = RuntimeConfig::new(1000.0);
+        cfg.realtime_priority = None;
+        cfg.max_samples = Some(10);
+        cfg.log = LogConfig {
+            csv: Some(target.to_path_buf()),
+            ..LogConfig::default()
+        };
+        cfg
+    };
+    let (file, link) = (dir.join("run.csv"), dir.join("latest.csv"));
+    std::os::unix::fs::symlink("run.csv", &link).unwrap();
+    let done = LoopHandle::start(config(&link), Probe(Arc::new(AtomicBool::new(false))), &spec, wall)
+        .unwrap()
+        .wait()
+        .unwrap();
+    assert_eq!(done.log_error, None);
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    assert_eq!(
+        std::fs::read_to_string(&file).unwrap().lines().count(),
+        11,
+        "header and 10 rows"
+    );
+    let fifo = dir.join("pipe");
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: a NUL-terminated path; mkfifo(3) reads it only.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    let err = match LoopHandle::start(config(&fifo), Probe(Arc::new(AtomicBool::new(false))), &spec, wall) {
+        Ok(_) => panic!("a FIFO accepted as a log file"),
+        Err(e) => e.0,
+    };
+    assert!(err.contains("is a device, FIFO or socket"), "{err}");
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// A log that cannot be written at the end (here its target became a directory during
 /// the run; a full disk is the usual cause) loses the log, not the run's record: the
 /// run finishes with its counters and says why the log is missing.
