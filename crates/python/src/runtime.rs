@@ -235,21 +235,28 @@ impl Loop {
         Ok(lp)
     }
 
-    /// Starts the loop thread (once).
-    fn start(&mut self) -> PyResult<()> {
+    /// Starts the loop thread (once). Opening the device (a udp bridge's handshake, up
+    /// to its `timeout_s`) runs with the GIL released, so other Python threads (a bridge
+    /// in the same process, a GUI) keep running.
+    fn start(&mut self, py: Python<'_>) -> PyResult<()> {
         let device = self
             .device
             .take()
             .ok_or_else(|| PyRuntimeError::new_err("the loop was started already"))?;
         let cfg = self.config.clone();
+        let (spec, wall) = (&self.spec, self.wall);
         let (run, params, warning) = match device {
             DeviceChoice::Sim(d) => {
-                let h = LoopHandle::start(cfg, *d, &self.spec, self.wall).map_err(runtime_error)?;
+                let h = py
+                    .allow_threads(|| LoopHandle::start(cfg, *d, spec, wall))
+                    .map_err(runtime_error)?;
                 let (p, w) = (h.params().clone(), h.scheduling().warning());
                 (Running::Sim(h), p, w)
             }
             DeviceChoice::Udp(d) => {
-                let h = LoopHandle::start(cfg, d, &self.spec, self.wall).map_err(runtime_error)?;
+                let h = py
+                    .allow_threads(|| LoopHandle::start(cfg, d, spec, wall))
+                    .map_err(runtime_error)?;
                 let (p, w) = (h.params().clone(), h.scheduling().warning());
                 (Running::Udp(h), p, w)
             }
@@ -284,7 +291,8 @@ impl Loop {
     }
 
     fn __enter__(mut slf: PyRefMut<'_, Self>) -> PyResult<PyRefMut<'_, Self>> {
-        slf.start()?;
+        let py = slf.py();
+        slf.start(py)?;
         Ok(slf)
     }
 

@@ -129,3 +129,33 @@ def test_ctrl_c_in_wait_stops_the_loop_and_raises_keyboard_interrupt():
     words = out.split()
     assert words[:2] == ["interrupted", "requested"], out
     assert float(words[2]) < 10.0, out
+
+
+def test_other_threads_run_while_a_udp_loop_waits_for_its_bridge():
+    """Opening a udp device waits for the bridge (up to timeout_s); it used to hold the
+    GIL the whole time, freezing every other Python thread (a bridge in the same
+    process could never answer)."""
+    import threading
+
+    ticks = []
+    done = threading.Event()
+
+    def tick():
+        while not done.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.01)
+
+    t = threading.Thread(target=tick)
+    t.start()
+    try:
+        lp = hi.Loop(device="udp", peer="127.0.0.1:9", timeout_s=0.5, duration_s=0.1)
+        start = time.monotonic()
+        with pytest.raises(Exception):
+            lp.start()  # no bridge answers on the discard port
+        end = time.monotonic()
+    finally:
+        done.set()
+        t.join()
+    during = [x for x in ticks if start < x < end]
+    assert end - start >= 0.4, end - start
+    assert len(during) >= 5, f"{len(during)} ticks in {end - start:.2f} s"
