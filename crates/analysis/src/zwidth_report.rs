@@ -182,12 +182,18 @@ pub fn resolve_loop(req: &ZwidthRequest) -> Result<ResolvedLoop, AnalysisError> 
             }
             let k = match req.vc_stiffness_n_per_m {
                 // A coupling's bounds are a wall's, as the controller's.
-                Some(k) if k > 0.0 && k <= haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M => k,
+                Some(k)
+                    if (haptic_iss_core::controllers::MIN_COUPLING_STIFFNESS_N_PER_M
+                        ..=haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M)
+                        .contains(&k) =>
+                {
+                    k
+                }
                 Some(k) => {
                     return Err(input(
                         "vc_stiffness_n_per_m",
                         shown(k),
-                        "a stiffness > 0 and at most 1e9 N/m",
+                        "a stiffness from 1e-6 to 1e9 N/m",
                     ))
                 }
                 None => {

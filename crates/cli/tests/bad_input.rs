@@ -1007,13 +1007,19 @@ fn cases() -> Vec<Case> {
             "vc-stiffness-negative-is-short",
             "zwidth --controller vc --vc-stiffness-n-per-m -1e300",
             2,
-            &["--vc-stiffness-n-per-m = -1e300 is invalid", "at most 1e9 N/m"],
+            &["--vc-stiffness-n-per-m = -1e300 is invalid", "from 1e-6 to 1e9 N/m"],
+        ),
+        case(
+            "zwidth-coupling-below-a-micro-newton-per-metre",
+            "zwidth --controller vc --vc-stiffness-n-per-m 1e-300",
+            2,
+            &["--vc-stiffness-n-per-m = 1e-300 is invalid", "from 1e-6 to 1e9 N/m"],
         ),
         case(
             "zwidth-coupling-beyond-a-wall",
             "zwidth --controller vc --vc-stiffness-n-per-m 2e9",
             2,
-            &["--vc-stiffness-n-per-m = 2000000000 is invalid", "at most 1e9 N/m"],
+            &["--vc-stiffness-n-per-m = 2000000000 is invalid", "from 1e-6 to 1e9 N/m"],
         ),
         case(
             "budget-quantum-beyond-a-metre",

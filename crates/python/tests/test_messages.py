@@ -49,6 +49,9 @@ def test_max_stable_stiffness_refuses_another_loops_options():
         hi.max_stable_stiffness("passthrough", compensator="foh-rounded")
     with pytest.raises(ValueError, match="^vc_stiffness_n_per_m = -1"):
         hi.max_stable_stiffness("vc", vc_stiffness_n_per_m=-1.0)
+    # Below 1e-6 N/m the search underflowed to "nothing stable" (0.0) for a soft coupling.
+    with pytest.raises(ValueError, match="^vc_stiffness_n_per_m = 1e-300 is invalid, expected a stiffness from 1e-6"):
+        hi.max_stable_stiffness("vc", vc_stiffness_n_per_m=1e-300)
     # c2's compensator defaults to the FOH inverse, as before.
     assert hi.max_stable_stiffness("c2") == hi.max_stable_stiffness("c2", compensator="foh")
 

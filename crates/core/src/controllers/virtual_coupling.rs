@@ -23,6 +23,9 @@ use crate::error::{non_negative, positive, within, ParamError};
 use crate::iss::virtual_coupling_limit;
 use crate::math::sqrt;
 
+/// Smallest coupling stiffness `k_vc`, N/m.
+pub const MIN_COUPLING_STIFFNESS_N_PER_M: f64 = 1e-6;
+
 /// Fraction of the passivity bound used by [`VirtualCouplingConfig::passive_default`].
 pub const DEFAULT_BOUND_FRACTION: f64 = 0.995;
 
@@ -40,8 +43,9 @@ pub struct VirtualCouplingConfig {
 }
 
 impl VirtualCouplingConfig {
-    /// Explicit coupling parameters (`0 < k_vc ≤ 1e9 N/m`, `0 ≤ b_vc ≤ 1e6 N·s/m`, a
-    /// wall's bounds: a 1e300 N/m coupling rendered 1e282 N).
+    /// Explicit coupling parameters (`1e-6 ≤ k_vc ≤ 1e9 N/m`, `0 ≤ b_vc ≤ 1e6 N·s/m`: a
+    /// wall's bounds, as a 1e300 N/m coupling rendered 1e282 N; below 1e-6 N/m the
+    /// Z-width search of the loop underflowed to "nothing stable").
     pub fn new(stiffness_n_per_m: f64, damping_ns_per_m: f64, period: SamplingPeriod) -> Result<Self, ParamError> {
         use crate::environment::{MAX_WALL_DAMPING_NS_PER_M, MAX_WALL_STIFFNESS_N_PER_M};
         let k = positive("vc_stiffness_n_per_m", stiffness_n_per_m)?;
@@ -50,9 +54,9 @@ impl VirtualCouplingConfig {
             stiffness_n_per_m: within(
                 "vc_stiffness_n_per_m",
                 k,
-                0.0,
+                MIN_COUPLING_STIFFNESS_N_PER_M,
                 MAX_WALL_STIFFNESS_N_PER_M,
-                "a stiffness of at most 1e9 N/m",
+                "a stiffness from 1e-6 to 1e9 N/m",
             )?,
             damping_ns_per_m: within(
                 "vc_damping_ns_per_m",
@@ -1190,6 +1194,7 @@ mod tests {
             (1e300, 0.0, "vc_stiffness_n_per_m"),
             (1.1e9, 0.0, "vc_stiffness_n_per_m"),
             (0.0, 0.0, "vc_stiffness_n_per_m"),
+            (1e-7, 0.0, "vc_stiffness_n_per_m"),
             (700.0, 1.1e6, "vc_damping_ns_per_m"),
             (700.0, -1.0, "vc_damping_ns_per_m"),
         ] {
