@@ -1543,9 +1543,6 @@ mod tests {
             })
     }
 
-    /// The direct Lyapunov solve equals the doubling series `Σ (Aᵀ)ʲQAʲ` (an independent
-    /// computation) and satisfies its equation, from low stiffness to next to the
-    /// static limit of every loop dimension; beyond the limit there is no solution ≻ 0.
     #[test]
     fn an_absurd_encoder_is_refused_and_an_empty_interval_ends_the_search() {
         let t = SamplingPeriod::new(0.002).unwrap();
@@ -1603,6 +1600,9 @@ mod tests {
         assert!(StiffnessLadder::build(d, t, None, 0, exact).is_ok());
     }
 
+    /// The direct Lyapunov solve equals the doubling series `Σ (Aᵀ)ʲQAʲ` (an independent
+    /// computation) and satisfies its equation, from low stiffness to next to the
+    /// static limit of every loop dimension; beyond the limit there is no solution ≻ 0.
     #[test]
     fn direct_lyapunov_solution_equals_the_series() {
         for lp in loops() {
