@@ -28,22 +28,34 @@ impl Device for Probe {
     fn close(&mut self) {}
 }
 
+/// Pass-through at 1 kHz on a 1000 N/m linear wall.
+fn pass_through_on_a_wall() -> (ControllerSpec, Wall) {
+    let mut spec = ControllerSpec::paper(ControllerKind::PassThrough);
+    spec.period = SamplingPeriod::from_rate_hz(1000.0).unwrap();
+    let wall = Wall::new(AnyEnvironment::Linear(LinearWall::new(1000.0, 0.0).unwrap()), 0.0).unwrap();
+    (spec, wall)
+}
+
+/// A 1 kHz loop without real-time priority, logging to `target`, for `samples` samples.
+fn logged_to(target: &std::path::Path, samples: Option<u64>) -> RuntimeConfig {
+    let mut cfg = RuntimeConfig::new(1000.0);
+    cfg.realtime_priority = None;
+    cfg.max_samples = samples;
+    cfg.log = LogConfig {
+        csv: Some(target.to_path_buf()),
+        ..LogConfig::default()
+    };
+    cfg
+}
+
 #[test]
 fn a_directory_as_the_log_file_is_refused_before_the_device_is_opened() {
     let dir = std::env::temp_dir().join(format!("hiss-log-target-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let mut spec = ControllerSpec::paper(ControllerKind::PassThrough);
-    spec.period = SamplingPeriod::from_rate_hz(1000.0).unwrap();
-    let wall = Wall::new(AnyEnvironment::Linear(LinearWall::new(1000.0, 0.0).unwrap()), 0.0).unwrap();
+    let (spec, wall) = pass_through_on_a_wall();
     let with_slash = std::path::PathBuf::from(format!("{}/", dir.display()));
     for target in [dir.clone(), with_slash] {
-        let mut cfg = RuntimeConfig::new(1000.0);
-        cfg.realtime_priority = None;
-        cfg.max_samples = Some(10);
-        cfg.log = LogConfig {
-            csv: Some(target.clone()),
-            ..LogConfig::default()
-        };
+        let cfg = logged_to(&target, Some(10));
         let opened = Arc::new(AtomicBool::new(false));
         let err = match LoopHandle::start(cfg, Probe(Arc::clone(&opened)), &spec, wall) {
             Ok(_) => panic!("{} accepted as a log file", target.display()),
@@ -68,25 +80,18 @@ fn a_linked_log_keeps_its_link_and_a_fifo_is_refused() {
     let dir = std::env::temp_dir().join(format!("hiss-log-special-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let mut spec = ControllerSpec::paper(ControllerKind::PassThrough);
-    spec.period = SamplingPeriod::from_rate_hz(1000.0).unwrap();
-    let wall = Wall::new(AnyEnvironment::Linear(LinearWall::new(1000.0, 0.0).unwrap()), 0.0).unwrap();
-    let config = |target: &std::path::Path| {
-        let mut cfg = RuntimeConfig::new(1000.0);
-        cfg.realtime_priority = None;
-        cfg.max_samples = Some(10);
-        cfg.log = LogConfig {
-            csv: Some(target.to_path_buf()),
-            ..LogConfig::default()
-        };
-        cfg
-    };
+    let (spec, wall) = pass_through_on_a_wall();
     let (file, link) = (dir.join("run.csv"), dir.join("latest.csv"));
     std::os::unix::fs::symlink("run.csv", &link).unwrap();
-    let done = LoopHandle::start(config(&link), Probe(Arc::new(AtomicBool::new(false))), &spec, wall)
-        .unwrap()
-        .wait()
-        .unwrap();
+    let done = LoopHandle::start(
+        logged_to(&link, Some(10)),
+        Probe(Arc::new(AtomicBool::new(false))),
+        &spec,
+        wall,
+    )
+    .unwrap()
+    .wait()
+    .unwrap();
     assert_eq!(done.log_error, None);
     assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
     assert_eq!(
@@ -98,7 +103,12 @@ fn a_linked_log_keeps_its_link_and_a_fifo_is_refused() {
     let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
     // SAFETY: a NUL-terminated path; mkfifo(3) reads it only.
     assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
-    let err = match LoopHandle::start(config(&fifo), Probe(Arc::new(AtomicBool::new(false))), &spec, wall) {
+    let err = match LoopHandle::start(
+        logged_to(&fifo, Some(10)),
+        Probe(Arc::new(AtomicBool::new(false))),
+        &spec,
+        wall,
+    ) {
         Ok(_) => panic!("a FIFO accepted as a log file"),
         Err(e) => e.0,
     };
@@ -116,16 +126,8 @@ fn a_log_that_fails_at_the_end_keeps_the_runs_record() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let target = dir.join("run.csv");
-    let mut spec = ControllerSpec::paper(ControllerKind::PassThrough);
-    spec.period = SamplingPeriod::from_rate_hz(1000.0).unwrap();
-    let wall = Wall::new(AnyEnvironment::Linear(LinearWall::new(1000.0, 0.0).unwrap()), 0.0).unwrap();
-    let mut cfg = RuntimeConfig::new(1000.0);
-    cfg.realtime_priority = None;
-    cfg.max_samples = Some(300);
-    cfg.log = LogConfig {
-        csv: Some(target.clone()),
-        ..LogConfig::default()
-    };
+    let (spec, wall) = pass_through_on_a_wall();
+    let cfg = logged_to(&target, Some(300));
     let handle = LoopHandle::start(cfg, Probe(Arc::new(AtomicBool::new(false))), &spec, wall).unwrap();
     // A non-empty directory where the file goes: the final rename cannot replace it.
     std::fs::create_dir_all(target.join("occupied")).unwrap();
@@ -163,15 +165,8 @@ fn a_device_that_does_not_open_leaves_an_earlier_log_alone() {
     std::fs::create_dir_all(&dir).unwrap();
     let target = dir.join("run.csv");
     std::fs::write(&target, "earlier,log\n1,2\n").unwrap();
-    let mut spec = ControllerSpec::paper(ControllerKind::PassThrough);
-    spec.period = SamplingPeriod::from_rate_hz(1000.0).unwrap();
-    let wall = Wall::new(AnyEnvironment::Linear(LinearWall::new(1000.0, 0.0).unwrap()), 0.0).unwrap();
-    let mut cfg = RuntimeConfig::new(1000.0);
-    cfg.realtime_priority = None;
-    cfg.log = LogConfig {
-        csv: Some(target.clone()),
-        ..LogConfig::default()
-    };
+    let (spec, wall) = pass_through_on_a_wall();
+    let cfg = logged_to(&target, None);
     let err = match LoopHandle::start(cfg, Closed, &spec, wall) {
         Ok(_) => panic!("a device that cannot open started"),
         Err(e) => e.0,
