@@ -32,7 +32,7 @@
 //! boundary, `k_zwidth/k_cap − 1`. The sampled-loop certificate is not part of this
 //! module yet.
 
-use crate::error::{non_negative, AnalysisError};
+use crate::error::AnalysisError;
 use crate::zwidth::{max_stable_stiffness_for_wall_n_per_m, VelocityEstimate, Wall, ZwidthLoop};
 use haptic_iss_core::sampled::{LadderOptions, SampledLoop, StiffnessLadder, MAX_CERTIFIED_DELAY_SAMPLES};
 use haptic_iss_core::weighted::WeightedEnvelope;
@@ -177,9 +177,9 @@ pub fn stiffness_budget(input: &BudgetInput) -> Result<Budget, AnalysisError> {
             expected: "a finite number",
         });
     }
-    let quantum = non_negative("encoder_quantum_m", input.encoder_quantum_m)?;
     // As C4's encoder and a scenario's: at most 1 m (1e300 made Abbott–Okamura's 0 N/m).
-    if quantum > 1.0 {
+    let quantum = input.encoder_quantum_m;
+    if !(0.0..=1.0).contains(&quantum) {
         return Err(AnalysisError::InvalidValue {
             name: "encoder_quantum_m",
             value: quantum,

@@ -133,6 +133,11 @@ pub fn run_sweep_with_progress(request: &SweepRequest, tick: &(dyn Fn() + Sync))
     for &k in ks {
         wall_stiffness_in_range("stiffness_n_per_m", k)?;
     }
+    let n = request.initial_velocities_m_per_s.len();
+    if n > 100 {
+        let why = format!("initial_velocity_m_per_s given {n} values is invalid, expected at most 100 values");
+        return Err(StudyError::Input(why));
+    }
     if let Some(v) = request
         .initial_velocities_m_per_s
         .iter()

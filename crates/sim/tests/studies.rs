@@ -208,3 +208,23 @@ fn c1_follows_alpha_when_designed_for_a_wrong_device() {
     assert!(rmse("b_d -30%") > rmse("none"));
     assert!(r2.rows.iter().all(|row| row.bounded));
 }
+
+/// At most 100 initial velocities a sweep (each multiplies every run), checked by the
+/// library for every front-end before anything runs; 100 are taken.
+#[test]
+fn a_sweep_takes_at_most_100_initial_velocities() {
+    let request = |n: usize| SweepRequest {
+        controllers: vec![ControllerKind::PassThrough],
+        stiffnesses_n_per_m: vec![100.0],
+        initial_velocities_m_per_s: vec![0.01; n],
+        ..SweepRequest::new(ValidScenario::builtin("zwidth").unwrap())
+    };
+    let e = run_sweep(&request(101)).unwrap_err();
+    assert_eq!(
+        e,
+        study::StudyError::Input(
+            "initial_velocity_m_per_s given 101 values is invalid, expected at most 100 values".into()
+        )
+    );
+    assert!(run_sweep(&request(100)).is_ok());
+}

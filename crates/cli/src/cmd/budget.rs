@@ -6,7 +6,7 @@
 use crate::args::{library_error, CompensatorChoice, DeviceArgs, PeriodArgs};
 use crate::cmd::zwidth::wall_for;
 use anyhow::Result;
-use haptic_iss_analysis::budget::{stiffness_budget, Budget, BudgetInput, MAX_BUDGET_DELAY_SAMPLES};
+use haptic_iss_analysis::budget::{stiffness_budget, Budget, BudgetInput};
 use haptic_iss_analysis::{Criterion, CriterionKind};
 use haptic_iss_core::error::ShortFloat;
 use haptic_iss_core::sampled::MAX_CERTIFIED_DELAY_SAMPLES;
@@ -51,26 +51,13 @@ const FLAGS: [(&str, &[&str]); 4] = [
 pub fn compute(args: &Args) -> Result<Budget> {
     let device = args.device.resolve()?;
     let period = args.period.resolve()?;
-    if args.delay_samples > MAX_BUDGET_DELAY_SAMPLES {
-        crate::input_error!(
-            "--delay-samples = {} is invalid, expected at most {MAX_BUDGET_DELAY_SAMPLES}",
-            args.delay_samples
-        );
-    }
-    let q = args.encoder_quantum_m;
-    if !(0.0..=1.0).contains(&q) {
-        crate::input_error!(
-            "{}",
-            crate::args::flag_value_error("--encoder-quantum-m", q, "a quantum from 0 to 1 m (0: none)")
-        );
-    }
     let input = BudgetInput {
         device,
         period,
         delay_samples: args.delay_samples,
         compensator: args.compensator.compensator(),
         wall: wall_for(args.wall_damping_ns_per_m, args.velocity_filter_hz)?,
-        encoder_quantum_m: q,
+        encoder_quantum_m: args.encoder_quantum_m,
     };
     stiffness_budget(&input).map_err(|e| library_error(e, &FLAGS))
 }

@@ -111,29 +111,17 @@ pub fn run(args: &Args) -> Result<()> {
     );
     let kmin = crate::args::positive_flag(kmin_flag, args.k_min_n_per_m)?;
     let kmax = crate::args::positive_flag(kmax_flag, args.k_max_n_per_m)?;
-    // The studies' own range (at most MAX_WALL_STIFFNESS_N_PER_M), named by the flag.
-    for (field, flag, k) in [("k_min_n_per_m", kmin_flag, kmin), ("k_max_n_per_m", kmax_flag, kmax)] {
-        study::wall_stiffness_in_range(field, k).map_err(|e| study_flag_error(e, &[(field, flag)]))?;
-    }
-    if kmax <= kmin {
-        crate::input_error!(
-            "{}",
-            crate::args::flag_value_error(
-                kmax_flag,
-                kmax,
-                &format!("a value > {kmin_flag} = {}", haptic_iss_core::error::ShortFloat(kmin))
-            )
-        );
-    }
-    if !(2..=10_000).contains(&args.points) {
-        crate::input_error!("--points = {} is invalid, expected 2 to 10000 values", args.points);
-    }
-    if args.initial_velocities_m_per_s.len() > 100 {
-        crate::input_error!(
-            "--initial-velocity-m-per-s given {} values is invalid, expected at most 100 values",
-            args.initial_velocities_m_per_s.len()
-        );
-    }
+    // The studies' own grid checks (range, order, points), every field named by its flag.
+    let grid = haptic_iss_sim::sweep::checked_grid(kmin, kmax, args.points).map_err(|e| {
+        let e = match e {
+            study::StudyError::Input(m) => study::StudyError::Input(
+                m.replace("k_min_n_per_m", kmin_flag)
+                    .replace("k_max_n_per_m", kmax_flag),
+            ),
+            other => other,
+        };
+        study_flag_error(e, &[("points", "--points")])
+    })?;
     let controllers = parse_controllers(flag_as_typed(&["--controller", "--controllers"]), &args.controllers)?;
     let mut scenario = load_scenario(&args.scenario)?;
     apply_overrides(&mut scenario, args.reference, None);
@@ -143,7 +131,7 @@ pub fn run(args: &Args) -> Result<()> {
     let stiffness_flag = flag_as_typed(&["--stiffness-n-per-m", "--stiffness"]);
     let request = SweepRequest {
         stiffnesses_n_per_m: if args.stiffness_n_per_m.is_empty() {
-            geometric_grid(kmin, kmax, args.points)
+            grid
         } else {
             args.stiffness_n_per_m.clone()
         },
