@@ -61,19 +61,32 @@ fn kind(keyword: &str, name: &str) -> PyResult<ControllerKind> {
 }
 
 /// Controllers by name, deduplicated; every kind when `None` or empty.
+/// The controllers named (duplicates once), every controller for `None`; an empty list
+/// is refused rather than read as "every controller".
 fn kinds(names: Option<Vec<String>>) -> PyResult<Vec<ControllerKind>> {
+    let Some(names) = names else {
+        return Ok(ControllerKind::ALL.to_vec());
+    };
+    non_empty("controllers", &names, "a controller name")?;
     let mut out = Vec::new();
-    for n in names.unwrap_or_default() {
+    for n in names {
         let k = kind("controllers", &n)?;
         if !out.contains(&k) {
             out.push(k);
         }
     }
-    Ok(if out.is_empty() {
-        ControllerKind::ALL.to_vec()
+    Ok(out)
+}
+
+/// `Err` naming `field` when a list the caller passed is empty (`None` takes the default).
+fn non_empty<T>(field: &str, values: &[T], what: &str) -> PyResult<()> {
+    if values.is_empty() {
+        Err(PyValueError::new_err(format!(
+            "{field} = [] is empty, expected at least one {what} (or None for the default)"
+        )))
     } else {
-        out
-    })
+        Ok(())
+    }
 }
 
 /// Closed-loop run of `kind` in a scenario (a built-in name or TOML file, or a TOML text
@@ -134,7 +147,10 @@ fn sweep<'py>(
     monitor_every_iss: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let grid_given = k_min_n_per_m.is_some() || k_max_n_per_m.is_some() || points.is_some();
-    if grid_given && stiffness_n_per_m.as_ref().is_some_and(|ks| !ks.is_empty()) {
+    if let Some(ks) = &stiffness_n_per_m {
+        non_empty("stiffness_n_per_m", ks, "stiffness")?;
+    }
+    if grid_given && stiffness_n_per_m.is_some() {
         return Err(PyValueError::new_err(
             "stiffness_n_per_m is given with k_min_n_per_m, k_max_n_per_m or points, expected either the list or the grid (the CLI's --stiffness-n-per-m likewise)",
         ));
@@ -150,8 +166,8 @@ fn sweep<'py>(
     let request = SweepRequest {
         controllers: kinds(controllers)?,
         stiffnesses_n_per_m: match stiffness_n_per_m {
-            Some(ks) if !ks.is_empty() => ks,
-            _ => checked_grid(k_min_n_per_m, k_max_n_per_m, points).map_err(study_error)?,
+            Some(ks) => ks,
+            None => checked_grid(k_min_n_per_m, k_max_n_per_m, points).map_err(study_error)?,
         },
         wall_damping_ns_per_m,
         initial_velocities_m_per_s: initial_velocities_m_per_s.unwrap_or_default(),
@@ -211,7 +227,8 @@ fn faults<'py>(
     request.controllers = kinds(controllers)?;
     request.c4_model_tolerance = c4_model_tolerance;
     request.monitor_every_iss = monitor_every_iss;
-    if let Some(ks) = stiffness.filter(|ks| !ks.is_empty()) {
+    if let Some(ks) = stiffness {
+        non_empty("stiffness_n_per_m", &ks, "stiffness")?;
         request.stiffnesses.clear();
         for k in ks {
             if !request.stiffnesses.contains(&k) {

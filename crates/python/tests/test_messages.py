@@ -115,3 +115,16 @@ def test_faults_takes_the_walls_as_sweep_does():
     assert new["rows"] == old["rows"]
     with pytest.raises(ValueError, match="one setting"):
         hi.faults(["c1"], stiffness_n_per_m=[5000.0], stiffness=[5000.0], duration_s=1.0)
+
+
+def test_an_empty_list_is_refused_not_read_as_the_default():
+    # None takes the default (every controller, the default walls); [] asks for nothing,
+    # which used to run the defaults silently.
+    for call, field in (
+        (lambda: hi.sweep([]), "controllers"),
+        (lambda: hi.faults([]), "controllers"),
+        (lambda: hi.sweep(["c1"], stiffness_n_per_m=[]), "stiffness_n_per_m"),
+        (lambda: hi.faults(["c1"], stiffness_n_per_m=[]), "stiffness_n_per_m"),
+    ):
+        with pytest.raises(ValueError, match=f"^{field} = \\[\\] is empty, expected at least one"):
+            call()
