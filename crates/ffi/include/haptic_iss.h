@@ -675,7 +675,7 @@ typedef struct HissLoopConfig {
 typedef struct HissWall {
   // The contact model.
   struct HissEnvironment environment;
-  // Surface position, m.
+  // Surface position, m, at most 1000 m in size (where a reading can be).
   double position_m;
 } HissWall;
 

@@ -81,7 +81,7 @@ pub struct HissDeviceCallbacks {
 pub struct HissWall {
     /// The contact model.
     pub environment: HissEnvironment,
-    /// Surface position, m.
+    /// Surface position, m, at most 1000 m in size (where a reading can be).
     pub position_m: f64,
 }
 

@@ -95,9 +95,14 @@ pub struct Wall {
 }
 
 impl Wall {
-    /// A wall at `position_m` (finite).
+    /// A wall at `position_m`, at most [`DeviceParams::MAX_RECORDED_POSITION_M`] from 0
+    /// in size: a reading farther out fails [`Sample::is_valid`], so a wall beyond it
+    /// would latch a reading fault at the first sample.
+    ///
+    /// [`DeviceParams::MAX_RECORDED_POSITION_M`]: haptic_iss_core::DeviceParams::MAX_RECORDED_POSITION_M
+    /// [`Sample::is_valid`]: haptic_iss_core::Sample::is_valid
     pub fn new(environment: AnyEnvironment, position_m: f64) -> Result<Self, ParamError> {
-        if position_m.is_finite() {
+        if position_m.abs() <= haptic_iss_core::DeviceParams::MAX_RECORDED_POSITION_M {
             Ok(Self {
                 environment,
                 position_m,
@@ -106,7 +111,7 @@ impl Wall {
             Err(ParamError {
                 field: "wall.position_m",
                 value: position_m,
-                expected: "a finite value",
+                expected: "a position of at most 1000 m in size",
             })
         }
     }

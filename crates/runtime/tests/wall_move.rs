@@ -97,3 +97,20 @@ fn moving_the_surface_under_a_still_device_is_no_velocity_and_no_damping_impulse
     }
     assert_eq!(seen, [true; 3], "all three walls were rendered");
 }
+
+/// A surface is placed where a reading can be: within the bound of
+/// `Sample::is_valid`, which the message names. Farther out, every reading's
+/// penetration failed that test and the loop latched a reading fault at its first sample.
+#[test]
+fn a_surface_beyond_a_readings_bound_is_refused_naming_it() {
+    let bound = haptic_iss_core::DeviceParams::MAX_RECORDED_POSITION_M;
+    let env = AnyEnvironment::Linear(LinearWall::new(K, B).unwrap());
+    for ok in [0.0, -bound, bound, 0.25] {
+        assert_eq!(Wall::new(env, ok).unwrap().position_m(), ok);
+    }
+    for bad in [-1e300, bound * (1.0 + f64::EPSILON), f64::NAN, f64::INFINITY] {
+        let e = Wall::new(env, bad).unwrap_err();
+        assert_eq!(e.field, "wall.position_m");
+        assert_eq!(e.expected, format!("a position of at most {bound} m in size"), "{bad}");
+    }
+}
