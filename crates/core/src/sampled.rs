@@ -1349,12 +1349,23 @@ impl StiffnessLadder {
         self.spend_fraction
     }
 
+    /// `ln σ²` of rung `i`: the largest one-sample factor of `V` over the device set at
+    /// that stiffness (negative: `V` decays), so the ladder's guaranteed decay there is
+    /// `η(−ln σ²)`. `None` beyond the last rung.
+    pub fn stay_log_factor(&self, rung: usize) -> Option<f64> {
+        (rung < self.rungs).then(|| self.stay.get(rung).copied()).flatten()
+    }
+
     /// The budget after one sample at rung `from` that ends at rung `to`, from budget
     /// `b`: `min(b_max, b − η(−ln σ²_from) − ln s(from → to))`, with `s` the one-sample
     /// factor for a neighbour (or the stay) and each further rung's `ln c` added.
-    /// Negative means the move is not certified.
+    /// Negative means the move is not certified; `−∞` for a rung beyond the last.
     #[inline]
     pub fn budget_after(&self, budget: f64, from: usize, to: usize) -> f64 {
+        if from.max(to) >= self.rungs {
+            // No factor leads there (the arrays hold 0 beyond the last rung).
+            return f64::NEG_INFINITY;
+        }
         let stay = self.stay.get(from).copied().unwrap_or(0.0);
         let guaranteed = (1.0 - self.spend_fraction) * -stay;
         let log_factor = if to == from {
@@ -1887,5 +1898,29 @@ mod tests {
             );
             assert!(ladder.furthest_move(b, from, usize::MAX).0 <= top);
         }
+    }
+
+    /// A move to or from beyond the top rung has no factor: `budget_after` says so with
+    /// −∞ (it read the unfilled 0 of the arrays and returned a finite budget), and the
+    /// stay factor exists on the rungs only, negative there (`V` decays).
+    #[test]
+    fn a_rung_beyond_the_top_has_no_budget_and_no_stay_factor() {
+        let t = SamplingPeriod::new(0.002).unwrap();
+        let ladder = StiffnessLadder::build(DeviceParams::omega7(), t, None, 0, LadderOptions::default()).unwrap();
+        let top = ladder.rungs() - 1;
+        let b = ladder.budget_max();
+        assert!(ladder.budget_after(b, top - 1, top).is_finite());
+        for (from, to) in [(top, top + 1), (top + 1, top), (top + 1, top + 1), (0, usize::MAX)] {
+            assert_eq!(ladder.budget_after(b, from, to), f64::NEG_INFINITY, "{from} -> {to}");
+        }
+        for rung in [0, top / 2, top] {
+            let stay = ladder.stay_log_factor(rung).unwrap();
+            assert!(stay < 0.0 && stay.is_finite(), "{rung}: {stay}");
+            // The stay's own budget step: b − η(−ln σ²) − ln σ² = b + (1 − η)(−ln σ²), capped.
+            let half = 0.5 * b;
+            let want = (half - (1.0 - ladder.spend_fraction()) * -stay - stay).min(b);
+            assert_eq!(ladder.budget_after(half, rung, rung).to_bits(), want.to_bits());
+        }
+        assert_eq!(ladder.stay_log_factor(top + 1), None);
     }
 }
