@@ -98,7 +98,9 @@ impl Fault {
 
     /// Whether this fault stays inside the model of C4's sampled-loop certificate when
     /// the ladder covers a relative error `model_tolerance` of `m_d` and `b_d`: the true
-    /// device differs from the design one by `1/scale − 1`, a delay is certified up to
+    /// device differs from the design one by `1/scale − 1` (inside the box of devices
+    /// the ladder is built for, whose nominal device and corners the proof covers and
+    /// whose inside it samples: docs/CERTIFICATE.md), a delay is certified up to
     /// `MAX_CERTIFIED_DELAY_SAMPLES` (the controllers are designed for it); jitter, lost
     /// updates, noise, quantisation and saturation are not modelled.
     pub fn within_c4_model_margin(&self, model_tolerance: f64) -> bool {

@@ -6,15 +6,23 @@
 //!
 //! Per contact: the first sample's `k_c` must be frozen-certified and fills the budget
 //! `b = b_max`; every later sample updates
-//! `b ← min(b_max, b − η(−ln σ²(k_prev)) − ln s(k_prev → k_c))` with the exact
-//! factors of `haptic_iss_core::sampled::SampledLoop`. A sample is a *violation* when
-//! `k_c` is not frozen-certified or `b` would fall below 0 (it then restarts at 0).
-//! With no violation in a contact, `ln V(n) ≤ ln V(m) + b_max` along it: the
-//! certificate covers the rendered force.
+//! `b ← min(b_max, b − η·g(k_prev) − ln s(k_prev → k_c))` with the exact factors `s`
+//! of `haptic_iss_core::sampled::SampledLoop`. A sample is a *violation* when `k_c` is
+//! not frozen-certified or `b` would fall below 0 (it then restarts at 0). With no
+//! violation in a contact, `ln V(n) ≤ ln V(m) + b_max − η Σ g` along it: the certificate
+//! covers the rendered force, with a guaranteed decay `η·g` a sample.
+//!
+//! The decay `g` asked for is the true loop's own, `−ln σ²(k)`, or, for C4 (given its
+//! ladder by [`CertificateMonitor::with_promise_of`]), the smaller of that and the
+//! decay C4 promises at the rung, `−ln σ²` of the ladder (the worst of its device set):
+//! a true device that decays faster than the set's worst is held to C4's promise, not
+//! to its own faster decay, which C4's bookkeeping never claimed.
 
 use crate::scenario::ValidScenario;
-use haptic_iss_core::controllers::{ControllerKind, ControllerSpec};
-use haptic_iss_core::sampled::{LyapunovSolution, Normalization, SampledLoop, MAX_CERTIFIED_DELAY_SAMPLES};
+use haptic_iss_core::controllers::{AnyController, ControllerKind, ControllerSpec};
+use haptic_iss_core::sampled::{
+    LyapunovSolution, Normalization, SampledLoop, StiffnessLadder, MAX_CERTIFIED_DELAY_SAMPLES,
+};
 use haptic_iss_core::{Controller, DeviceParams, Diagnostics, Sample};
 use serde::Serialize;
 
@@ -30,11 +38,13 @@ pub struct MonitorReport {
     pub certificate_violations: u64,
 }
 
-/// The last sample's stiffness: its Lyapunov matrix and `ln σ²`.
+/// The last sample's stiffness: its Lyapunov matrix, `ln σ²` and the guaranteed decay
+/// `η·g` asked for there.
 #[derive(Debug, Clone, Copy)]
 struct Previous {
     p: LyapunovSolution,
     ln_sigma2: f64,
+    guaranteed: f64,
 }
 
 /// A controller whose rendered stiffness is checked against the sampled-loop certificate.
@@ -48,6 +58,8 @@ pub struct CertificateMonitor<C> {
     previous: Option<Previous>,
     budget: f64,
     report: MonitorReport,
+    /// C4's ladder, whose decay the monitor asks for where it is the smaller.
+    promise: Option<Box<StiffnessLadder>>,
 }
 
 impl<C: Controller> CertificateMonitor<C> {
@@ -63,6 +75,33 @@ impl<C: Controller> CertificateMonitor<C> {
             previous: None,
             budget: 0.0,
             report: MonitorReport::default(),
+            promise: None,
+        }
+    }
+
+    /// Asks for at most the decay `controller` promises, where it is C4 (or C4-FOH): at
+    /// a rung of its ladder, `η(−ln σ²)` of the ladder when that is less than the true
+    /// loop's (see the module docs). Other controllers promise no decay of their own.
+    pub fn with_promise_of(mut self, controller: &AnyController) -> Self {
+        self.promise = match controller {
+            AnyController::C4(c) => Some(Box::new(c.config().ladder)),
+            _ => None,
+        };
+        self
+    }
+
+    /// `η·g` at `k`: the true loop's decay `−ln σ²`, or C4's promised one at its rung
+    /// where that is less.
+    fn guaranteed_decay(&self, k: f64, ln_sigma2: f64) -> f64 {
+        let promised = self.promise.as_ref().and_then(|ladder| {
+            let rung = ladder.nearest_rung(k);
+            (ladder.stiffness_n_per_m(rung) == k)
+                .then(|| ladder.stay_log_factor(rung))
+                .flatten()
+        });
+        match promised {
+            Some(stay) if -stay < -ln_sigma2 => self.guaranteed_fraction * -stay,
+            _ => self.guaranteed_fraction * -ln_sigma2,
         }
     }
 
@@ -87,7 +126,7 @@ impl<C: Controller> CertificateMonitor<C> {
         // with its logarithm.
         if let Some(prev) = &self.previous {
             if prev.p.stiffness_n_per_m() == k {
-                let b = self.budget - self.guaranteed_fraction * -prev.ln_sigma2 - prev.ln_sigma2;
+                let b = self.budget - prev.guaranteed - prev.ln_sigma2;
                 self.budget = self.checked_budget(b);
                 return;
             }
@@ -102,11 +141,16 @@ impl<C: Controller> CertificateMonitor<C> {
             None => self.budget_max,
             Some(prev) => {
                 let s = self.lp.transition_factor(&prev.p, &p);
-                let b = self.budget - self.guaranteed_fraction * -prev.ln_sigma2 - libm::log(s);
+                let b = self.budget - prev.guaranteed - libm::log(s);
                 self.checked_budget(b)
             }
         };
-        self.previous = Some(Previous { p, ln_sigma2 });
+        let guaranteed = self.guaranteed_decay(k, ln_sigma2);
+        self.previous = Some(Previous {
+            p,
+            ln_sigma2,
+            guaranteed,
+        });
     }
 
     /// `min(b_max, b)`, counting a violation (and restarting at 0) below 0.

@@ -140,6 +140,7 @@ pub fn run_monitored(
         scenario,
         spec,
         certificate: watched.then(|| certificate_loop(scenario, kind, spec)).flatten(),
+        promise: controller,
         record,
     };
     // One copy of the concrete controller (C4's holds its ladder); the loop is compiled
@@ -152,6 +153,8 @@ struct MonitoredRun<'a> {
     scenario: &'a ValidScenario,
     spec: &'a ControllerSpec,
     certificate: Option<SampledLoop>,
+    /// The controller whose promised decay the monitor asks for (C4's ladder).
+    promise: &'a AnyController,
     record: bool,
 }
 
@@ -161,7 +164,7 @@ impl WithController for MonitoredRun<'_> {
     fn run<C: Controller>(self, controller: &mut C) -> Self::Output {
         match self.certificate {
             Some(lp) => {
-                let mut monitored = CertificateMonitor::new(controller, lp, self.spec);
+                let mut monitored = CertificateMonitor::new(controller, lp, self.spec).with_promise_of(self.promise);
                 let outcome = simulate(&self.scenario.setup, &mut monitored, self.record);
                 (outcome, Some(monitored.report()))
             }

@@ -160,3 +160,71 @@ fn c4_is_stable_on_every_wall_of_the_zwidth_sweep_with_and_without_delay() {
         }
     }
 }
+
+/// C4-FOH designed for the Omega.7 (±5 % ladder) on a true device at a corner of its
+/// set, 0.95·m_d and 0.95·b_d, under a random walk of `k_dis` (an independent audit's
+/// run that found this): the corner decays faster than the set's worst device, so held to
+/// its own decay the monitor counted violations where C4's certificate holds; held to
+/// C4's promised decay (`with_promise_of`) it counts none, and C4's budget never went
+/// below 0.
+#[test]
+fn a_device_of_the_set_is_held_to_c4s_promised_decay_not_to_its_own() {
+    use haptic_iss_core::controllers::{C4Config, ControllerSpec, C4};
+    use haptic_iss_core::sampled::SampledLoop;
+    use haptic_iss_core::{Compensator, DeviceParams, SamplingPeriod};
+    let design = DeviceParams::OMEGA7;
+    let t = SamplingPeriod::new(0.002).unwrap();
+    let comp = Compensator::exact_foh_inverse();
+    let spec = ControllerSpec::paper(ControllerKind::C4Compensated);
+    let cfg = C4Config::compensated(design, t, comp, 0, spec.ladder).unwrap();
+    let corner = DeviceParams::new(
+        0.95 * design.mass_kg(),
+        0.95 * design.damping_ns_per_m(),
+        design.coulomb_n(),
+    )
+    .unwrap();
+    let lp = SampledLoop::new(corner, t, Some(comp), 0).unwrap();
+    let (k0, cap) = (cfg.ladder.stiffness_n_per_m(0), cfg.ladder.cap_n_per_m());
+    // The audit's profile: xorshift64, a log-k random walk with drift and rare jumps.
+    let mut z = 0x9E37_79B9_7F4A_7C15u64 ^ 52u64.wrapping_mul(0x2545_F491_4F6C_DD1D);
+    let mut u = move || {
+        z ^= z << 13;
+        z ^= z >> 7;
+        z ^= z << 17;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut lk = (k0.ln() + (cap.ln() - k0.ln()) * u()).min(cap.ln());
+    let step = 0.001 + 0.03 * u();
+    let drift = (u() - 0.5) * step;
+    let mut profile = Vec::with_capacity(600);
+    for _ in 0..600 {
+        let r = u();
+        if r < 0.002 {
+            lk = k0.ln() + (cap.ln() * 1.1 - k0.ln()) * u();
+        } else {
+            lk += drift + step * (u() - 0.5);
+        }
+        lk = lk.clamp(k0.ln() - 0.5, cap.ln() + 0.5);
+        profile.push(lk.exp());
+    }
+    let run = |promised: bool| {
+        let mut m = CertificateMonitor::new(C4::new(cfg), lp, &spec);
+        if promised {
+            m = m.with_promise_of(&AnyController::C4(C4::new(cfg)));
+        }
+        m.reset();
+        let x = 1e-3;
+        let mut lowest_budget = f64::INFINITY;
+        for &k in &profile {
+            m.step(&Sample::new(x, k * x));
+            lowest_budget = lowest_budget.min(m.inner().budget());
+        }
+        (m.report(), lowest_budget)
+    };
+    let (own, c4_lowest) = run(false);
+    let (promised, _) = run(true);
+    assert_eq!(own.checked_samples, 600);
+    assert!(c4_lowest >= 0.0, "C4's own budget {c4_lowest}");
+    assert!(own.certificate_violations >= 1, "{own:?}");
+    assert_eq!(promised.certificate_violations, 0, "{promised:?}");
+}
