@@ -46,6 +46,10 @@ pub struct SimDevice {
     rng: Rng,
     metrics: MetricsAccumulator,
     diverged: bool,
+    /// A read came since the last write: the next write is a loop sample's. A write
+    /// without one is the loop's clean-stop zero, which ends the run rather than
+    /// simulating a sample the loop never ran.
+    read_since_write: bool,
 }
 
 impl SimDevice {
@@ -87,6 +91,7 @@ impl SimDevice {
             rng: Rng::new(cfg.seed),
             metrics: MetricsAccumulator::new(setup.verdict),
             diverged: false,
+            read_since_write: false,
             setup,
         })
     }
@@ -145,6 +150,7 @@ impl Device for SimDevice {
     /// The encoder: position noise, then quantisation (half away from zero), as the
     /// simulator's sensor.
     fn read(&mut self) -> Result<Reading, DeviceError> {
+        self.read_since_write = true;
         if self.samples >= self.max_samples || self.diverged {
             return Err(DeviceError::Finished);
         }
@@ -166,6 +172,9 @@ impl Device for SimDevice {
     fn write(&mut self, a: &Actuation<'_>) -> Result<(), DeviceError> {
         if self.samples >= self.max_samples || self.diverged {
             return Err(DeviceError::Finished);
+        }
+        if !core::mem::replace(&mut self.read_since_write, false) {
+            return Ok(());
         }
         let h = self.period_s;
         let s = self.state;
