@@ -165,6 +165,10 @@ typedef struct HissMultiAxis3 HissMultiAxis3;
 // `read` gave a NaN or infinite position.
 #define HISS_FAULT_NON_FINITE_READING 5
 
+// The last force was held longer than `(1 + watchdog_periods)·T` before the next write
+// (the loop stalled between samples, or a sample's calls overran together).
+#define HISS_FAULT_HOLD_OVERRUN 6
+
 // No growth, no bounce, no sustained oscillation in the stability window.
 #define HISS_VERDICT_STABLE 0
 

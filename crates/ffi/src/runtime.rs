@@ -54,6 +54,9 @@ pub const HISS_FAULT_STALE_SAMPLE: i32 = 3;
 pub const HISS_FAULT_DEVICE_ERROR: i32 = 4;
 /// `read` gave a NaN or infinite position.
 pub const HISS_FAULT_NON_FINITE_READING: i32 = 5;
+/// The last force was held longer than `(1 + watchdog_periods)·T` before the next write
+/// (the loop stalled between samples, or a sample's calls overran together).
+pub const HISS_FAULT_HOLD_OVERRUN: i32 = 6;
 
 /// A device as C callbacks. Every callback gets `user`. Return [`HISS_DEVICE_OK`] (0),
 /// one of the other `HISS_DEVICE_*` codes, or any other non-zero driver error code.
@@ -247,6 +250,7 @@ fn fault_code(kind: FaultKind) -> i32 {
         FaultKind::StaleSample => HISS_FAULT_STALE_SAMPLE,
         FaultKind::DeviceError => HISS_FAULT_DEVICE_ERROR,
         FaultKind::NonFiniteReading => HISS_FAULT_NON_FINITE_READING,
+        FaultKind::HoldOverrun => HISS_FAULT_HOLD_OVERRUN,
     }
 }
 

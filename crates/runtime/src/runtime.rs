@@ -16,7 +16,8 @@
 //!
 //! # Safety
 //!
-//! A `read`, controller step or `write` longer than `watchdog_periods·T`, a stale
+//! A `read`, controller step or `write` longer than `watchdog_periods·T`, a force held
+//! longer than `(1 + watchdog_periods)·T` between two writes, a stale
 //! sample (`DeviceError::Stale`), a failed device call or a non-finite reading latch
 //! a [`Fault`]: the force is 0 from then on (from this sample when found before its
 //! write, else from the next), and the controller is not stepped, until
@@ -591,6 +592,10 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
     let spin = Duration::from_secs_f64(ctx.config.spin_us.map_or(DEFAULT_SPIN_FRACTION * t, |us| us * 1e-6));
     let min_sleep = Duration::from_secs_f64(MIN_SLEEP_FRACTION * t);
     let watchdog_ns = (ctx.config.watchdog_periods * t * 1e9) as u64;
+    // A force is normally held one period, from one write to the next; the watchdog's
+    // bound on top of that covers a stall between samples and calls that overrun together.
+    let hold_ns = ((1.0 + ctx.config.watchdog_periods) * t * 1e9) as u64;
+    let mut last_write: Option<Instant> = None;
     let limit = ctx.config.force_limit_n;
     let alpha = ctx
         .config
@@ -739,8 +744,13 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
         }
 
         // Write.
-        let latched = fault.is_some();
         let w0 = Instant::now();
+        if let Some(held_ns) = last_write.map(|w| ns(w, w0)).filter(|&h| h > hold_ns) {
+            // Found before this write: it already writes 0.
+            (force, saturated) = (0.0, false);
+            latch(&mut fault, stats, n, FaultKind::HoldOverrun, held_ns);
+        }
+        let latched = fault.is_some();
         let written = ctx.device.write(&Actuation {
             force_n: force,
             env_force_n: f_e,
@@ -748,6 +758,9 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
             wall: &ctx.wall,
         });
         let w1 = Instant::now();
+        // From the start of one write to the start of the next: the longest the device may
+        // hold a force (it may take the force at any point of the call).
+        last_write = Some(w0);
         let write_ns = ns(w0, w1);
         if write_ns > watchdog_ns {
             latch(&mut fault, stats, n, FaultKind::WriteOverrun, write_ns);

@@ -37,16 +37,21 @@ pub enum FaultKind {
     /// penetration or velocity is beyond a reading's bounds or whose wall force is not
     /// finite (`Sample::is_valid`: 1e3 m, 1e6 m/s).
     NonFiniteReading,
+    /// The last force was held longer than `(1 + watchdog_periods)·T` before the next
+    /// write: the loop stalled between samples, or a sample's calls, each within the
+    /// bound, took longer together.
+    HoldOverrun,
 }
 
 impl FaultKind {
-    const ALL: [FaultKind; 6] = [
+    const ALL: [FaultKind; 7] = [
         FaultKind::ReadOverrun,
         FaultKind::StepOverrun,
         FaultKind::WriteOverrun,
         FaultKind::StaleSample,
         FaultKind::DeviceError,
         FaultKind::NonFiniteReading,
+        FaultKind::HoldOverrun,
     ];
 
     /// Lower-case name.
@@ -58,6 +63,7 @@ impl FaultKind {
             FaultKind::StaleSample => "stale_sample",
             FaultKind::DeviceError => "device_error",
             FaultKind::NonFiniteReading => "non_finite_reading",
+            FaultKind::HoldOverrun => "hold_overrun",
         }
     }
 }

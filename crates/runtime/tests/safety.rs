@@ -16,6 +16,9 @@ use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
 
 const RATE_HZ: f64 = 500.0;
+/// A slow call: within the watchdog's 100 ms by 45 ms, and two of them in a row beyond
+/// the hold bound `(1 + 50)·T` = 102 ms whatever the machine's load.
+const SLOW_MS: u64 = 55;
 /// Penetration the device holds, m.
 const X_M: f64 = 0.01;
 
@@ -24,6 +27,9 @@ const X_M: f64 = 0.01;
 enum Action {
     StallRead,
     StallWrite,
+    /// A read or write within the watchdog's bound, but slow: [`SLOW_MS`].
+    SlowRead,
+    SlowWrite,
     NanReading,
     Stale,
     ResetInRead,
@@ -53,7 +59,7 @@ impl Scripted {
     fn action(&self, phase_write: bool) -> Option<Action> {
         let rel = self.rel()?;
         self.script.iter().find_map(|&(at, a)| {
-            let in_write = matches!(a, Action::StallWrite | Action::WallInWrite(_));
+            let in_write = matches!(a, Action::StallWrite | Action::SlowWrite | Action::WallInWrite(_));
             (at == rel && in_write == phase_write).then_some(a)
         })
     }
@@ -87,6 +93,7 @@ impl Device for Scripted {
         };
         match self.action(false) {
             Some(Action::StallRead) => std::thread::sleep(Duration::from_millis(300)),
+            Some(Action::SlowRead) => std::thread::sleep(Duration::from_millis(SLOW_MS)),
             Some(Action::NanReading) => {
                 return Ok(Reading {
                     position_m: f64::NAN,
@@ -115,6 +122,7 @@ impl Device for Scripted {
         if let (Some(params), Some(action)) = (self.params.get(), self.action(true)) {
             match action {
                 Action::StallWrite => std::thread::sleep(Duration::from_millis(300)),
+                Action::SlowWrite => std::thread::sleep(Duration::from_millis(SLOW_MS)),
                 Action::WallInWrite(k) => params.set_wall(wall(k)),
                 _ => {}
             }
@@ -222,6 +230,28 @@ fn a_stalled_write_zeroes_the_force_from_the_next_sample() {
     let fault = r.finished.stats.fault.unwrap();
     assert_eq!(fault.kind, FaultKind::WriteOverrun);
     assert!(fault.duration_ns >= 300_000_000);
+}
+
+/// A write and the next read, each within the watchdog's bound, hold the force 110 ms
+/// together, beyond `(1 + watchdog_periods)·T`: the fault is latched before the next
+/// write, which writes 0. (Each call was timed alone, so this held the force unnoticed.)
+#[test]
+fn calls_that_overrun_together_trip_the_hold_watchdog_before_the_next_write() {
+    let r = run(vec![(5, Action::SlowWrite), (6, Action::SlowRead), (12, Action::Stop)]);
+    for rel in 0..=5 {
+        assert_eq!(force_at(&r, rel), 10.0, "sample {rel}");
+    }
+    for rel in 6..=12 {
+        assert_eq!(force_at(&r, rel), 0.0, "sample {rel}: latched");
+    }
+    let st = &r.finished.stats;
+    let fault = st.fault.unwrap();
+    assert_eq!(
+        (fault.kind, fault.sample),
+        (FaultKind::HoldOverrun, r.finished.stats.samples - 7)
+    );
+    assert!(fault.duration_ns >= 2 * SLOW_MS * 1_000_000, "{fault:?}");
+    assert_eq!(st.watchdog_trips, 1);
 }
 
 #[test]
@@ -365,6 +395,31 @@ fn the_sim_device_in_the_loop_is_the_simulation_to_the_bit() {
         );
         assert_eq!(live, offline, "{name}, filter {filter_hz:?}");
     }
+}
+
+/// A stop asked for while the sim device runs: the clean stop's zero write ends the run,
+/// it is not a sample of the simulation (the device simulated one more sample, which the
+/// metrics counted, with 0 N the loop never commanded).
+#[test]
+fn the_clean_stops_zero_write_is_not_a_simulated_sample() {
+    use haptic_iss_runtime::SimDevice;
+    use haptic_iss_sim::ValidScenario;
+    let sc = ValidScenario::builtin("paper").unwrap();
+    let spec = sc.controller_spec(ControllerKind::C2).unwrap();
+    let device = SimDevice::new(&sc, SimDevice::scenario_samples(&sc)).unwrap();
+    let mut cfg = RuntimeConfig::new(1.0 / sc.period.seconds());
+    cfg.realtime_priority = None;
+    cfg.watchdog_periods = 1e4;
+    let handle = LoopHandle::start(cfg, device, &spec, Wall::new(sc.setup.environment, 0.0).unwrap()).unwrap();
+    while handle.stats().samples < 50 {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    handle.params().request_stop();
+    let done = handle.wait().unwrap();
+    assert_eq!(done.stop_reason, StopReason::Requested);
+    assert!(done.stats.samples >= 50);
+    assert_eq!(done.device.samples(), done.stats.samples);
+    assert_eq!(done.device.metrics().samples, done.stats.samples);
 }
 
 /// A device whose `read` takes 1.2 periods: every deadline has passed when the sample
