@@ -128,6 +128,8 @@ pub(crate) struct LogWriter {
     stop: Arc<AtomicBool>,
     discard: Arc<AtomicBool>,
     thread: JoinHandle<Result<Vec<LogRow>, String>>,
+    /// The file the log becomes (`None`: in memory only).
+    target: Option<PathBuf>,
 }
 
 /// The file a log is renamed over: a symbolic link's file (the link is kept; a dangling
@@ -156,6 +158,7 @@ impl LogWriter {
     /// A ring of `rows` slots and the thread draining it.
     pub(crate) fn start(config: &LogConfig, rows: usize) -> Result<(Producer<LogRow>, LogWriter), String> {
         let (producer, consumer) = RingBuffer::new(rows.max(1));
+        let mut named = None;
         let file = match &config.csv {
             Some(target) => {
                 // Refused here, before the run: found only at the rename, a directory
@@ -168,6 +171,7 @@ impl LogWriter {
                     ));
                 }
                 let target = file_behind(target)?;
+                named = Some(target.clone());
                 let tmp = partial_path(&target);
                 let f = File::create(&tmp).map_err(|e| format!("log file {}: cannot create: {e}", target.display()))?;
                 Some((BufWriter::new(f), tmp, target))
@@ -182,13 +186,38 @@ impl LogWriter {
             .name("haptic-log".into())
             .spawn(move || drain(consumer, file, keep, stop_seen, &discard_seen))
             .map_err(|e| format!("cannot start the log thread: {e}"))?;
-        Ok((producer, LogWriter { stop, discard, thread }))
+        Ok((
+            producer,
+            LogWriter {
+                stop,
+                discard,
+                thread,
+                target: named,
+            },
+        ))
     }
 
     /// Drains what is left, finishes the file and returns the rows kept in memory.
-    pub(crate) fn finish(self) -> Result<Vec<LogRow>, String> {
+    /// `rows_dropped` rows did not fit the ring during the run: the file would have gaps,
+    /// so it is not written (the target keeps what it held) and the error says why.
+    pub(crate) fn finish(self, rows_dropped: u64) -> Result<Vec<LogRow>, String> {
+        let incomplete = rows_dropped > 0 && self.target.is_some();
+        if incomplete {
+            self.discard.store(true, Ordering::Release);
+        }
         self.stop.store(true, Ordering::Release);
-        self.thread.join().map_err(|_| "the log thread panicked".to_string())?
+        let rows = self
+            .thread
+            .join()
+            .map_err(|_| "the log thread panicked".to_string())??;
+        match &self.target {
+            Some(target) if incomplete => Err(format!(
+                "log file {}: {rows_dropped} rows did not fit the ring buffer (its writer fell behind the loop), so the file, \
+                 which would have gaps, was not written (a larger ring_rows or a faster disk)",
+                target.display()
+            )),
+            _ => Ok(rows),
+        }
     }
 
     /// Ends the log of a loop that never ran (its device did not open): the temporary

@@ -526,7 +526,8 @@ fn run<D: Device>(
     ctx.shared.running.store(false, Ordering::Release);
     drop(ctx.log.take());
     // A log that cannot be written loses the log, not the run's record.
-    let (log, log_error) = match writer.map(LogWriter::finish) {
+    let rows_dropped = ctx.shared.stats.log_dropped.load(Ordering::Relaxed);
+    let (log, log_error) = match writer.map(|w| w.finish(rows_dropped)) {
         Some(Ok(rows)) => (rows, None),
         Some(Err(e)) => (Vec::new(), Some(e)),
         None => (Vec::new(), None),

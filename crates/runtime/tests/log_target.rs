@@ -180,3 +180,35 @@ fn a_device_that_does_not_open_leaves_an_earlier_log_alone() {
     assert_eq!(names, ["run.csv"], "no temporary file is left");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Rows that did not fit the ring (a writer that fell behind) leave gaps: such a file is
+/// not written — the target keeps what it held and the error says why — where before it
+/// was renamed into place as if whole. The ring of two rows overflows at once: the writer
+/// drains it every few milliseconds, the loop fills it every half.
+#[test]
+fn a_log_that_lost_rows_is_not_written_and_says_why() {
+    let dir = std::env::temp_dir().join(format!("hiss-log-dropped-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let target = dir.join("run.csv");
+    std::fs::write(&target, "earlier log\n").unwrap();
+    let (mut spec, wall) = pass_through_on_a_wall();
+    spec.period = SamplingPeriod::from_rate_hz(2000.0).unwrap();
+    let mut cfg = logged_to(&target, Some(400));
+    cfg.rate_hz = 2000.0;
+    cfg.log.ring_rows = 2;
+    let done = LoopHandle::start(cfg, Probe(Arc::new(AtomicBool::new(false))), &spec, wall)
+        .unwrap()
+        .wait()
+        .unwrap();
+    assert!(done.stats.log_dropped > 0, "{:?}", done.stats);
+    let err = done.log_error.expect("an error for the lost rows");
+    assert!(
+        err.contains(&format!("{} rows did not fit", done.stats.log_dropped)),
+        "{err}"
+    );
+    assert!(err.contains("run.csv"), "names the file: {err}");
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "earlier log\n");
+    // No partial file left beside it.
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
