@@ -165,8 +165,8 @@ typedef struct HissMultiAxis3 HissMultiAxis3;
 // `read` gave a NaN or infinite position.
 #define HISS_FAULT_NON_FINITE_READING 5
 
-// The last force was held longer than `(1 + watchdog_periods)·T` before the next write
-// (the loop stalled between samples, or a sample's calls overran together).
+// The force was held longer than `(1 + watchdog_periods)·T` (write to write) at two
+// writes in a row (the loop is not keeping up: a sample's calls overrun together).
 #define HISS_FAULT_HOLD_OVERRUN 6
 
 // No growth, no bounce, no sustained oscillation in the stability window.

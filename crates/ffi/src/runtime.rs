@@ -54,8 +54,8 @@ pub const HISS_FAULT_STALE_SAMPLE: i32 = 3;
 pub const HISS_FAULT_DEVICE_ERROR: i32 = 4;
 /// `read` gave a NaN or infinite position.
 pub const HISS_FAULT_NON_FINITE_READING: i32 = 5;
-/// The last force was held longer than `(1 + watchdog_periods)·T` before the next write
-/// (the loop stalled between samples, or a sample's calls overran together).
+/// The force was held longer than `(1 + watchdog_periods)·T` (write to write) at two
+/// writes in a row (the loop is not keeping up: a sample's calls overrun together).
 pub const HISS_FAULT_HOLD_OVERRUN: i32 = 6;
 
 /// A device as C callbacks. Every callback gets `user`. Return [`HISS_DEVICE_OK`] (0),

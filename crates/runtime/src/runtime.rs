@@ -17,7 +17,7 @@
 //! # Safety
 //!
 //! A `read`, controller step or `write` longer than `watchdog_periods·T`, a force held
-//! longer than `(1 + watchdog_periods)·T` between two writes, a stale
+//! longer than `(1 + watchdog_periods)·T` at two writes in a row, a stale
 //! sample (`DeviceError::Stale`), a failed device call or a non-finite reading latch
 //! a [`Fault`]: the force is 0 from then on (from this sample when found before its
 //! write, else from the next), and the controller is not stepped, until
@@ -593,10 +593,13 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
     let spin = Duration::from_secs_f64(ctx.config.spin_us.map_or(DEFAULT_SPIN_FRACTION * t, |us| us * 1e-6));
     let min_sleep = Duration::from_secs_f64(MIN_SLEEP_FRACTION * t);
     let watchdog_ns = (ctx.config.watchdog_periods * t * 1e9) as u64;
-    // A force is normally held one period, from one write to the next; the watchdog's
-    // bound on top of that covers a stall between samples and calls that overrun together.
+    // A force is normally held one period, from one write to the next. Held longer than
+    // the watchdog's bound on top of that at two writes in a row, the loop is not keeping
+    // up (calls that overrun together, every sample): a fault. One long hold alone is a
+    // stall between samples, already over when seen, and counted as a deadline miss.
     let hold_ns = ((1.0 + ctx.config.watchdog_periods) * t * 1e9) as u64;
     let mut last_write: Option<Instant> = None;
+    let mut held_long = false;
     let limit = ctx.config.force_limit_n;
     let alpha = ctx
         .config
@@ -746,10 +749,13 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
 
         // Write.
         let w0 = Instant::now();
-        if let Some(held_ns) = last_write.map(|w| ns(w, w0)).filter(|&h| h > hold_ns) {
+        let held_ns = last_write.map_or(0, |w| ns(w, w0));
+        if held_ns > hold_ns && core::mem::replace(&mut held_long, true) {
             // Found before this write: it already writes 0.
             (force, saturated) = (0.0, false);
             latch(&mut fault, stats, n, FaultKind::HoldOverrun, held_ns);
+        } else if held_ns <= hold_ns {
+            held_long = false;
         }
         let latched = fault.is_some();
         let written = ctx.device.write(&Actuation {

@@ -37,9 +37,9 @@ pub enum FaultKind {
     /// penetration or velocity is beyond a reading's bounds or whose wall force is not
     /// finite (`Sample::is_valid`: 1e3 m, 1e6 m/s).
     NonFiniteReading,
-    /// The last force was held longer than `(1 + watchdog_periods)·T` before the next
-    /// write: the loop stalled between samples, or a sample's calls, each within the
-    /// bound, took longer together.
+    /// The force was held longer than `(1 + watchdog_periods)·T` (write to write) at two
+    /// writes in a row: the loop is not keeping up, e.g. a sample's calls, each within
+    /// the bound, take longer together.
     HoldOverrun,
 }
 

@@ -232,24 +232,30 @@ fn a_stalled_write_zeroes_the_force_from_the_next_sample() {
     assert!(fault.duration_ns >= 300_000_000);
 }
 
-/// A write and the next read, each within the watchdog's bound, hold the force 110 ms
-/// together, beyond `(1 + watchdog_periods)·T`: the fault is latched before the next
-/// write, which writes 0. (Each call was timed alone, so this held the force unnoticed.)
+/// Writes and reads each within the watchdog's bound hold the force 110 ms together,
+/// beyond `(1 + watchdog_periods)·T`, sample after sample: at the second such hold the
+/// fault is latched before the write, which writes 0. (Each call was timed alone, so this
+/// held the force unnoticed.) One such hold alone, a stall, is a deadline miss only.
 #[test]
-fn calls_that_overrun_together_trip_the_hold_watchdog_before_the_next_write() {
-    let r = run(vec![(5, Action::SlowWrite), (6, Action::SlowRead), (12, Action::Stop)]);
-    for rel in 0..=5 {
+fn calls_that_overrun_together_trip_the_hold_watchdog_at_the_second_long_hold() {
+    let once = run(vec![(5, Action::SlowWrite), (6, Action::SlowRead), (12, Action::Stop)]);
+    assert!((0..=12).all(|rel| force_at(&once, rel) == 10.0));
+    assert_eq!(once.finished.stats.fault, None);
+    assert!(once.finished.stats.deadline_misses >= 1);
+    let mut script = vec![(5, Action::SlowWrite), (15, Action::Stop)];
+    for rel in 6..=7 {
+        script.extend([(rel, Action::SlowRead), (rel, Action::SlowWrite)]);
+    }
+    let r = run(script);
+    for rel in 0..=6 {
         assert_eq!(force_at(&r, rel), 10.0, "sample {rel}");
     }
-    for rel in 6..=12 {
+    for rel in 7..=15 {
         assert_eq!(force_at(&r, rel), 0.0, "sample {rel}: latched");
     }
     let st = &r.finished.stats;
     let fault = st.fault.unwrap();
-    assert_eq!(
-        (fault.kind, fault.sample),
-        (FaultKind::HoldOverrun, r.finished.stats.samples - 7)
-    );
+    assert_eq!((fault.kind, fault.sample), (FaultKind::HoldOverrun, st.samples - 9));
     assert!(fault.duration_ns >= 2 * SLOW_MS * 1_000_000, "{fault:?}");
     assert_eq!(st.watchdog_trips, 1);
 }
