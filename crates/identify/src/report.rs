@@ -194,6 +194,19 @@ fn relative_difference(a: f64, b: f64) -> f64 {
 /// hardware fit of the Omega.7 reports 13.91 %.
 pub const POOR_FIT_RELATIVE_ERROR: f64 = 0.3;
 
+/// Masses of haptic devices, kg: an estimate outside is noted as a likely unit error
+/// (a log in mN or mm scales `m_d` by 1000).
+pub const TYPICAL_MASS_KG: (f64, f64) = (1e-3, 1e2);
+
+/// Lowest rate of a haptic loop, Hz: a log sampled slower is noted (its time in ms reads
+/// as a rate 1000 times low).
+pub const MIN_TYPICAL_RATE_HZ: f64 = 100.0;
+
+/// `f̂_c` above this fraction of the largest force is noted for the equation-error fit:
+/// on chirps of the simulated Omega.7-like device and a 1 kg, 0.5 N·s/m one, `m_d` and
+/// `b_d` were within 2 % up to 30 % and off by 15–180 % at 60 % (docs/IDENTIFICATION.md).
+pub const FRICTION_BIAS_FRACTION: f64 = 0.3;
+
 /// The record of an identification.
 pub fn report_of(log_name: &str, id: &Identification) -> IdentifyReport {
     let ee = &id.equation_error;
@@ -216,6 +229,36 @@ pub fn report_of(log_name: &str, id: &Identification) -> IdentifyReport {
                 haptic_iss_core::error::ShortFloat(v)
             ));
         }
+    }
+    // Plausible in a device's range, but far from a haptic device's: a log in mN or mm
+    // (m_d × 1000 or ÷ 1000) or with its time in ms (the rate reads 1000 times low).
+    let m = id.params.mass_kg;
+    if (DeviceParams::MIN_PARAMETER..=DeviceParams::MAX_PARAMETER).contains(&m)
+        && !(TYPICAL_MASS_KG.0..=TYPICAL_MASS_KG.1).contains(&m)
+    {
+        notes.push(format!(
+            "m_d = {} kg is far from a haptic device's ({} to {} kg): are the force in N, the position in m and the time in s?",
+            haptic_iss_core::error::ShortFloat(m),
+            TYPICAL_MASS_KG.0,
+            TYPICAL_MASS_KG.1
+        ));
+    }
+    let rate_hz = 1.0 / id.sampling.period_s;
+    if rate_hz < MIN_TYPICAL_RATE_HZ {
+        notes.push(format!(
+            "the log's rate is {} Hz, below a haptic loop's {MIN_TYPICAL_RATE_HZ} Hz: is the time column in seconds?",
+            haptic_iss_core::error::ShortFloat(rate_hz)
+        ));
+    }
+    let force_max = id.series.measured_force_n.iter().fold(0.0f64, |a, f| a.max(f.abs()));
+    if id.method == Method::EquationError && id.params.coulomb_n > FRICTION_BIAS_FRACTION * force_max {
+        notes.push(format!(
+            "f_c = {:.3} N is {:.0} % of the largest force ({:.3} N): where the device sticks for much of a cycle the \
+             equation-error fit's m_d and b_d are biased (by tens of % at 60 %); --method output-error stays accurate",
+            id.params.coulomb_n,
+            100.0 * id.params.coulomb_n / force_max,
+            force_max
+        ));
     }
     if id.params.coulomb_n < 0.0 {
         notes.push(format!(

@@ -259,3 +259,39 @@ fn a_poor_fit_is_reported_and_a_good_one_is_not() {
     let (err, noted) = poor(DeviceParams::OMEGA7);
     assert!(err < POOR_FIT_RELATIVE_ERROR && !noted, "relative error {err}");
 }
+
+/// Notes of a likely mistake: a friction large against the force (the equation-error fit
+/// biased: a 1 kg, 0.5 N·s/m device with f_c at 60 % of a 5 N chirp came out with b_d
+/// 180 % high and only 27.5 % relative error, under the poor-fit note's 30 %), and a log
+/// in other units (force in mN: m_d 1000 times high; time in ms: the rate 1000 times low).
+/// The Omega.7's log in SI units gets none of them.
+#[test]
+fn a_large_friction_and_a_log_in_other_units_are_noted() {
+    use haptic_iss_identify::report::report_of;
+    let notes = |log: &Log| report_of("log", &run(Method::EquationError, log)).notes;
+    let has = |notes: &[String], start: &str| notes.iter().any(|n| n.starts_with(start));
+    let clean = notes(&synthetic_log(&ChirpSpec::PAPER_1KHZ, DeviceParams::OMEGA7, LogNoise::TYPICAL).unwrap());
+    for start in ["f_c = ", "m_d = ", "the log's rate"] {
+        assert!(!has(&clean, start), "{start}: {clean:?}");
+    }
+    let chirp = ChirpSpec::new(0.1, 30.0, 5.0, 20.0, 1000.0, haptic_iss_identify::Sweep::Linear).unwrap();
+    let sticky = synthetic_log(&chirp, DeviceParams::new(1.0, 0.5, 3.0).unwrap(), LogNoise::TYPICAL).unwrap();
+    let n = notes(&sticky);
+    assert!(
+        has(&n, "f_c = ") && n.iter().any(|n| n.contains("% of the largest force")),
+        "{n:?}"
+    );
+    let fit = run(Method::OutputError, &sticky);
+    assert!(
+        (fit.params.damping_ns_per_m / 0.5 - 1.0).abs() < 0.05,
+        "{:?}",
+        fit.params
+    );
+    let omega = synthetic_log(&ChirpSpec::PAPER_1KHZ, DeviceParams::OMEGA7, LogNoise::TYPICAL).unwrap();
+    let mut in_mn = omega.clone();
+    in_mn.force_n.iter_mut().for_each(|f| *f *= 1e3);
+    assert!(has(&notes(&in_mn), "m_d = "), "{:?}", notes(&in_mn));
+    let mut in_ms = omega;
+    in_ms.time_s.iter_mut().for_each(|t| *t *= 1e3);
+    assert!(has(&notes(&in_ms), "the log's rate is 1 Hz"), "{:?}", notes(&in_ms));
+}
