@@ -186,7 +186,8 @@ fn check_coefficient_form(
         .collect();
     let largest = points.iter().fold(0.0_f64, |m, (_, r)| m.max(r.norm()));
     for &(theta, want) in &points {
-        if want.norm() < 1e-6 * largest {
+        // `<=`: a reference that is 0 everywhere (a zero numerator) has nothing to compare.
+        if want.norm() <= 1e-6 * largest {
             continue;
         }
         let got = h.eval(C64::from_polar(1.0, theta));

@@ -170,6 +170,40 @@ fn matched_with_an_integrator() {
     assert_relative_eq!(got.re, t / 2.0, max_relative = 1e-4);
 }
 
+/// The device model `1/(m s² + b s)` has its pole at `s = 0`, which c2d maps to a
+/// `den(1)` of rounding size and random sign: the DC gain printed was ±10⁹–10¹¹
+/// depending on the period. It is +∞ (an integrator) for every method and period that
+/// keeps the pole at 1, and a zero numerator discretizes to 0 (it was refused as a
+/// numerical failure, 0/0 in the coefficient check).
+#[test]
+fn a_pole_at_s_0_has_an_infinite_dc_gain_and_a_zero_numerator_gives_0() {
+    let device = TransferFunction::new(&[1.0], &[0.285, 0.739, 0.0]).unwrap();
+    for t in [1e-5, 1e-4, 5e-4, 2e-3, 1e-2] {
+        for method in [Method::Zoh, Method::Foh, Method::Matched] {
+            let h = c2d(&device, t, method).unwrap();
+            assert_eq!(h.dc_gain(), f64::INFINITY, "{method:?} at T = {t}");
+        }
+    }
+    // A pole near, not at, z = 1 keeps its finite gain: 1/(s + 1e-6) at 1 ms, H(1) = 1e6.
+    let slow = TransferFunction::new(&[1.0], &[1.0, 1e-6]).unwrap();
+    assert_relative_eq!(
+        c2d(&slow, 1e-3, Method::Zoh).unwrap().dc_gain(),
+        1e6,
+        max_relative = 1e-6
+    );
+    let zero = TransferFunction::new(&[0.0], &[1.0, 1.0]).unwrap();
+    for method in [
+        Method::Zoh,
+        Method::Foh,
+        Method::Tustin { prewarp_hz: None },
+        Method::Matched,
+    ] {
+        let h = c2d(&zero, 2e-3, method).unwrap();
+        assert!(h.num().iter().all(|&c| c == 0.0), "{method:?}: {:?}", h.num());
+        assert_eq!(h.dc_gain(), 0.0, "{method:?}");
+    }
+}
+
 #[test]
 fn integrator_and_double_integrator_by_hand() {
     let t = 0.01;
