@@ -339,6 +339,20 @@ fn bode_with_user_coefficients() {
     assert_eq!(s["compensator"], "user");
     let want = 0.002 * (0.3741 / 0.7569 - 0.5);
     assert!((s["hprime_s"].as_f64().unwrap() - want).abs() < 1e-15);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("warning"));
+    // An unstable C(z), 1/(z − 2), is analysed (H(0) = −1) with a warning on stderr: it
+    // printed its figures as any other.
+    let out = run(&[
+        "bode",
+        "--c-num",
+        "1",
+        "--c-den",
+        "1,-2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("warning: C(z) is unstable"));
     let _ = std::fs::remove_dir_all(&dir);
     // An integrating C(z) has no Taylor series at s = 0, a non-causal one no realisation: exit 2.
     let dir = temp_dir("bode-user-bad");

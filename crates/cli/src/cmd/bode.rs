@@ -90,6 +90,9 @@ pub fn run(args: &Args) -> Result<()> {
         "T = {} s, compensator {}: H(0) = {h0}, H'(0) = {:.6e} s ({:.4e}·T), H''(0) = {:.6e} s²",
         s.period_s, s.compensator, s.hprime_s, s.hprime_over_t, s.hsecond_s2
     );
+    if !s.compensator_stable {
+        eprintln!("warning: C(z) is unstable (compensator_stable in bode_summary.json): a loop cannot run it");
+    }
     for f in &s.files {
         println!("wrote {}", f.display());
     }
