@@ -7,10 +7,16 @@
 //!   the stiffness memory (`k(n−1)`, compensator state) resets to 0, so every
 //!   contact starts from rest.
 //! - **Displayed stiffness** `k_dis(n) = F_e(n)/x_h(n)` (eq 1), and the rendered
-//!   stiffness `k_c(n)` is clamped at ≥ 0: a wall never pulls.
+//!   stiffness `k_c(n)` is clamped at ≥ 0. Without a compensator the force `k_c·x_h`
+//!   then never pulls; through C2's `C(z)` it can, briefly: the compensator's output
+//!   goes below 0 when the force falls below about 0.43 of its previous value within
+//!   one sample (a fast withdrawal; the paper's C2 has no clamp there, and the loop
+//!   model of the analysis and of C4-FOH's certificate is the linear `C(z)`).
 //! - **Safe output**: if an input is NaN or infinite, or a position or velocity is
 //!   beyond a reading's bounds ([`Sample::is_valid`]: 1e3 m, 1e6 m/s; a glitch of the
-//!   sensor chain, not a measurement), or the computed force is not finite, the
+//!   sensor chain, not a measurement), or the displayed stiffness `F_e/x_h` overflows
+//!   (a finite force over a penetration of a few 1e-324 m), or the computed force is
+//!   not finite, the
 //!   controller holds the force it commanded at the previous step
 //!   (as a device does on a missed sample), leaves its state untouched, and
 //!   counts the event in [`Diagnostics::nonfinite_inputs`]. The commanded force is

@@ -172,6 +172,10 @@ impl Controller for C4 {
         }
         let ladder = &self.config.ladder;
         let k_dis = f_e / x;
+        if !k_dis.is_finite() {
+            // A finite force over a penetration of a few 1e-324 m: no stiffness to render.
+            return hold_on_nonfinite(&mut self.diag);
+        }
         let target = ladder.nearest_rung_from(k_dis, self.target_hint);
         let (rung, budget, blocked) = if self.in_contact {
             self.climb(target)

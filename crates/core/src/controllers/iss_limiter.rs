@@ -341,6 +341,10 @@ impl Controller for IssController {
             return 0.0;
         }
         let k_dis = f_e / x;
+        if !k_dis.is_finite() {
+            // A finite force over a penetration of a few 1e-324 m: no stiffness to limit.
+            return hold_on_nonfinite(&mut self.diag);
+        }
         if self.config.start == RateStart::FirstContact && !self.diag.in_contact {
             // Contact onset: the rate limit starts from this sample's k_dis, not from 0.
             self.previous_measured_n_per_m = k_dis;
