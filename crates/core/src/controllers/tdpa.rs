@@ -9,7 +9,7 @@
 //! penetration, `F` pushing out), so a positive observed energy is energy absorbed
 //! (the same sign as the paper's stored energy, eq 7).
 //!
-//! # Observer and controller (Hannaford & Ryu 2002, section III)
+//! # Observer and controller (Hannaford & Ryu 2002, as widely reproduced)
 //!
 //! ```text
 //! (T1)  E(n) = T·Σ_{k≤n} F(k)·v(k)                       passivity observer
@@ -20,7 +20,8 @@
 //! Which force and velocity samples are conjugate under a zero-order hold is left
 //! open by (T1); both readings are available ([`EnergyPairing`]):
 //!
-//! - [`EnergyPairing::HeldForce`] (default): the force `F(k−1)` commanded at step
+//! - [`EnergyPairing::HeldForce`] ([`TdpaConfig::new`]'s; the run-time `tdpa` uses the
+//!   textbook form below unless [`TdpaVariant::HeldForce`] is chosen): the force `F(k−1)` commanded at step
 //!   `k−1` is held while the device moves by `Δx(k)`, so the energy that really
 //!   flowed in that interval is `F(k−1)·Δx(k)` — exact for a ZOH, no velocity
 //!   estimate needed. The PC predicts the next interval with the velocity estimate,
@@ -47,7 +48,8 @@
 //!   (for a spring it adds about `kT/2` of damping, the negative damping of the
 //!   hold, eq 5), instead of in bursts.
 //!
-//! The PC damping is capped at [`held_damper_limit`] `= m_d/T` by default: above it
+//! The held-force form caps the PC damping at [`held_damper_limit`] `= m_d/T` (the
+//! textbook form does not): above it
 //! the held damper force reverses the device's motion within one period and the PC
 //! feeds its own deficit (measured: the reference and windowed variants run away
 //! without the cap, `docs/BASELINES.md`).
@@ -139,7 +141,8 @@ pub struct TdpaConfig {
 /// The two PO/PC forms of the run-time `tdpa` controller (`ControllerSpec::tdpa_variant`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum TdpaVariant {
-    /// [`TdpaConfig::textbook`]: Hannaford & Ryu (2002) as printed (default).
+    /// [`TdpaConfig::textbook`]: Hannaford & Ryu's (2002) PO/PC as widely reproduced
+    /// (default; docs/BASELINES.md says which sources were read).
     #[default]
     Textbook,
     /// [`TdpaConfig::held_force`]: held force × displacement, `α ≤ m_d/T`.
