@@ -59,9 +59,10 @@ pub struct LineChart<'a> {
     pub series: &'a [Series],
 }
 
-/// The colours used for series, in order.
+/// The colours used for series, in order: ten, one for each controller kind of a figure
+/// that shows them all (with eight, the ninth and tenth repeated the first two).
 pub fn palette(i: usize) -> RGBColor {
-    const P: [RGBColor; 8] = [
+    const P: [RGBColor; 10] = [
         RGBColor(31, 119, 180),
         RGBColor(214, 39, 40),
         RGBColor(44, 160, 44),
@@ -70,8 +71,43 @@ pub fn palette(i: usize) -> RGBColor {
         RGBColor(140, 86, 75),
         RGBColor(227, 119, 194),
         RGBColor(23, 190, 207),
+        RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
     ];
     P[i % P.len()]
+}
+
+/// The corner of the plot with the fewest data points in it (a box of 35 % of the width
+/// and 45 % of the height), for the legend; the upper right on a tie. The x axis is
+/// taken in logarithms when `log_x`.
+fn legend_corner(series: &[Series], x: (f64, f64), y: (f64, f64), log_x: bool) -> SeriesLabelPosition {
+    let fx = |v: f64| {
+        if log_x {
+            (v.ln() - x.0.ln()) / (x.1.ln() - x.0.ln())
+        } else {
+            (v - x.0) / (x.1 - x.0)
+        }
+    };
+    let fy = |v: f64| (v - y.0) / (y.1 - y.0);
+    // Upper right, upper left, lower right, lower left.
+    let mut counts = [0usize; 4];
+    for &(px, py) in series.iter().flat_map(|s| s.points.iter()) {
+        let (u, w) = (fx(px), fy(py));
+        if !(u.is_finite() && w.is_finite()) {
+            continue;
+        }
+        let (right, left, top, bottom) = (u > 0.65, u < 0.35, w > 0.55, w < 0.45);
+        counts[0] += usize::from(right && top);
+        counts[1] += usize::from(left && top);
+        counts[2] += usize::from(right && bottom);
+        counts[3] += usize::from(left && bottom);
+    }
+    match (0..4).min_by_key(|&i| (counts[i], i)) {
+        Some(1) => SeriesLabelPosition::UpperLeft,
+        Some(2) => SeriesLabelPosition::LowerRight,
+        Some(3) => SeriesLabelPosition::LowerLeft,
+        _ => SeriesLabelPosition::UpperRight,
+    }
 }
 
 /// Draws onto a backend area, then hands the finished bytes to `save`.
@@ -160,6 +196,20 @@ macro_rules! draw_lines {
         let root = $root;
         root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
         let ((x0, x1), (y0, y1)) = ranges(c.series);
+        // A logarithmic axis starts at the smallest positive x.
+        let (lx0, lx1) = if c.log_x {
+            let lo = c
+                .series
+                .iter()
+                .flat_map(|s| s.points.iter())
+                .map(|p| p.0)
+                .filter(|x| *x > 0.0)
+                .fold(f64::INFINITY, f64::min);
+            let lo = if lo.is_finite() { lo } else { 1e-3 };
+            (lo, x1.max(lo * 10.0))
+        } else {
+            (x0, x1)
+        };
         let mut builder = ChartBuilder::on(root);
         builder
             .caption(c.title, ("sans-serif", 24))
@@ -206,23 +256,15 @@ macro_rules! draw_lines {
                         .background_style(WHITE.mix(0.85))
                         .border_style(BLACK)
                         .label_font(("sans-serif", 16))
-                        .position(SeriesLabelPosition::UpperRight)
+                        .position(legend_corner(c.series, (lx0, lx1), (y0, y1), c.log_x))
                         .draw()
                         .map_err(|e| anyhow!("{e}"))?;
                 }
             }};
         }
         if c.log_x {
-            let lo = c
-                .series
-                .iter()
-                .flat_map(|s| s.points.iter())
-                .map(|p| p.0)
-                .filter(|x| *x > 0.0)
-                .fold(f64::INFINITY, f64::min);
-            let lo = if lo.is_finite() { lo } else { 1e-3 };
             body!(builder
-                .build_cartesian_2d((lo..x1.max(lo * 10.0)).log_scale(), y0..y1)
+                .build_cartesian_2d((lx0..lx1).log_scale(), y0..y1)
                 .map_err(|e| anyhow!("{e}"))?);
         } else {
             body!(builder.build_cartesian_2d(x0..x1, y0..y1).map_err(|e| anyhow!("{e}"))?);
@@ -432,6 +474,30 @@ pub fn heat_map(path: &Path, map: &HeatMap) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The legend goes to the corner the data leave empty: the upper right by default,
+    /// another corner when a line runs through it (the force figures' release phase sat
+    /// under the legend).
+    #[test]
+    fn the_legend_takes_the_emptiest_corner() {
+        let line = |pts: Vec<(f64, f64)>| vec![Series::new("a", pts, 0)];
+        let (x, y) = ((0.0, 1.0), (0.0, 1.0));
+        let corner = |s: &[Series]| format!("{:?}", legend_corner(s, x, y, false));
+        // A falling diagonal crosses the upper left and the lower right.
+        let falling = line((0..=100).map(|i| (i as f64 / 100.0, 1.0 - i as f64 / 100.0)).collect());
+        assert_eq!(corner(&falling), format!("{:?}", SeriesLabelPosition::UpperRight));
+        // A rising one the lower left and the upper right.
+        let rising = line((0..=100).map(|i| (i as f64 / 100.0, i as f64 / 100.0)).collect());
+        assert_eq!(corner(&rising), format!("{:?}", SeriesLabelPosition::UpperLeft));
+        // Everything high: a lower corner, the right one first.
+        let high = line((0..=100).map(|i| (i as f64 / 100.0, 0.9)).collect());
+        assert_eq!(corner(&high), format!("{:?}", SeriesLabelPosition::LowerRight));
+        // On a logarithmic axis the fractions are of the logarithms: x from 1 to 1000 with
+        // points at 1–10 only fills the left third.
+        let left = line((0..=50).map(|i| (1.0 + 9.0 * i as f64 / 50.0, 0.9)).collect());
+        let c = format!("{:?}", legend_corner(&left, (1.0, 1000.0), y, true));
+        assert_eq!(c, format!("{:?}", SeriesLabelPosition::UpperRight));
+    }
 
     /// The encoded PNG decodes to the same RGB pixels, at the same size.
     #[test]

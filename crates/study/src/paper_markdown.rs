@@ -41,6 +41,16 @@ fn sign_word(e: f64) -> &'static str {
 }
 
 /// "Guarantee covers the rendered force": the sampled-loop certificate's violations.
+/// `v` to 6 significant digits, in fixed notation (a reference check's computed value
+/// beside its reference: −0.00574713 against −0.00575, not −0.0057).
+fn significant(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let decimals = (5 - libm::floor(libm::log10(v.abs())) as i32).max(0) as usize;
+    format!("{v:.decimals$}")
+}
+
 fn coverage(c: Option<MonitorReport>) -> String {
     match c {
         Some(c) if c.certificate_violations == 0 => format!("yes (0 of {} samples violate)", c.checked_samples),
@@ -108,6 +118,33 @@ pub fn metrics_table(rows: &[RunRow], with_paper: bool) -> String {
     s
 }
 
+/// The heading and introduction of Table 4's section.
+pub const TABLE4_INTRO: &str = "## Table 4: force error and stored energy\n\nError `F_r − F_e` of the held force \
+    against the environment force at the true device state, over samples in contact; stored energy `∫F_r ẋ dt` (eq 7, \
+    positive = absorbed). Paper values are hardware measurements (section V, Table 4); the simulation can match the \
+    ordering, the signs and the size of the improvement, not the digits, and the checks below say which it does. \
+    The last column is the sampled-loop certificate's monitor (docs/CERTIFICATE.md): a contact sample violates it \
+    where the rendered stiffness is not certified, 0 included (the free device, whose position integrates the force, \
+    is not ISS), though a stiffness of 0 renders no force.\n\n";
+
+/// The heading and introduction of the simulated Z-width section: the sweep's scenario
+/// (`description`, `points` walls from 200 to 30 000 N/m) and pass-through's bounds.
+pub fn zwidth_intro(r: &ReproduceReport, description: &str, points: usize) -> String {
+    let exact = r
+        .exact_zwidth
+        .iter()
+        .find(|z| z.loop_name == "passthrough" && z.delay_samples == 0)
+        .map_or("–".to_string(), |z| lim(z.max_stiffness_n_per_m, 1));
+    format!(
+        "## Z-width\n\nSimulated (scenario `zwidth`: {description}; each run starts at the static equilibrium of the \
+         press; wall without damping, {points} stiffness values from 200 to 30 000 N/m). Pass-through's first-order \
+         passivity bound is 2b_d/T = {:.1} N/m, its exact Z-width {exact} N/m (below). A controller that limits what \
+         it renders (VC, FBA, C1–C4) can be stable on every wall by rendering less than `k_e`: \"stable\" is the \
+         simulator's verdict, and each wall's force error is in `sweep/sweep.csv`.\n\n",
+        2.0 * r.damping_ns_per_m / r.period_s
+    )
+}
+
 /// The checks under Table 4: the ordering C2 < C1 < the best passivity method, the
 /// reductions against the paper's, and the stability verdicts; ends with the heading of
 /// the discussion ([`discussion`]).
@@ -135,8 +172,9 @@ pub fn table4_checks(r: &ReproduceReport) -> String {
     let _ = writeln!(
         md,
         "- C2 RMSE reduction against the best passivity method: **{} %** (paper: {} %); max-error reduction: **{} %** \
-         (paper: {} %).\n- C2 against C1: RMSE −{} % (paper {} %), max error −{} % (paper {} %).\n- Stability verdict \
-         (docs/SIMULATOR.md): {}.\n\n### Where the simulation and the paper differ, and why\n",
+         (paper: {} %).\n- C2 against C1: RMSE reduction {} % (paper {} %), max-error reduction {} % (paper {} %).\n- \
+         Stored-energy signs as the paper's: {} of {}.\n- Stability verdict (docs/SIMULATOR.md): {}.\n\n{}### Where \
+         the simulation and the paper differ, and why\n",
         opt(sim.rmse_vs_best_passivity_percent, 2),
         opt(pap.rmse_vs_best_passivity_percent, 2),
         opt(sim.max_error_vs_best_passivity_percent, 2),
@@ -145,13 +183,46 @@ pub fn table4_checks(r: &ReproduceReport) -> String {
         opt(pap.rmse_vs_c1_percent, 2),
         opt(sim.max_error_vs_c1_percent, 2),
         opt(pap.max_error_vs_c1_percent, 2),
+        t4.rows.iter().filter(|x| x.energy_sign_matches).count(),
+        t4.rows.len(),
         if t4.not_stable.is_empty() {
             "every controller stable".to_string()
         } else {
             format!("not stable: {}", t4.not_stable.join(", "))
-        }
+        },
+        reproduced(t4)
     );
     md
+}
+
+/// What of Table 4 the simulation reproduces: the ordering, and whether the signs and the
+/// size of the improvement do too. The size is C2's RMSE as a fraction of the best
+/// passivity method's (what a reduction leaves), reproduced within a factor of 2 of the
+/// paper's: reductions of 99.9 % and 86 % leave 0.1 % and 14 %, not the same size.
+fn reproduced(t4: &crate::paper::Table4Checks) -> String {
+    let signs = t4.rows.iter().all(|x| x.energy_sign_matches);
+    let size = match (
+        t4.simulated.rmse_vs_best_passivity_percent,
+        t4.paper.rmse_vs_best_passivity_percent,
+    ) {
+        (Some(a), Some(b)) if b < 100.0 => (0.5..=2.0).contains(&((100.0 - a) / (100.0 - b))),
+        _ => false,
+    };
+    let ordering = t4.ordering_holds == Some(true);
+    format!(
+        "So this run reproduces {}; {}.\n\n",
+        if ordering {
+            "Table 4's ordering"
+        } else {
+            "not even Table 4's ordering"
+        },
+        match (signs, size) {
+            (true, true) => "the energy signs and the size of the improvement too".to_string(),
+            (true, false) => "the energy signs, but not the size of the improvement (why: below)".to_string(),
+            (false, true) => "the size of the improvement, but not every energy sign (why: below)".to_string(),
+            (false, false) => "neither every energy sign nor the size of the improvement (why: below)".to_string(),
+        }
+    )
 }
 
 /// The force-source section (scenario `force-source`): its heading, text and metrics table.
@@ -221,7 +292,7 @@ pub fn limits_section(r: &ReproduceReport) -> String {
             md,
             "| {} | {} | {} | ±{} | {ok} |",
             c.quantity,
-            opt(c.computed, 4),
+            c.computed.map_or("–".to_string(), significant),
             c.reference,
             c.tolerance
         );
@@ -323,8 +394,9 @@ pub fn discussion(r: &ReproduceReport) -> String {
                  limit cannot do. A possible explanation (a hypothesis, not verified here): that curve is what the \
                  *rendered* reading does when `h(0) > 0`, and the paper's eq 42 prints `h(0) = +3.39` (docs/ERRATA.md \
                  item 2; the conditions give {}, with which the rendered reading never leaves 0, see the readings \
-                 table). The simulated C2 therefore renders the wall almost exactly, and the hardware's remaining \
-                 error (friction, unmodelled dynamics, sensor noise) is absent.",
+                 table). The simulated C2 therefore renders the wall almost exactly; what the hardware adds beyond \
+                 the modelled Coulomb friction and 10 µm encoder (unmodelled dynamics, a real hand, amplifier and \
+                 sensor effects) is absent.",
                 m.force_rmse_n,
                 p.force_rmse_n,
                 c2.limited_samples,
@@ -345,7 +417,9 @@ pub fn discussion(r: &ReproduceReport) -> String {
         let m = &vc.metrics;
         let _ = writeln!(
             s,
-            "- VC renders the series spring `k_vc·k_dis/(k_vc + k_dis)`; at the held 10 N its error is {:.2} N max \
+            "- VC couples the device to a proxy on the wall through its spring `k_vc` (docs/BASELINES.md): the proxy \
+             sits where `k_vc·(x − p)` balances the wall's force at `p`, so the wall is rendered softer; at the held \
+             10 N its error is {:.2} N max \
              (paper {:.2} N). In the simulated press the device sits at full depth for most of the contact time, so \
              the RMSE is close to the max error ({:.2} vs {:.2} N; paper {:.2} vs {:.2} N).",
             m.force_max_error_n,
@@ -385,17 +459,47 @@ pub fn discussion(r: &ReproduceReport) -> String {
             ""
         }
     );
-    if let Some(pt) = find("passthrough") {
+    let fs = |name: &str| r.force_source.iter().find(|x| x.controller == name);
+    if let (Some(pt), Some(pt_fs)) = (find("passthrough"), fs("passthrough")) {
         let _ = writeln!(
             s,
-            "- With the hand impedance (b_h = 2 N·s/m adds to b_d) even pass-through is {} in this scenario (RMSE {:.3} \
-             N): the operator's damping stabilises the loop, as the paper notes in section II. Without the hand \
-             (force-source table) the margins are those of the device alone.",
+            "- Pass-through is {} in this scenario (RMSE {:.3} N) and {} without the hand (force-source table, RMSE \
+             {:.3} N){}",
             pt.metrics.verdict.as_str(),
-            pt.metrics.force_rmse_n
+            pt.metrics.force_rmse_n,
+            pt_fs.metrics.verdict.as_str(),
+            pt_fs.metrics.force_rmse_n,
+            if pt_fs.metrics.verdict == pt.metrics.verdict {
+                ": the hand's damping (b_h = 2 N·s/m) is not what decides it here."
+            } else {
+                ": the hand's damping (b_h = 2 N·s/m, added to b_d) makes the difference, as the paper notes in \
+                 section II."
+            }
         );
     }
-    let fs = |name: &str| r.force_source.iter().find(|x| x.controller == name);
+    if let Some(tdpa) = find("tdpa").filter(|t| t.limited_samples == 0) {
+        let _ = writeln!(
+            s,
+            "- TDPA's observer never acted here (0 limited samples; RMSE {:.3} N, as pass-through): the textbook \
+             observer pairs each force with the backward-difference velocity of the same sample, which books a held \
+             spring as dissipated energy (docs/BASELINES.md), so it sees no deficit to remove.",
+            tdpa.metrics.force_rmse_n
+        );
+    }
+    let zw = |name: &str| {
+        r.exact_zwidth
+            .iter()
+            .find(|z| z.loop_name == name && z.delay_samples == 0)
+            .map_or("–".to_string(), |z| lim(z.max_stiffness_n_per_m, 0))
+    };
+    let _ = writeln!(
+        s,
+        "- The simulated C2 uses the exact FOH inverse (`H'(0) = 0`, exact Z-width {} N/m), not the paper's rounded \
+         C(z) of eq 32 (`H'(0) = {:.3e}·T`, {} N/m); the limits and Bode sections give both.",
+        zw("c2_foh"),
+        r.errata.hprime_rounded_over_t,
+        zw("c2_foh_rounded")
+    );
     if let (Some(a), Some(b)) = (fs("c2"), fs("vc")) {
         let _ = writeln!(
             s,
@@ -454,4 +558,20 @@ pub fn errata(r: &ReproduceReport) -> String {
         e.hprime_exact_over_t,
         lim(e.rounded_condition2_limit_n_per_m, 1)
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::significant;
+
+    /// Six significant digits whatever the size: a reference check's computed value
+    /// must show the digits its tolerance is about.
+    #[test]
+    fn significant_keeps_six_digits() {
+        assert_eq!(significant(-0.005747126436781602), "-0.00574713");
+        assert_eq!(significant(739.639290281244), "739.639");
+        assert_eq!(significant(21869.624921079543), "21869.6");
+        assert_eq!(significant(1234567.8), "1234568");
+        assert_eq!(significant(0.0), "0");
+    }
 }

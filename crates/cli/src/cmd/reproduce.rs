@@ -17,7 +17,7 @@ use haptic_iss_sim::TraceRow;
 use haptic_iss_study::paper::{reproduce, ReproduceRequest};
 use haptic_iss_study::paper_markdown::{
     discussion, errata, force_source_section, hardware_section, lim, limits_section, metrics_table, opt,
-    readings_section, table4_checks,
+    readings_section, table4_checks, zwidth_intro, TABLE4_INTRO,
 };
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -94,10 +94,7 @@ pub fn run(args: &Args) -> Result<()> {
          simulated per run, seed {}. All numbers below come from this run; nothing is tuned to a target.\n",
         r.scenario, r.description, r.mass_kg, r.damping_ns_per_m, r.coulomb_n, r.period_s, r.duration_s, r.seed
     );
-    md += "## Table 4: force error and stored energy\n\nError `F_r − F_e` of the held force against the environment \
-           force at the true device state, over samples in contact; stored energy `∫F_r ẋ dt` (eq 7, positive = \
-           absorbed). Paper values are hardware measurements (section V, Table 4); the simulation can match the \
-           ordering, the signs and the size of the improvement, not the digits.\n\n";
+    md += TABLE4_INTRO;
     md += &metrics_table(&r.paper, true);
     let per: Vec<String> = ControllerKind::ALL
         .iter()
@@ -124,15 +121,7 @@ pub fn run(args: &Args) -> Result<()> {
     let ks = sweep::geometric_grid(200.0, 30_000.0, 48);
     let sweep_report = sweep::compute(&zbase, &ControllerKind::ALL, &ks, 0.0, true)?;
     let sweep_files = sweep::write_outputs(&out.join("sweep"), &sweep_report)?;
-    let _ = writeln!(
-        md,
-        "## Z-width\n\nSimulated (scenario `zwidth`: {}; each run starts at the static equilibrium of the press; wall \
-         without damping, {} stiffness values from 200 to 30 000 N/m); the linear sampled-data limit of pass-through \
-         is 2b_d/T = {:.1} N/m.\n",
-        zbase.description,
-        ks.len(),
-        2.0 * r.damping_ns_per_m / r.period_s
-    );
+    md += &zwidth_intro(&r, &zbase.description, ks.len());
     md += &sweep_report.zwidth_markdown();
     let pngs: Vec<PathBuf> = sweep_files
         .into_iter()
