@@ -261,8 +261,11 @@ impl<C: Controller> NormalAxis<C> {
     /// plus the environment's tangential force `F_e − (F_e·n̂)n̂`, passed unchanged.
     ///
     /// Safe output: the vector is always finite. A non-finite input holds the normal
-    /// force (the controller's rule) and drops the tangential part; so does a sum that
-    /// overflows (inputs near `f64::MAX`), leaving the finite normal force alone.
+    /// force (the controller's rule: a NaN in any component of the position or velocity
+    /// makes its projection NaN). The tangential part is dropped where it is not finite
+    /// (a non-finite environment force, or a sum that overflows near `f64::MAX`),
+    /// leaving the finite normal force alone; a bad position or velocity with a finite
+    /// `F_e` keeps passing `F_e`'s tangential part.
     pub fn step(&mut self, sample: &VectorSample<3>) -> [f64; 3] {
         let s = self.normal_sample(sample);
         let f_n = self.controller.step(&s);
