@@ -16,7 +16,8 @@
 //! | `abbott-okamura` | passivity | `K ≤ min(2b_d/T, 2f_c/Δ)` | Abbott & Okamura 2005 |
 //! | `exact-zwidth` | stability | spectral radius of the sampled loop `< 1` | [`crate::zwidth`] |
 //! | `iss-alpha` | certificate | `α` of eq 25 (conditions I–IV) | Kim & Lee 2022, eq 25/28 |
-//! | `weighted-envelope` | certificate | `sup_λ` of the weighted static limit, `b_d/\|H'(0)\|` | docs/CERTIFICATE.md |
+//! | `weighted-envelope` | certificate | `sup_λ` of the weighted static limit, `b_d/\|H'(0)\|` (approached as λ → 0, not reached: no operating point) | docs/CERTIFICATE.md |
+//! | `weighted-c3` | certificate | the weighted static limit at C3's `λ = (1 − ρ)b_d/m_d`, `ρ = 0.95` | docs/CERTIFICATE.md |
 //!
 //! The published conditions are evaluated exactly as published: Colgate & Schenkel,
 //! Gil et al. and Abbott & Okamura have no delay term, Abbott & Okamura no wall
@@ -27,15 +28,17 @@
 //!
 //! # Recommended cap
 //!
-//! The largest *certified* stiffness that the exact Z-width confirms (a certificate
-//! above the exact boundary is not one for this loop), with its margin to the exact
-//! boundary, `k_zwidth/k_cap − 1`. The sampled-loop certificate is not part of this
-//! module yet.
+//! C4's certified ladder top where the sampled-loop certificate applies; else the
+//! largest *certified* stiffness that the exact Z-width confirms (a certificate above
+//! the exact boundary is not one for this loop), with its margin to the exact boundary,
+//! `k_zwidth/k_cap − 1`. The envelope's supremum is never recommended: at
+//! `b_d/|H'(0)|` the weight is 0 and nothing is certified.
 
 use crate::error::AnalysisError;
 use crate::zwidth::{max_stable_stiffness_for_wall_n_per_m, VelocityEstimate, Wall, ZwidthLoop};
+use haptic_iss_core::controllers::c3_lambda_per_s;
 use haptic_iss_core::sampled::{LadderOptions, SampledLoop, StiffnessLadder, MAX_CERTIFIED_DELAY_SAMPLES};
-use haptic_iss_core::weighted::WeightedEnvelope;
+use haptic_iss_core::weighted::{WeightedCertificate, WeightedEnvelope};
 use haptic_iss_core::{Compensator, DeviceParams, IssModel, SamplingPeriod};
 use serde::Serialize;
 
@@ -286,7 +289,21 @@ pub fn stiffness_budget(input: &BudgetInput) -> Result<Budget, AnalysisError> {
             criterion: "weighted-envelope",
             kind: CriterionKind::Certificate,
             max_stiffness_n_per_m: envelope.static_limit_sup(),
-            condition: "sup over lambda of the static limit, b/|H'(0)|",
+            condition: "sup over lambda of the static limit, b/|H'(0)| (not reached: no operating point)",
+            source: "docs/CERTIFICATE.md",
+            ignores: with(cert_ignores.clone(), if filtered { &["velocity filter"] } else { &[] }),
+        });
+        let c3 = WeightedCertificate::for_model(model, c3_lambda_per_s(dev))?;
+        criteria.push(Criterion {
+            criterion: "weighted-c3",
+            kind: CriterionKind::Certificate,
+            // Nothing certified at this weight: 0 N/m, as for alpha.
+            max_stiffness_n_per_m: if c3.static_interval().is_empty() {
+                Some(0.0)
+            } else {
+                c3.static_limit()
+            },
+            condition: "weighted static limit at C3's lambda = 0.05 b_d/m_d",
             source: "docs/CERTIFICATE.md",
             ignores: with(cert_ignores, if filtered { &["velocity filter"] } else { &[] }),
         });
@@ -357,7 +374,11 @@ fn recommend(criteria: &[Criterion], exact: Option<f64>) -> Recommendation {
     let confirmed = |k: f64| exact.is_none_or(|z| k <= z);
     let best = criteria
         .iter()
-        .filter(|c| c.kind == CriterionKind::Certificate && c.criterion != "sampled-loop")
+        // Neither a frozen-stiffness limit (the Z-width itself) nor a supremum that is
+        // not reached is an operating point.
+        .filter(|c| {
+            c.kind == CriterionKind::Certificate && !matches!(c.criterion, "sampled-loop" | "weighted-envelope")
+        })
         .filter_map(|c| c.max_stiffness_n_per_m.map(|k| (c.criterion, k)))
         .filter(|&(_, k)| k > 0.0 && confirmed(k))
         .fold(None::<(&'static str, f64)>, |acc, (n, k)| match acc {
@@ -406,10 +427,46 @@ mod tests {
             assert!(four.contains(&c), "{c} at 4 samples: {four:?}");
         }
         let five = names(MAX_CERTIFIED_DELAY_SAMPLES + 1);
-        for c in ["iss-alpha", "weighted-envelope", "sampled-loop", "sampled-loop-c4-cap"] {
+        for c in [
+            "iss-alpha",
+            "weighted-envelope",
+            "weighted-c3",
+            "sampled-loop",
+            "sampled-loop-c4-cap",
+        ] {
             assert!(!five.contains(&c), "{c} at 5 samples: {five:?}");
         }
         assert!(five.contains(&"exact-zwidth") && five.contains(&"hulin"), "{five:?}");
+    }
+
+    /// Where C4's ladder does not apply (a wall damping), the cap is a stiffness some
+    /// weight certifies: C3's, `(b_d − m_dλ)/|H'(0)|` at `λ = 0.05·b_d/m_d`, i.e.
+    /// `0.95·2b_d/T` = 702.05 N/m without delay and `0.95·b_d/(3T/2)` at one sample. The
+    /// envelope's `b_d/|H'(0)|` (739 N/m, 246.33) was recommended, which no weight
+    /// certifies (it is approached as λ → 0).
+    #[test]
+    fn the_recommended_cap_is_certified_by_a_weight_not_the_envelopes_supremum() {
+        let (b, t) = (0.739, 0.002);
+        for (d, want) in [(0, 0.95 * 2.0 * b / t), (1, 0.95 * b / (1.5 * t))] {
+            for wall in [1e-6, 2.0] {
+                let r = stiffness_budget(&BudgetInput {
+                    delay_samples: d,
+                    wall: Wall {
+                        damping_ns_per_m: wall,
+                        ..BudgetInput::paper().wall
+                    },
+                    ..BudgetInput::paper()
+                })
+                .unwrap()
+                .recommended;
+                assert_eq!(r.criterion, Some("weighted-c3"), "d = {d}, B = {wall}");
+                let k = r.max_stiffness_n_per_m.unwrap();
+                assert!(
+                    (k / want - 1.0).abs() < 1e-12,
+                    "d = {d}, B = {wall}: {k} against {want}"
+                );
+            }
+        }
     }
 
     /// 1 kg with 0.5 N·s/m: condition II (eq 22, `b_d − m_d + H'(0)k > 0`) holds for no

@@ -254,6 +254,10 @@ fn budget_for_a_device_given_by_flags_follows_each_published_formula() {
     close(&v, "exact-zwidth", independent_k_max(m, b, t, wall_b, 1), 1e-6);
     // With one sample of delay H'(0) = −3T/2: the envelope is b/(3T/2), Hulin's bound at B = 0.
     close(&v, "weighted-envelope", b / (1.5 * t), 1e-12);
+    // C3's weight λ = 0.05·b/m keeps 95 % of it, and that is the recommended cap (the
+    // envelope itself is a supremum no weight reaches; α is lower here).
+    close(&v, "weighted-c3", 0.95 * b / (1.5 * t), 1e-12);
+    assert_eq!(v["recommended"]["criterion"], "weighted-c3");
     let cap = v["recommended"]["max_stiffness_n_per_m"].as_f64().unwrap();
     let exact = criterion(&v, "exact-zwidth")["max_stiffness_n_per_m"].as_f64().unwrap();
     assert!(cap <= exact);
