@@ -11,7 +11,7 @@
 //! | criterion | kind | condition | source |
 //! |---|---|---|---|
 //! | `colgate-schenkel` | passivity | `b_d > KT/2 + \|B\|` | Colgate & Schenkel 1997 |
-//! | `gil-avello-rubio` | stability | `K < 2(b_d + B)/T` (no delay) | Gil, Avello & Rubio 2004 |
+//! | `gil-avello-rubio` | stability | `K < 2(b_d + B)/T` (no delay) | Gil, Avello, Rubio & Flórez 2004 |
 //! | `hulin` | stability | `K < (b_d + B)/(T/2 + t_d)` | Hulin et al. (2014, linearised) |
 //! | `abbott-okamura` | passivity | `K ≤ min(2b_d/T, 2f_c/Δ)` | Abbott & Okamura 2005 |
 //! | `exact-zwidth` | stability | spectral radius of the sampled loop `< 1` | [`crate::zwidth`] |
@@ -227,7 +227,7 @@ pub fn stiffness_budget(input: &BudgetInput) -> Result<Budget, AnalysisError> {
             kind: CriterionKind::Stability,
             max_stiffness_n_per_m: Some(clamp(2.0 * (bd + wall_b) / t)),
             condition: "K < 2(b + B)/T",
-            source: "Gil, Avello & Rubio 2004 (Routh-Hurwitz stability of a 1-DOF haptic interface)",
+            source: "Gil, Avello, Rubio & Florez 2004 (Routh-Hurwitz stability of a 1-DOF haptic interface, IEEE T-CST 12(4))",
             ignores: with(with(common.clone(), delay_ignored), &["Coulomb friction"]),
         },
         Criterion {
