@@ -545,7 +545,9 @@ fn budget_defaults_are_the_papers_loop_and_the_criteria_are_right() {
     assert!((criterion(&b, "iss-alpha") - 452.8).abs() < 0.005 * 452.8);
     // The weighted envelope b_d/|H'(0)| = 0.739/0.001.
     assert!((criterion(&b, "weighted-envelope") - 739.0).abs() < 1e-9);
-    assert_eq!(b.criteria_count, 9);
+    // At C3's weight λ = 0.05·b_d/m_d: (b_d − m_dλ)/|H'(0)| = 0.95·739.
+    assert!((criterion(&b, "weighted-c3") - 0.95 * 739.0).abs() < 1e-9);
+    assert_eq!(b.criteria_count, 10);
     // A cap is recommended, below the exact Z-width.
     assert!(!name(&b.recommended_criterion).is_empty());
     assert!(b.recommended_max_stiffness_n_per_m > 0.0 && b.recommended_max_stiffness_n_per_m < jury);
@@ -622,7 +624,7 @@ fn budget_equals_the_library_for_other_loops() {
         },
     );
     assert_eq!(name(&b.compensator), "custom");
-    assert_eq!(b.criteria_count, 7);
+    assert_eq!(b.criteria_count, 8);
     // Colgate & Schenkel: 2(b_d − |B|)/T.
     assert!((criterion(&b, "colgate-schenkel") - 2.0 * (2.0 - 0.3) / 0.001).abs() < 1e-9);
     // Beyond 4 samples: no certificate, no recommended cap (NaN, "").
