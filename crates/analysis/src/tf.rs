@@ -249,12 +249,16 @@ impl DiscreteTf {
     /// [`eval`](Self::eval) is NaN at a pole), and `±∞` (the sign of `num(1)`) with a
     /// pole at `z = 1`, an integrator: `den(1)` within the rounding of its coefficients'
     /// sum (`c2d` of a pole at `s = 0` leaves a `den(1)` of a few 10⁻¹⁶, of either sign,
-    /// not 0). NaN when `num(1)` is within its rounding of 0 too (a zero cancels the pole).
+    /// not 0). NaN when `num(1)` is within its rounding of 0 too (a zero cancels the pole);
+    /// 0 for a zero numerator.
     pub fn dc_gain(&self) -> f64 {
         // The sum of n terms is exact to n·ε of the sum of their sizes.
         let rounding = |c: &[f64]| 2.0 * c.len() as f64 * f64::EPSILON * c.iter().map(|v| v.abs()).sum::<f64>();
         let (num_1, den_1) = (self.num.iter().sum::<f64>(), self.den.iter().sum::<f64>());
-        if den_1.abs() > rounding(&self.den) {
+        if self.num.iter().all(|&c| c == 0.0) {
+            // H ≡ 0, whatever the denominator.
+            0.0
+        } else if den_1.abs() > rounding(&self.den) {
             num_1 / den_1
         } else if num_1.abs() > rounding(&self.num) {
             f64::INFINITY.copysign(num_1)

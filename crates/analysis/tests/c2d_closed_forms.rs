@@ -191,16 +191,19 @@ fn a_pole_at_s_0_has_an_infinite_dc_gain_and_a_zero_numerator_gives_0() {
         1e6,
         max_relative = 1e-6
     );
-    let zero = TransferFunction::new(&[0.0], &[1.0, 1.0]).unwrap();
-    for method in [
-        Method::Zoh,
-        Method::Foh,
-        Method::Tustin { prewarp_hz: None },
-        Method::Matched,
-    ] {
-        let h = c2d(&zero, 2e-3, method).unwrap();
-        assert!(h.num().iter().all(|&c| c == 0.0), "{method:?}: {:?}", h.num());
-        assert_eq!(h.dc_gain(), 0.0, "{method:?}");
+    // A zero numerator is 0 at DC, over a pole at s = 0 too (there 0/0 read as NaN).
+    for den in [[1.0, 1.0], [1.0, 0.0]] {
+        let zero = TransferFunction::new(&[0.0], &den).unwrap();
+        for method in [
+            Method::Zoh,
+            Method::Foh,
+            Method::Tustin { prewarp_hz: None },
+            Method::Matched,
+        ] {
+            let h = c2d(&zero, 2e-3, method).unwrap();
+            assert!(h.num().iter().all(|&c| c == 0.0), "{method:?}: {:?}", h.num());
+            assert_eq!(h.dc_gain(), 0.0, "{method:?} over {den:?}");
+        }
     }
 }
 

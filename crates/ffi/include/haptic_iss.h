@@ -72,7 +72,7 @@ typedef struct HissMultiAxis3 HissMultiAxis3;
 // Budget criterion kind: a sufficient ISS certificate.
 #define HISS_CRITERION_CERTIFICATE 2
 
-// Capacity of [`HissBudget::criteria`] (the library lists at most 9 today).
+// Capacity of [`HissBudget::criteria`] (the library lists at most 10 today).
 #define HISS_BUDGET_MAX_CRITERIA 16
 
 // Capacity of the NUL-terminated names of [`HissBudget`] and [`HissBudgetCriterion`].
@@ -422,7 +422,8 @@ typedef struct HissBudgetRequest {
 typedef struct HissBudgetCriterion {
   // NUL-terminated name: `"colgate-schenkel"`, `"gil-avello-rubio"`, `"hulin"`,
   // `"abbott-okamura"`, `"exact-zwidth"`, `"iss-alpha"`, `"weighted-envelope"`,
-  // `"sampled-loop"`, `"sampled-loop-c4-cap"` (docs/ANALYSIS.md, "The stiffness budget").
+  // `"weighted-c3"`, `"sampled-loop"`, `"sampled-loop-c4-cap"` (docs/ANALYSIS.md, "The
+  // stiffness budget").
   char name[HISS_NAME_LEN];
   // `HISS_CRITERION_PASSIVITY`, `_STABILITY` or `_CERTIFICATE`.
   int32_t kind;
@@ -442,7 +443,7 @@ typedef struct HissBudget {
   char compensator[HISS_NAME_LEN];
   // `H'(0)` of hold, compensator and delay used by the certificates, s.
   double hprime_s;
-  // Entries of `criteria` in use (5 to 9 today; criteria beyond depend on the delay
+  // Entries of `criteria` in use (5 to 10 today; criteria beyond depend on the delay
   // and the wall: the certificates only up to 4 samples, the sampled loop only
   // without wall damping or filter).
   size_t criteria_count;
@@ -664,7 +665,8 @@ typedef struct HissLoopConfig {
   double duration_s;
   // Largest force written, N (finite, > 0).
   double force_limit_n;
-  // A callback or controller step longer than this many periods trips the watchdog.
+  // A callback or controller step longer than this many periods trips the watchdog, as
+  // does a force held longer than one more period at two writes in a row.
   double watchdog_periods;
   // `SCHED_FIFO` priority to ask for (1–99; 0: the normal class).
   int32_t realtime_priority;

@@ -277,7 +277,7 @@ pub const HISS_CRITERION_STABILITY: i32 = 1;
 /// Budget criterion kind: a sufficient ISS certificate.
 pub const HISS_CRITERION_CERTIFICATE: i32 = 2;
 
-/// Capacity of [`HissBudget::criteria`] (the library lists at most 9 today).
+/// Capacity of [`HissBudget::criteria`] (the library lists at most 10 today).
 pub const HISS_BUDGET_MAX_CRITERIA: usize = 16;
 /// Capacity of the NUL-terminated names of [`HissBudget`] and [`HissBudgetCriterion`].
 pub const HISS_NAME_LEN: usize = 32;
@@ -309,7 +309,8 @@ pub struct HissBudgetRequest {
 pub struct HissBudgetCriterion {
     /// NUL-terminated name: `"colgate-schenkel"`, `"gil-avello-rubio"`, `"hulin"`,
     /// `"abbott-okamura"`, `"exact-zwidth"`, `"iss-alpha"`, `"weighted-envelope"`,
-    /// `"sampled-loop"`, `"sampled-loop-c4-cap"` (docs/ANALYSIS.md, "The stiffness budget").
+    /// `"weighted-c3"`, `"sampled-loop"`, `"sampled-loop-c4-cap"` (docs/ANALYSIS.md, "The
+    /// stiffness budget").
     pub name: [c_char; HISS_NAME_LEN],
     /// `HISS_CRITERION_PASSIVITY`, `_STABILITY` or `_CERTIFICATE`.
     pub kind: i32,
@@ -331,7 +332,7 @@ pub struct HissBudget {
     pub compensator: [c_char; HISS_NAME_LEN],
     /// `H'(0)` of hold, compensator and delay used by the certificates, s.
     pub hprime_s: f64,
-    /// Entries of `criteria` in use (5 to 9 today; criteria beyond depend on the delay
+    /// Entries of `criteria` in use (5 to 10 today; criteria beyond depend on the delay
     /// and the wall: the certificates only up to 4 samples, the sampled loop only
     /// without wall damping or filter).
     pub criteria_count: usize,

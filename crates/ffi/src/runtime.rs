@@ -98,7 +98,8 @@ pub struct HissLoopConfig {
     pub duration_s: f64,
     /// Largest force written, N (finite, > 0).
     pub force_limit_n: f64,
-    /// A callback or controller step longer than this many periods trips the watchdog.
+    /// A callback or controller step longer than this many periods trips the watchdog, as
+    /// does a force held longer than one more period at two writes in a row.
     pub watchdog_periods: f64,
     /// `SCHED_FIFO` priority to ask for (1–99; 0: the normal class).
     pub realtime_priority: i32,

@@ -60,7 +60,6 @@ fn kind(keyword: &str, name: &str) -> PyResult<ControllerKind> {
     })
 }
 
-/// Controllers by name, deduplicated; every kind when `None` or empty.
 /// The controllers named (duplicates once), every controller for `None`; an empty list
 /// is refused rather than read as "every controller".
 fn kinds(names: Option<Vec<String>>) -> PyResult<Vec<ControllerKind>> {

@@ -95,9 +95,11 @@ pub struct Wall {
 }
 
 impl Wall {
-    /// A wall at `position_m`, at most [`DeviceParams::MAX_RECORDED_POSITION_M`] from 0
-    /// in size: a reading farther out fails [`Sample::is_valid`], so a wall beyond it
-    /// would latch a reading fault at the first sample.
+    /// A wall at `position_m`, at most [`DeviceParams::MAX_RECORDED_POSITION_M`] (1000 m)
+    /// from 0 in size. The loop checks the penetration `x − position_m` against the same
+    /// bound ([`Sample::is_valid`]), so a wall much farther out than that would latch a
+    /// reading fault at the first sample of a device near 0 (a haptic workspace); near the
+    /// bound itself a penetration can still be out of range and is faulted as such.
     ///
     /// [`DeviceParams::MAX_RECORDED_POSITION_M`]: haptic_iss_core::DeviceParams::MAX_RECORDED_POSITION_M
     /// [`Sample::is_valid`]: haptic_iss_core::Sample::is_valid

@@ -127,7 +127,7 @@ pub(crate) struct LogWriter {
     /// temporary file instead, so an earlier log at the target is kept.
     stop: Arc<AtomicBool>,
     discard: Arc<AtomicBool>,
-    thread: JoinHandle<Result<Vec<LogRow>, String>>,
+    thread: JoinHandle<(Vec<LogRow>, Option<String>)>,
     /// The file the log becomes (`None`: in memory only).
     target: Option<PathBuf>,
 }
@@ -197,26 +197,30 @@ impl LogWriter {
         ))
     }
 
-    /// Drains what is left, finishes the file and returns the rows kept in memory.
-    /// `rows_dropped` rows did not fit the ring during the run: the file would have gaps,
-    /// so it is not written (the target keeps what it held) and the error says why.
-    pub(crate) fn finish(self, rows_dropped: u64) -> Result<Vec<LogRow>, String> {
+    /// Drains what is left, finishes the file and returns the rows kept in memory, with
+    /// why the file could not be written, if it could not. `rows_dropped` rows did not fit
+    /// the ring during the run: the file would have gaps, so it is not written (the
+    /// target keeps what it held); the rows kept in memory are returned all the same.
+    pub(crate) fn finish(self, rows_dropped: u64) -> (Vec<LogRow>, Option<String>) {
         let incomplete = rows_dropped > 0 && self.target.is_some();
         if incomplete {
             self.discard.store(true, Ordering::Release);
         }
         self.stop.store(true, Ordering::Release);
-        let rows = self
+        let (rows, error) = self
             .thread
             .join()
-            .map_err(|_| "the log thread panicked".to_string())??;
+            .unwrap_or_else(|_| (Vec::new(), Some("the log thread panicked".to_string())));
         match &self.target {
-            Some(target) if incomplete => Err(format!(
-                "log file {}: {rows_dropped} rows did not fit the ring buffer (its writer fell behind the loop), so the file, \
-                 which would have gaps, was not written (a larger ring_rows or a faster disk)",
-                target.display()
-            )),
-            _ => Ok(rows),
+            Some(target) if incomplete => (
+                rows,
+                Some(format!(
+                    "log file {}: {rows_dropped} rows did not fit the ring buffer (its writer fell behind the loop), so \
+                     the file, which would have gaps, was not written (a larger ring_rows or a faster disk)",
+                    target.display()
+                )),
+            ),
+            _ => (rows, error),
         }
     }
 
@@ -235,7 +239,7 @@ fn drain(
     keep: bool,
     stop: Arc<AtomicBool>,
     discard: &AtomicBool,
-) -> Result<Vec<LogRow>, String> {
+) -> (Vec<LogRow>, Option<String>) {
     let mut kept = Vec::new();
     let mut failed: Option<String> = None;
     if let Some((w, _, _)) = file.as_mut() {
@@ -278,7 +282,7 @@ fn drain(
         if !commit {
             drop(w);
             let _ = std::fs::remove_file(&tmp);
-            return Ok(kept);
+            return (kept, None);
         }
         let done = match failed {
             Some(e) => Err(e),
@@ -290,8 +294,8 @@ fn drain(
         };
         if let Err(e) = done {
             let _ = std::fs::remove_file(&tmp);
-            return Err(format!("log file {}: {e}", target.display()));
+            return (kept, Some(format!("log file {}: {e}", target.display())));
         }
     }
-    Ok(kept)
+    (kept, None)
 }

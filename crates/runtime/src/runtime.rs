@@ -93,7 +93,8 @@ pub struct RuntimeConfig {
     pub max_samples: Option<u64>,
     /// Largest force written, N (finite, > 0).
     pub force_limit_n: f64,
-    /// A device call or controller step longer than this many periods trips the watchdog (finite, > 0).
+    /// A device call or controller step longer than this many periods trips the watchdog,
+    /// as does a force held longer than one more period at two writes in a row (finite, > 0).
     pub watchdog_periods: f64,
     /// Time before a deadline at which the sleep ends and the spin begins, µs (finite, ≥ 0,
     /// below the period); `None`: [`DEFAULT_SPIN_FRACTION`]` · T` at the rate the loop
@@ -525,13 +526,10 @@ fn run<D: Device>(
     });
     ctx.shared.running.store(false, Ordering::Release);
     drop(ctx.log.take());
-    // A log that cannot be written loses the log, not the run's record.
+    // A log file that cannot be written loses the file, not the run's record nor the
+    // rows kept in memory.
     let rows_dropped = ctx.shared.stats.log_dropped.load(Ordering::Relaxed);
-    let (log, log_error) = match writer.map(|w| w.finish(rows_dropped)) {
-        Some(Ok(rows)) => (rows, None),
-        Some(Err(e)) => (Vec::new(), Some(e)),
-        None => (Vec::new(), None),
-    };
+    let (log, log_error) = writer.map_or((Vec::new(), None), |w| w.finish(rows_dropped));
     let stop_reason = stop_reason?;
     Ok(Finished {
         stop_reason,

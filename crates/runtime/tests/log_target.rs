@@ -196,6 +196,7 @@ fn a_log_that_lost_rows_is_not_written_and_says_why() {
     let mut cfg = logged_to(&target, Some(400));
     cfg.rate_hz = 2000.0;
     cfg.log.ring_rows = 2;
+    cfg.log.in_memory = true;
     let done = LoopHandle::start(cfg, Probe(Arc::new(AtomicBool::new(false))), &spec, wall)
         .unwrap()
         .wait()
@@ -208,6 +209,9 @@ fn a_log_that_lost_rows_is_not_written_and_says_why() {
     );
     assert!(err.contains("run.csv"), "names the file: {err}");
     assert_eq!(std::fs::read_to_string(&target).unwrap(), "earlier log\n");
+    // The rows kept in memory are returned all the same, with the gaps in `sample`.
+    assert_eq!(done.log.len() as u64 + done.stats.log_dropped, done.stats.samples);
+    assert!(done.log.windows(2).any(|w| w[1].sample > w[0].sample + 1));
     // No partial file left beside it.
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
     std::fs::remove_dir_all(&dir).unwrap();

@@ -40,7 +40,6 @@ fn sign_word(e: f64) -> &'static str {
     }
 }
 
-/// "Guarantee covers the rendered force": the sampled-loop certificate's violations.
 /// `v` to 6 significant digits, in fixed notation (a reference check's computed value
 /// beside its reference: −0.00574713 against −0.00575, not −0.0057).
 fn significant(v: f64) -> String {
@@ -51,6 +50,7 @@ fn significant(v: f64) -> String {
     format!("{v:.decimals$}")
 }
 
+/// "Guarantee covers the rendered force": the sampled-loop certificate's violations.
 fn coverage(c: Option<MonitorReport>) -> String {
     match c {
         Some(c) if c.certificate_violations == 0 => format!("yes (0 of {} samples violate)", c.checked_samples),

@@ -51,7 +51,7 @@ pub struct Args {
     /// Largest force written, N; default: the scenario's loop.force_limit_n, else 20
     #[arg(long)]
     pub force_limit_n: Option<f64>,
-    /// A device call or controller step longer than this many periods trips the watchdog
+    /// A device call or controller step longer than this many periods trips the watchdog (a force held one period more, twice in a row, too)
     #[arg(long, default_value_t = 3.0)]
     pub watchdog_periods: f64,
     /// SCHED_FIFO priority to ask for (1–99; 0: stay in the normal class)
