@@ -104,11 +104,17 @@ pub struct CompensatorReport {
     pub causal: bool,
     /// Largest pole modulus of `C`.
     pub pole_radius: f64,
-    /// All poles strictly inside the unit circle.
+    /// All poles strictly inside the unit circle, by more than [`MARGINAL_POLE_TOLERANCE`]
+    /// (a pole on the circle computes to a modulus a rounding below or above 1).
     pub stable: bool,
     /// `H(0)`, `H'(0)`, `H''(0)` (`None` when `C` has a pole at `z = 1`).
     pub taylor: Option<HoldTaylor>,
 }
+
+/// How far inside the unit circle a pole must be to count as stable: a pole on the
+/// circle, `(z + 1)(z − 0.5)`'s at −1, computes to a modulus of 1 − 2·10⁻¹⁶ and was
+/// called stable; a compensator within 10⁻⁹ of the circle is marginal in practice.
+pub const MARGINAL_POLE_TOLERANCE: f64 = 1e-9;
 
 /// Analyses `c`.
 pub fn report(c: &DiscreteTf) -> Result<CompensatorReport, AnalysisError> {
@@ -117,7 +123,7 @@ pub fn report(c: &DiscreteTf) -> Result<CompensatorReport, AnalysisError> {
         compensator: c.clone(),
         causal: c.is_causal(),
         pole_radius,
-        stable: pole_radius < 1.0,
+        stable: pole_radius < 1.0 - MARGINAL_POLE_TOLERANCE,
         taylor: hold_taylor(Some(c), c.period_s()).ok(),
     })
 }
@@ -126,6 +132,19 @@ pub fn report(c: &DiscreteTf) -> Result<CompensatorReport, AnalysisError> {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// A pole on the unit circle is not stable however its modulus rounds: `1/(z + 1)` and
+    /// `1/((z + 1)(z − 0.5))` alike (the second's computed modulus was just under 1), while
+    /// a pole at 0.999 is.
+    #[test]
+    fn a_pole_on_the_unit_circle_is_not_stable_whichever_way_it_rounds() {
+        let tf = |den: &[f64]| DiscreteTf::new(&[1.0], den, 0.002).unwrap();
+        assert!(!report(&tf(&[1.0, 1.0])).unwrap().stable);
+        let r = report(&tf(&[1.0, 0.5, -0.5])).unwrap();
+        assert!((r.pole_radius - 1.0).abs() < 1e-12, "{}", r.pole_radius);
+        assert!(!r.stable);
+        assert!(report(&tf(&[1.0, -0.999])).unwrap().stable);
+    }
 
     #[test]
     fn no_compensator_is_eq4() {
