@@ -69,6 +69,8 @@ pub struct SimulatedRun {
     pub stored_energy_j: f64,
     /// Envelope growth rate of the velocity oscillation, 1/s (`null`: too few peaks).
     pub growth_rate_per_s: Option<f64>,
+    /// Times the device entered the wall: more than a few is an impact that bounces.
+    pub contact_entries: u64,
     /// `stable`, `unstable`, ….
     pub verdict: String,
 }
@@ -104,6 +106,7 @@ fn run_all(name: &str, sc: &ValidScenario, with_passthrough: bool) -> Result<Vec
             force_max_error_n: m.force_max_error_n,
             stored_energy_j: m.stored_energy_j,
             growth_rate_per_s: m.growth_rate_per_s,
+            contact_entries: m.contact_entries,
             verdict: m.verdict.as_str().to_string(),
         });
     }

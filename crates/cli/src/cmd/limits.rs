@@ -323,18 +323,21 @@ pub fn certificate_simulation_markdown() -> Result<String> {
     s += "Built-in `paper` scenario (Omega.7, Hunt–Crossley k_e = 5000, b_e = 100, n = 1.5, hand pressing to \
           10 N) and the impact scenario of `haptic_iss_study::limits_check::impact_scenario` (force source, \
           50 mm/s impact on a linear wall, 5 N press). `c3-foh` is C3 with the exact FOH-inverse compensator; \
-          σ is the growth rate of the velocity oscillation (negative: decaying).\n\n";
-    s += "| scenario | controller | RMSE, N | max error, N | stored energy, J | σ, 1/s | verdict |\n\
-          |---|---|---|---|---|---|---|\n";
+          σ is the growth rate of the velocity oscillation (negative: decaying). An impact that bounces (many contact \
+          entries) is chatter, which no certificate here covers (one contact at a time): near the Z-width whether it \
+          settles need not be monotone in the wall's stiffness.\n\n";
+    s += "| scenario | controller | RMSE, N | max error, N | stored energy, J | σ, 1/s | contact entries | verdict |\n\
+          |---|---|---|---|---|---|---|---|\n";
     for r in &runs.runs {
         s += &format!(
-            "| {} | {} | {:.3} | {:.3} | {:.3e} | {} | {} |\n",
+            "| {} | {} | {:.3} | {:.3} | {:.3e} | {} | {} | {} |\n",
             r.scenario,
             r.controller,
             r.force_rmse_n,
             r.force_max_error_n,
             r.stored_energy_j,
             r.growth_rate_per_s.map_or("–".into(), |g| format!("{g:.3}")),
+            r.contact_entries,
             r.verdict
         );
     }
