@@ -12,7 +12,7 @@ use crate::json::SCHEMA_VERSION;
 use crate::limits::{optional_limit, DeviceRecord};
 use crate::zwidth::{max_stable_stiffness_for_wall_n_per_m, STIFFNESS_SEARCH_CAP_N_PER_M};
 use crate::{VelocityEstimate, Wall, ZwidthLoop};
-use haptic_iss_core::controllers::{ControllerKind, VirtualCouplingConfig};
+use haptic_iss_core::controllers::{checked_coupling_stiffness, ControllerKind, VirtualCouplingConfig};
 use haptic_iss_core::registry::{CompensatorKind, ControllerOption};
 use haptic_iss_core::sampled::MAX_CERTIFIED_DELAY_SAMPLES;
 use haptic_iss_core::{Compensator, DeviceParams, IssModel, SamplingPeriod};
@@ -182,20 +182,7 @@ pub fn resolve_loop(req: &ZwidthRequest) -> Result<ResolvedLoop, AnalysisError> 
             }
             let k = match req.vc_stiffness_n_per_m {
                 // A coupling's bounds are a wall's, as the controller's.
-                Some(k)
-                    if (haptic_iss_core::controllers::MIN_COUPLING_STIFFNESS_N_PER_M
-                        ..=haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M)
-                        .contains(&k) =>
-                {
-                    k
-                }
-                Some(k) => {
-                    return Err(input(
-                        "vc_stiffness_n_per_m",
-                        shown(k),
-                        "a stiffness from 1e-6 to 1e9 N/m",
-                    ))
-                }
+                Some(k) => checked_coupling_stiffness(k).map_err(|e| input(e.field, shown(k), e.expected))?,
                 None => {
                     VirtualCouplingConfig::passive_default(req.device, req.period, b)
                         .map_err(|_| {

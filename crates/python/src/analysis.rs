@@ -242,19 +242,7 @@ fn max_stable_stiffness(
                 ZwidthLoop::VirtualCoupling {
                     // The core's passive default 0.995·2(b_d − b_vc)/T, as `zwidth` derives it.
                     coupling_stiffness_n_per_m: match vc_stiffness_n_per_m {
-                        Some(k)
-                            if (haptic_iss_core::controllers::MIN_COUPLING_STIFFNESS_N_PER_M
-                                ..=haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M)
-                                .contains(&k) =>
-                        {
-                            k
-                        }
-                        Some(k) => {
-                            return Err(PyValueError::new_err(format!(
-                                "vc_stiffness_n_per_m = {} is invalid, expected a stiffness from 1e-6 to 1e9 N/m",
-                                haptic_iss_core::error::ShortFloat(k)
-                            )))
-                        }
+                        Some(k) => haptic_iss_core::controllers::checked_coupling_stiffness(k).map_err(value_error)?,
                         None => {
                             haptic_iss_core::controllers::VirtualCouplingConfig::passive_default(
                                 dev,

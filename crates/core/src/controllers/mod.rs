@@ -26,4 +26,6 @@ pub use fba::{Fba, FbaConfig, FbaMemory, PAPER_DAMPING_SCALE};
 pub use iss_limiter::{IssController, IssControllerConfig, RateReference, RateStart};
 pub use passthrough::PassThrough;
 pub use tdpa::{held_damper_limit, EnergyPairing, EnergyReference, Tdpa, TdpaConfig, TdpaVariant, MAX_WINDOW_SAMPLES};
-pub use virtual_coupling::{VirtualCoupling, VirtualCouplingConfig, MIN_COUPLING_STIFFNESS_N_PER_M};
+pub use virtual_coupling::{
+    checked_coupling_stiffness, VirtualCoupling, VirtualCouplingConfig, MIN_COUPLING_STIFFNESS_N_PER_M,
+};

@@ -26,6 +26,19 @@ use crate::math::sqrt;
 /// Smallest coupling stiffness `k_vc`, N/m.
 pub const MIN_COUPLING_STIFFNESS_N_PER_M: f64 = 1e-6;
 
+/// `k_vc` when it is within a coupling's bounds, [`MIN_COUPLING_STIFFNESS_N_PER_M`] to a
+/// wall's largest stiffness, else the error naming `vc_stiffness_n_per_m`: the one check
+/// of the controller's and of the Z-width analysis's coupling.
+pub fn checked_coupling_stiffness(stiffness_n_per_m: f64) -> Result<f64, ParamError> {
+    within(
+        "vc_stiffness_n_per_m",
+        stiffness_n_per_m,
+        MIN_COUPLING_STIFFNESS_N_PER_M,
+        crate::environment::MAX_WALL_STIFFNESS_N_PER_M,
+        "a stiffness from 1e-6 to 1e9 N/m",
+    )
+}
+
 /// Fraction of the passivity bound used by [`VirtualCouplingConfig::passive_default`].
 pub const DEFAULT_BOUND_FRACTION: f64 = 0.995;
 
@@ -47,17 +60,11 @@ impl VirtualCouplingConfig {
     /// wall's bounds, as a 1e300 N/m coupling rendered 1e282 N; below 1e-6 N/m the
     /// Z-width search of the loop underflowed to "nothing stable").
     pub fn new(stiffness_n_per_m: f64, damping_ns_per_m: f64, period: SamplingPeriod) -> Result<Self, ParamError> {
-        use crate::environment::{MAX_WALL_DAMPING_NS_PER_M, MAX_WALL_STIFFNESS_N_PER_M};
+        use crate::environment::MAX_WALL_DAMPING_NS_PER_M;
         let k = positive("vc_stiffness_n_per_m", stiffness_n_per_m)?;
         let b = non_negative("vc_damping_ns_per_m", damping_ns_per_m)?;
         Ok(Self {
-            stiffness_n_per_m: within(
-                "vc_stiffness_n_per_m",
-                k,
-                MIN_COUPLING_STIFFNESS_N_PER_M,
-                MAX_WALL_STIFFNESS_N_PER_M,
-                "a stiffness from 1e-6 to 1e9 N/m",
-            )?,
+            stiffness_n_per_m: checked_coupling_stiffness(k)?,
             damping_ns_per_m: within(
                 "vc_damping_ns_per_m",
                 b,
