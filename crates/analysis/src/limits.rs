@@ -281,13 +281,16 @@ fn invalid(name: &'static str, value: f64, expected: &'static str) -> AnalysisEr
     AnalysisError::InvalidValue { name, value, expected }
 }
 
-/// What a stiffness at which a rate boundary is evaluated may be: a wall's range.
-pub(crate) const STIFFNESS_RANGE: &str = "a stiffness from 0 to 1e9 N/m";
-
-/// `0 <= k <= MAX_WALL_STIFFNESS_N_PER_M` (a wall no simulator or device renders is
-/// not evaluated; `1e300` printed 300 digits).
-pub(crate) fn stiffness_in_range(k: f64) -> bool {
-    (0.0..=haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M).contains(&k)
+/// `Err` naming `stiffness_n_per_m` for the first stiffness outside a wall's range,
+/// `0 <= k <= MAX_WALL_STIFFNESS_N_PER_M`, at which a rate boundary or a condition is to
+/// be evaluated (a wall no simulator or device renders is not; `1e300` printed 300
+/// digits). The one check of the limits, the sampled certificate, Python and C.
+pub fn check_stiffnesses<'a>(stiffnesses_n_per_m: impl IntoIterator<Item = &'a f64>) -> Result<(), AnalysisError> {
+    let max = haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M;
+    match stiffnesses_n_per_m.into_iter().find(|k| !(0.0..=max).contains(*k)) {
+        Some(&k) => Err(invalid("stiffness_n_per_m", k, "a stiffness from 0 to 1e9 N/m")),
+        None => Ok(()),
+    }
 }
 
 /// Checks the request's combinations and values (names are the request's fields).
@@ -299,9 +302,7 @@ pub fn check(req: &LimitsRequest) -> Result<(), AnalysisError> {
             "at most 4 samples of delay",
         ));
     }
-    if let Some(k) = req.stiffnesses_n_per_m.iter().find(|k| !stiffness_in_range(**k)) {
-        return Err(invalid("stiffness_n_per_m", *k, STIFFNESS_RANGE));
-    }
+    check_stiffnesses(&req.stiffnesses_n_per_m)?;
     if let Some(l) = req.lambda_per_s {
         if !(l.is_finite() && l > 0.0) {
             return Err(invalid("lambda_per_s", l, "a finite weight > 0 (1/s)"));

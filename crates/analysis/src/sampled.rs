@@ -65,16 +65,7 @@ pub fn sampled_certificate(
             expected: "a decrease μ in (0, 1)",
         });
     }
-    if let Some(&k) = stiffnesses_n_per_m
-        .iter()
-        .find(|k| !crate::limits::stiffness_in_range(**k))
-    {
-        return Err(AnalysisError::InvalidValue {
-            name: "stiffness_n_per_m",
-            value: k,
-            expected: crate::limits::STIFFNESS_RANGE,
-        });
-    }
+    crate::limits::check_stiffnesses(stiffnesses_n_per_m)?;
     let lp = SampledLoop::new(device, period, compensator, delay_samples)?;
     let static_limit = lp.static_limit_n_per_m();
     let zloop = match compensator {

@@ -815,12 +815,8 @@ pub unsafe extern "C" fn hiss_rate_boundary(
             let form = self::boundary_form(boundary_form)?;
             // The printed eqs 41/42 are the Omega.7's at 2 ms: another loop is refused.
             model.check_boundary_form(form)?;
-            if !(0.0..=haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M).contains(&stiffness_n_per_m) {
-                return Err(Failure::invalid(format!(
-                    "stiffness_n_per_m = {} is invalid, expected a stiffness from 0 to 1e9 N/m",
-                    haptic_iss_core::error::ShortFloat(stiffness_n_per_m)
-                )));
-            }
+            haptic_iss_analysis::limits::check_stiffnesses([&stiffness_n_per_m])
+                .map_err(|e| Failure::invalid(e.to_string()))?;
             out.write(model.rate_boundary(stiffness_n_per_m, form).unwrap_or(f64::NAN));
             Ok(())
         })

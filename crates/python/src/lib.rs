@@ -212,15 +212,10 @@ where
     }
 }
 
-/// The ISS conditions are of a wall's stiffness `k ≥ 0` (a rate may be negative).
-fn stiffnesses_non_negative<'a>(mut ks: impl Iterator<Item = &'a f64>) -> PyResult<()> {
-    match ks.find(|k| !(0.0..=haptic_iss_core::environment::MAX_WALL_STIFFNESS_N_PER_M).contains(*k)) {
-        Some(k) => Err(PyValueError::new_err(format!(
-            "stiffness_n_per_m = {} is invalid, expected stiffnesses from 0 to 1e9 N/m",
-            haptic_iss_core::error::ShortFloat(*k)
-        ))),
-        None => Ok(()),
-    }
+/// The ISS conditions are of a wall's stiffness `k ≥ 0` (a rate may be negative): the
+/// analysis's own check.
+fn stiffnesses_non_negative<'a>(ks: impl Iterator<Item = &'a f64>) -> PyResult<()> {
+    haptic_iss_analysis::limits::check_stiffnesses(ks).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
 fn to_vec(name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
