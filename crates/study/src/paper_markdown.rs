@@ -127,14 +127,19 @@ pub const TABLE4_INTRO: &str = "## Table 4: force error and stored energy\n\nErr
     where the rendered stiffness is not certified, 0 included (the free device, whose position integrates the force, \
     is not ISS), though a stiffness of 0 renders no force.\n\n";
 
+/// The exact Z-width of loop `name` without delay, N/m, to `digits` decimals (`–` when
+/// the report has no such row).
+fn exact_zwidth(r: &ReproduceReport, name: &str, digits: usize) -> String {
+    r.exact_zwidth
+        .iter()
+        .find(|z| z.loop_name == name && z.delay_samples == 0)
+        .map_or("–".to_string(), |z| lim(z.max_stiffness_n_per_m, digits))
+}
+
 /// The heading and introduction of the simulated Z-width section: the sweep's scenario
 /// (`description`, `points` walls from 200 to 30 000 N/m) and pass-through's bounds.
 pub fn zwidth_intro(r: &ReproduceReport, description: &str, points: usize) -> String {
-    let exact = r
-        .exact_zwidth
-        .iter()
-        .find(|z| z.loop_name == "passthrough" && z.delay_samples == 0)
-        .map_or("–".to_string(), |z| lim(z.max_stiffness_n_per_m, 1));
+    let exact = exact_zwidth(r, "passthrough", 1);
     format!(
         "## Z-width\n\nSimulated (scenario `zwidth`: {description}; each run starts at the static equilibrium of the \
          press; wall without damping, {points} stiffness values from 200 to 30 000 N/m). Pass-through's first-order \
@@ -486,19 +491,13 @@ pub fn discussion(r: &ReproduceReport) -> String {
             tdpa.metrics.force_rmse_n
         );
     }
-    let zw = |name: &str| {
-        r.exact_zwidth
-            .iter()
-            .find(|z| z.loop_name == name && z.delay_samples == 0)
-            .map_or("–".to_string(), |z| lim(z.max_stiffness_n_per_m, 0))
-    };
     let _ = writeln!(
         s,
         "- The simulated C2 uses the exact FOH inverse (`H'(0) = 0`, exact Z-width {} N/m), not the paper's rounded \
          C(z) of eq 32 (`H'(0) = {:.3e}·T`, {} N/m); the limits and Bode sections give both.",
-        zw("c2_foh"),
+        exact_zwidth(r, "c2_foh", 0),
         r.errata.hprime_rounded_over_t,
-        zw("c2_foh_rounded")
+        exact_zwidth(r, "c2_foh_rounded", 0)
     );
     if let (Some(a), Some(b)) = (fs("c2"), fs("vc")) {
         let _ = writeln!(
