@@ -67,7 +67,7 @@ impl Sample {
     /// [`DeviceParams::MAX_RECORDED_POSITION_M`]: crate::DeviceParams::MAX_RECORDED_POSITION_M
     #[inline]
     pub fn position_and_force_valid(&self) -> bool {
-        self.position_m.abs() <= crate::DeviceParams::MAX_RECORDED_POSITION_M && self.env_force_n.is_finite()
+        crate::DeviceParams::is_recordable_position(self.position_m) && self.env_force_n.is_finite()
     }
 
     /// [`Self::position_and_force_valid`], and a velocity of at most

@@ -71,6 +71,13 @@ impl DeviceParams {
     /// sums over it stay finite.
     pub const MAX_RECORDED_POSITION_M: f64 = 1e3;
 
+    /// True for a position a device can read: at most [`Self::MAX_RECORDED_POSITION_M`]
+    /// in size (NaN is not): the bound of a controller's reading, a loop's and a wall's.
+    #[inline]
+    pub fn is_recordable_position(position_m: f64) -> bool {
+        position_m.abs() <= Self::MAX_RECORDED_POSITION_M
+    }
+
     /// The Omega.7 preset ([`Self::OMEGA7`]).
     pub const fn omega7() -> Self {
         Self::OMEGA7

@@ -104,7 +104,7 @@ impl Wall {
     /// [`DeviceParams::MAX_RECORDED_POSITION_M`]: haptic_iss_core::DeviceParams::MAX_RECORDED_POSITION_M
     /// [`Sample::is_valid`]: haptic_iss_core::Sample::is_valid
     pub fn new(environment: AnyEnvironment, position_m: f64) -> Result<Self, ParamError> {
-        if position_m.abs() <= haptic_iss_core::DeviceParams::MAX_RECORDED_POSITION_M {
+        if haptic_iss_core::DeviceParams::is_recordable_position(position_m) {
             Ok(Self {
                 environment,
                 position_m,

@@ -685,7 +685,7 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
         };
         // The log shows no position where none was read (a failed, stale or NaN reading).
         // A position beyond a reading's bound (1e3 m) is a fault of the sensor chain too.
-        let position_ok = |p: f64| p.abs() <= haptic_iss_core::DeviceParams::MAX_RECORDED_POSITION_M;
+        let position_ok = haptic_iss_core::DeviceParams::is_recordable_position;
         let read_ok = reading.as_ref().is_some_and(|r| position_ok(r.position_m));
         let (x, device_time_s) = match reading {
             Some(r) if position_ok(r.position_m) => (ctx.wall.penetration_m(r.position_m), r.device_time_s),
