@@ -748,13 +748,13 @@ fn sample_loop<D: Device>(ctx: &mut LoopContext<D>) -> StopReason {
         // Write.
         let w0 = Instant::now();
         let held_ns = last_write.map_or(0, |w| ns(w, w0));
-        if held_ns > hold_ns && core::mem::replace(&mut held_long, true) {
+        let long = held_ns > hold_ns;
+        if long && held_long {
             // Found before this write: it already writes 0.
             (force, saturated) = (0.0, false);
             latch(&mut fault, stats, n, FaultKind::HoldOverrun, held_ns);
-        } else if held_ns <= hold_ns {
-            held_long = false;
         }
+        held_long = long;
         let latched = fault.is_some();
         let written = ctx.device.write(&Actuation {
             force_n: force,
